@@ -1,0 +1,71 @@
+//! One error type for the whole crate, split by who is at fault.
+
+use std::fmt;
+
+/// Everything that can go wrong. Every variant is the caller's or the input's fault: after validation the
+/// algorithms themselves cannot fail.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Error {
+    /// The bytes are not a PNG, JPEG or BMP image we can decode (or are truncated / corrupt).
+    Decode(String),
+    /// The image is larger than the configured pixel limit; refused before any pixel buffer is allocated.
+    TooLarge {
+        /// Width in pixels as declared by the image header (or given by the caller).
+        width: u64,
+        /// Height in pixels.
+        height: u64,
+        /// The limit in pixels that was exceeded.
+        limit: u64,
+    },
+    /// The image is too small to hold an object (either side below the minimum).
+    TooSmall {
+        /// Width in pixels.
+        width: u32,
+        /// Height in pixels.
+        height: u32,
+    },
+    /// Raw pixel data does not match the stated dimensions.
+    BadPixels(String),
+    /// Thresholding found no object distinct from the background.
+    NoObject(String),
+    /// An option is out of range; the message names the field.
+    InvalidOption {
+        /// The option's name as the caller spells it.
+        field: &'static str,
+        /// What is wrong with it.
+        reason: String,
+    },
+}
+
+impl Error {
+    /// Shorthand for an [`Error::InvalidOption`].
+    pub fn option(field: &'static str, reason: impl Into<String>) -> Self {
+        Error::InvalidOption { field, reason: reason.into() }
+    }
+}
+
+impl fmt::Display for Error {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Error::Decode(m) => write!(f, "cannot decode image: {m}"),
+            Error::TooLarge { width, height, limit } => write!(
+                f,
+                "image is too large: {width} x {height} = {} pixels exceeds the limit of {limit} pixels",
+                width.saturating_mul(*height)
+            ),
+            Error::TooSmall { width, height } => write!(
+                f,
+                "image is too small: {width} x {height} (each side must be at least {} pixels)",
+                crate::imageio::MIN_SIDE
+            ),
+            Error::BadPixels(m) => write!(f, "invalid pixel data: {m}"),
+            Error::NoObject(m) => write!(f, "no object found: {m}"),
+            Error::InvalidOption { field, reason } => write!(f, "invalid option `{field}`: {reason}"),
+        }
+    }
+}
+
+impl std::error::Error for Error {}
+
+/// The crate's result type.
+pub type Result<T> = std::result::Result<T, Error>;

@@ -1,0 +1,257 @@
+//! Image input: decoding (PNG, JPEG, BMP), raw RGBA, size limits, and area-averaging resize to the working frame.
+
+use crate::error::{Error, Result};
+use std::io::Cursor;
+
+/// Default pixel limit: 40 megapixels. Anything larger is refused before a pixel buffer is allocated.
+pub const DEFAULT_MAX_PIXELS: u64 = 40_000_000;
+/// Smallest side we accept: below this there is no room for an object and a background border.
+pub const MIN_SIDE: u32 = 8;
+
+/// An 8-bit RGBA image, row-major, 4 bytes per pixel — the layout of a browser `ImageData`.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct RgbaImage {
+    width: u32,
+    height: u32,
+    data: Vec<u8>,
+}
+
+impl RgbaImage {
+    /// Wraps raw RGBA bytes after checking that `data.len() == 4 * width * height` and the pixel limit.
+    pub fn from_rgba(width: u32, height: u32, data: Vec<u8>) -> Result<Self> {
+        check_dimensions(width, height, DEFAULT_MAX_PIXELS)?;
+        let expected = (width as u64) * (height as u64) * 4;
+        if data.len() as u64 != expected {
+            return Err(Error::BadPixels(format!(
+                "RGBA data has {} bytes, but {width} x {height} x 4 = {expected} were expected",
+                data.len()
+            )));
+        }
+        Ok(RgbaImage { width, height, data })
+    }
+
+    /// Width in pixels.
+    pub fn width(&self) -> u32 {
+        self.width
+    }
+
+    /// Height in pixels.
+    pub fn height(&self) -> u32 {
+        self.height
+    }
+
+    /// The RGBA bytes.
+    pub fn data(&self) -> &[u8] {
+        &self.data
+    }
+
+    /// Consumes the image, returning its RGBA bytes.
+    pub fn into_data(self) -> Vec<u8> {
+        self.data
+    }
+
+    /// RGBA of pixel (x, y); the caller guarantees bounds.
+    pub(crate) fn pixel(&self, x: u32, y: u32) -> [u8; 4] {
+        let i = 4 * (y as usize * self.width as usize + x as usize);
+        [self.data[i], self.data[i + 1], self.data[i + 2], self.data[i + 3]]
+    }
+}
+
+/// Refuses images outside `[MIN_SIDE, …]` per side or above `max_pixels` in area.
+pub fn check_dimensions(width: u32, height: u32, max_pixels: u64) -> Result<()> {
+    let area = (width as u64) * (height as u64);
+    if area > max_pixels {
+        return Err(Error::TooLarge { width: width as u64, height: height as u64, limit: max_pixels });
+    }
+    if width < MIN_SIDE || height < MIN_SIDE {
+        return Err(Error::TooSmall { width, height });
+    }
+    Ok(())
+}
+
+/// Decodes PNG, JPEG or BMP bytes into RGBA with the default pixel limit.
+pub fn decode(bytes: &[u8]) -> Result<RgbaImage> {
+    decode_with_limit(bytes, DEFAULT_MAX_PIXELS)
+}
+
+/// Decodes PNG, JPEG or BMP bytes into RGBA, refusing images above `max_pixels` before decoding them.
+pub fn decode_with_limit(bytes: &[u8], max_pixels: u64) -> Result<RgbaImage> {
+    if bytes.is_empty() {
+        return Err(Error::Decode("the file is empty".into()));
+    }
+    let reader = || -> Result<image::ImageReader<Cursor<&[u8]>>> {
+        let r = image::ImageReader::new(Cursor::new(bytes))
+            .with_guessed_format()
+            .map_err(|e| Error::Decode(e.to_string()))?;
+        match r.format() {
+            Some(image::ImageFormat::Png | image::ImageFormat::Jpeg | image::ImageFormat::Bmp) => Ok(r),
+            Some(f) => Err(Error::Decode(format!("unsupported format {f:?} (PNG, JPEG or BMP expected)"))),
+            None => Err(Error::Decode("not a PNG, JPEG or BMP image (unrecognised signature)".into())),
+        }
+    };
+    // The header alone tells the size: refuse before the decoder allocates anything.
+    let (w, h) = reader()?.into_dimensions().map_err(|e| Error::Decode(e.to_string()))?;
+    check_dimensions(w, h, max_pixels)?;
+    let mut r = reader()?;
+    let mut limits = image::Limits::default();
+    limits.max_image_width = Some(w);
+    limits.max_image_height = Some(h);
+    // Room for the decoded buffer at 16 bits per channel plus the RGBA8 copy.
+    limits.max_alloc = Some(max_pixels.saturating_mul(16).max(64 << 20));
+    r.limits(limits);
+    let img = r.decode().map_err(|e| Error::Decode(e.to_string()))?;
+    let rgba = img.into_rgba8();
+    let (w, h) = rgba.dimensions();
+    RgbaImage::from_rgba(w, h, rgba.into_raw())
+}
+
+/// Encodes an RGBA image as PNG bytes (for the CLI's outputs and the page's downloads).
+pub fn encode_png(img: &RgbaImage) -> Result<Vec<u8>> {
+    let mut out = Vec::new();
+    image::codecs::png::PngEncoder::new(&mut out)
+        .write_image(img.data(), img.width(), img.height(), image::ExtendedColorType::Rgba8)
+        .map_err(|e| Error::Decode(format!("cannot encode PNG: {e}")))?;
+    Ok(out)
+}
+
+use image::ImageEncoder as _;
+
+/// Three gray images (R, G, B) as `f32` in 0..=255, the form the paper thresholds (§III.A).
+/// Transparent pixels are composited over white, so a cut-out on a transparent canvas still has a background.
+#[derive(Clone, Debug)]
+pub struct ColorPlanes {
+    /// Width in pixels.
+    pub width: usize,
+    /// Height in pixels.
+    pub height: usize,
+    /// R, G and B planes, row-major.
+    pub channels: [Vec<f32>; 3],
+}
+
+impl ColorPlanes {
+    /// Splits RGBA into planes at full size.
+    pub fn from_rgba(img: &RgbaImage) -> Self {
+        let (w, h) = (img.width as usize, img.height as usize);
+        let mut channels = [vec![0f32; w * h], vec![0f32; w * h], vec![0f32; w * h]];
+        for (i, px) in img.data.chunks_exact(4).enumerate() {
+            let a = px[3] as f32 / 255.0;
+            for c in 0..3 {
+                channels[c][i] = px[c] as f32 * a + 255.0 * (1.0 - a);
+            }
+        }
+        ColorPlanes { width: w, height: h, channels }
+    }
+
+    /// Area-averaging downscale so that the longest side is at most `max_side` (never upscales).
+    pub fn resized_to_fit(&self, max_side: usize) -> Self {
+        let long = self.width.max(self.height);
+        if max_side == 0 || long <= max_side {
+            return self.clone();
+        }
+        let scale = max_side as f64 / long as f64;
+        let nw = ((self.width as f64 * scale).round() as usize).max(1);
+        let nh = ((self.height as f64 * scale).round() as usize).max(1);
+        self.resized(nw, nh)
+    }
+
+    /// Area-averaging resize to exactly `nw × nh` (each output pixel is the mean of the input area it covers).
+    pub fn resized(&self, nw: usize, nh: usize) -> Self {
+        let xs = box_weights(self.width, nw);
+        let ys = box_weights(self.height, nh);
+        let channels = self.channels.clone().map(|plane| {
+            // Horizontal pass, then vertical pass.
+            let mut tmp = vec![0f32; nw * self.height];
+            for y in 0..self.height {
+                let row = &plane[y * self.width..(y + 1) * self.width];
+                for (ox, taps) in xs.iter().enumerate() {
+                    tmp[y * nw + ox] = taps.iter().map(|&(i, wgt)| row[i] * wgt).sum();
+                }
+            }
+            let mut out = vec![0f32; nw * nh];
+            for (oy, taps) in ys.iter().enumerate() {
+                for ox in 0..nw {
+                    out[oy * nw + ox] = taps.iter().map(|&(i, wgt)| tmp[i * nw + ox] * wgt).sum();
+                }
+            }
+            out
+        });
+        ColorPlanes { width: nw, height: nh, channels }
+    }
+
+    /// Back to RGBA (rounded), e.g. to show the working image.
+    pub fn to_rgba(&self) -> RgbaImage {
+        let mut data = Vec::with_capacity(self.width * self.height * 4);
+        for i in 0..self.width * self.height {
+            for c in 0..3 {
+                data.push(self.channels[c][i].round().clamp(0.0, 255.0) as u8);
+            }
+            data.push(255);
+        }
+        RgbaImage { width: self.width as u32, height: self.height as u32, data }
+    }
+}
+
+/// For each output sample, the input samples it covers with their fractional weights (summing to 1).
+fn box_weights(n_in: usize, n_out: usize) -> Vec<Vec<(usize, f32)>> {
+    let ratio = n_in as f64 / n_out as f64;
+    (0..n_out)
+        .map(|o| {
+            let (a, b) = (o as f64 * ratio, (o + 1) as f64 * ratio);
+            let mut taps = Vec::new();
+            let mut i = a.floor() as usize;
+            while (i as f64) < b && i < n_in {
+                let lo = a.max(i as f64);
+                let hi = b.min((i + 1) as f64);
+                if hi > lo {
+                    taps.push((i, ((hi - lo) / ratio) as f32));
+                }
+                i += 1;
+            }
+            taps
+        })
+        .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn rgba_length_is_checked() {
+        assert!(matches!(RgbaImage::from_rgba(10, 10, vec![0; 399]), Err(Error::BadPixels(_))));
+        assert!(RgbaImage::from_rgba(10, 10, vec![0; 400]).is_ok());
+    }
+
+    #[test]
+    fn too_small_and_too_large_are_refused() {
+        assert!(matches!(check_dimensions(1, 1, DEFAULT_MAX_PIXELS), Err(Error::TooSmall { .. })));
+        assert!(matches!(check_dimensions(60_000, 60_000, DEFAULT_MAX_PIXELS), Err(Error::TooLarge { .. })));
+    }
+
+    #[test]
+    fn area_average_halving_is_the_block_mean() {
+        let img = RgbaImage::from_rgba(
+            8,
+            8,
+            (0..64).flat_map(|i| if (i % 8) < 4 { [0, 0, 0, 255] } else { [200, 100, 50, 255] }).collect(),
+        )
+        .unwrap();
+        let p = ColorPlanes::from_rgba(&img).resized(4, 4);
+        assert_eq!(p.channels[0][0], 0.0);
+        assert_eq!(p.channels[0][3], 200.0);
+        let p = ColorPlanes::from_rgba(&img).resized(3, 3);
+        // The middle column straddles the edge: 1/3 of 8/3 columns are dark... mean lies strictly between.
+        assert!(p.channels[0][1] > 0.0 && p.channels[0][1] < 200.0);
+        let total: f32 = p.channels[1].iter().sum::<f32>() / 9.0;
+        assert!((total - 50.0).abs() < 1e-3, "mean is preserved: {total}");
+    }
+
+    #[test]
+    fn garbage_bytes_are_a_decode_error() {
+        assert!(matches!(decode(b""), Err(Error::Decode(_))));
+        assert!(matches!(decode(b"hello, this is not an image"), Err(Error::Decode(_))));
+        let png = encode_png(&RgbaImage::from_rgba(16, 16, vec![128; 1024]).unwrap()).unwrap();
+        assert_eq!(decode(&png).unwrap().width(), 16);
+        assert!(matches!(decode(&png[..png.len() / 2]), Err(Error::Decode(_))));
+    }
+}

@@ -1,10 +1,19 @@
 #![doc = include_str!("../README.md")]
 #![deny(missing_docs)]
 
+pub mod baselines;
 pub mod error;
 pub mod field;
 pub mod geometry;
 pub mod imageio;
+pub mod orientation;
 pub mod paper;
+pub mod robust;
 pub mod silhouette;
 pub mod threshold;
+
+pub use error::{Error, Result};
+pub use imageio::{decode, RgbaImage};
+pub use orientation::{estimate, Candidate, Estimate, Evolution, GenerationReport, Mode, Options};
+pub use silhouette::{EdgeMap, Silhouette};
+pub use threshold::Thresholds;

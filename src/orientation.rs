@@ -1,0 +1,610 @@
+//! The public entry point: segment both images, run the chosen search step by step, and finish with an
+//! [`Estimate`]. Every mode streams [`GenerationReport`]s, which is what the CLI prints and the page animates.
+
+use crate::baselines::{moments_angle, Exhaustive};
+use crate::error::{Error, Result};
+use crate::geometry::{angle_error, wrap_deg};
+use crate::imageio::{check_dimensions, ColorPlanes, RgbaImage, DEFAULT_MAX_PIXELS};
+use crate::paper::{OverlapFitness, PaperGa};
+use crate::robust::{Genes, Level, Problem, RobustGa};
+use crate::silhouette::Silhouette;
+use crate::threshold::Thresholds;
+use crate::field::Field;
+use rand_core::SeedableRng;
+use rand_pcg::Pcg64Mcg;
+use std::fmt;
+use std::str::FromStr;
+
+/// The search method.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum Mode {
+    /// Niching real-coded GA over angle, scale and shift, then Gauss–Newton refinement (the default).
+    #[default]
+    Robust,
+    /// The paper's GA, faithfully: 10 chromosomes of 9 binary genes, IoU fitness about the centroids.
+    Paper,
+    /// Baseline: 1° grid with the robust fitness, then the same refinement.
+    Exhaustive,
+    /// Baseline: principal axis plus third-moment sign.
+    Moments,
+}
+
+impl Mode {
+    /// The mode's name as used on the command line and in JS.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Mode::Robust => "robust",
+            Mode::Paper => "paper",
+            Mode::Exhaustive => "exhaustive",
+            Mode::Moments => "moments",
+        }
+    }
+    /// All modes.
+    pub const ALL: [Mode; 4] = [Mode::Robust, Mode::Paper, Mode::Exhaustive, Mode::Moments];
+}
+
+impl fmt::Display for Mode {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.as_str())
+    }
+}
+
+impl FromStr for Mode {
+    type Err = Error;
+    fn from_str(s: &str) -> Result<Mode> {
+        Mode::ALL
+            .into_iter()
+            .find(|m| m.as_str() == s)
+            .ok_or_else(|| Error::option("mode", format!("`{s}` is not one of robust, paper, exhaustive, moments")))
+    }
+}
+
+/// Options for an estimate. Construct with `Options::default()` and change fields; [`Options::validate`] is
+/// called by every entry point.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Options {
+    /// Search method.
+    pub mode: Mode,
+    /// Seed of the PCG random generator (`Pcg64Mcg`): the same seed gives the same run on every target.
+    pub seed: u64,
+    /// Longest side of the working frame in pixels (the paper's 100 × 100). 0 = full size.
+    pub working_size: usize,
+    /// Longest side for the final sub-pixel refinement in robust and exhaustive modes (never above full size).
+    pub refine_size: usize,
+    /// How the per-channel gray levels are chosen.
+    pub thresholds: Thresholds,
+    /// Population size; default 10 in paper mode, 24 in robust mode.
+    pub population_size: Option<usize>,
+    /// Maximum number of generations; default 100 in paper mode, 60 in robust mode (which may stop earlier).
+    pub generations: Option<usize>,
+    /// Pixel limit for each input image.
+    pub max_pixels: u64,
+    /// Return the angle in [0, 360/k) when the reference has k-fold rotational symmetry.
+    pub fold_symmetry: bool,
+}
+
+impl Default for Options {
+    fn default() -> Self {
+        Options {
+            mode: Mode::Robust,
+            seed: 0,
+            working_size: 100,
+            refine_size: 400,
+            thresholds: Thresholds::Otsu,
+            population_size: None,
+            generations: None,
+            max_pixels: DEFAULT_MAX_PIXELS,
+            fold_symmetry: false,
+        }
+    }
+}
+
+/// Upper bounds on options, so that a typo cannot make a run take hours.
+const MAX_POPULATION: usize = 1000;
+const MAX_GENERATIONS: usize = 100_000;
+const MAX_WORKING: usize = 4096;
+
+impl Options {
+    /// Checks every field; the error names the field.
+    pub fn validate(&self) -> Result<()> {
+        if self.working_size != 0 && !(16..=MAX_WORKING).contains(&self.working_size) {
+            return Err(Error::option("workingSize", format!("must be 0 (full size) or 16..={MAX_WORKING}")));
+        }
+        if !(16..=MAX_WORKING).contains(&self.refine_size) {
+            return Err(Error::option("refineSize", format!("must be in 16..={MAX_WORKING}")));
+        }
+        if let Some(p) = self.population_size {
+            if !(2..=MAX_POPULATION).contains(&p) {
+                return Err(Error::option("populationSize", format!("must be in 2..={MAX_POPULATION}, got {p}")));
+            }
+            if self.mode == Mode::Robust && p % 2 != 0 {
+                return Err(Error::option("populationSize", "must be even in robust mode (parents are paired)"));
+            }
+        }
+        if let Some(g) = self.generations {
+            if !(1..=MAX_GENERATIONS).contains(&g) {
+                return Err(Error::option("generations", format!("must be in 1..={MAX_GENERATIONS}, got {g}")));
+            }
+        }
+        if self.max_pixels == 0 {
+            return Err(Error::option("maxPixels", "must be positive"));
+        }
+        Ok(())
+    }
+
+    fn population(&self) -> usize {
+        self.population_size.unwrap_or(if self.mode == Mode::Paper { 10 } else { 24 })
+    }
+
+    fn generation_limit(&self) -> usize {
+        self.generations.unwrap_or(if self.mode == Mode::Paper { 100 } else { 60 })
+    }
+}
+
+/// Segments an RGBA image at the working resolution: resize (area averaging), threshold per channel, clean up.
+pub fn segment(image: &RgbaImage, working_size: usize, thresholds: Thresholds) -> Result<Silhouette> {
+    let planes = ColorPlanes::from_rgba(image);
+    Silhouette::from_planes(&planes.resized_to_fit(working_size), thresholds)
+}
+
+/// One individual in a report.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Candidate {
+    /// CCW angle in [0, 360).
+    pub angle_deg: f64,
+    /// Its fitness in [0, 1] (mode-specific: IoU in paper mode, signed-distance agreement otherwise).
+    pub fitness: f64,
+    /// Scale test / reference.
+    pub scale: f64,
+    /// Shift of the reference centroid in working pixels.
+    pub shift: (f64, f64),
+}
+
+/// What one generation looked like.
+#[derive(Clone, Debug, PartialEq)]
+pub struct GenerationReport {
+    /// 1 for the initial population.
+    pub generation: usize,
+    /// The best individual so far.
+    pub best: Candidate,
+    /// Mean fitness of the population.
+    pub mean_fitness: f64,
+    /// Every individual's angle, in population order.
+    pub angles_deg: Vec<f64>,
+    /// Every individual's fitness, same order.
+    pub fitnesses: Vec<f64>,
+    /// Fitness evaluations so far.
+    pub evaluations: usize,
+}
+
+/// The compact per-generation record kept in an [`Estimate`].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct GenerationSummary {
+    /// Generation number.
+    pub generation: usize,
+    /// Best angle.
+    pub best_angle_deg: f64,
+    /// Best fitness.
+    pub best_fitness: f64,
+    /// Mean fitness.
+    pub mean_fitness: f64,
+}
+
+/// The result.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Estimate {
+    /// CCW angle of the test object relative to the reference, in [0, 360) (or [0, 360/k) when folding).
+    pub angle_deg: f64,
+    /// Final fitness in [0, 1].
+    pub fitness: f64,
+    /// How sure the method is that this angle (up to symmetry) is right, in [0, 1].
+    pub confidence: f64,
+    /// Rotational symmetry order of the reference: 1 none, k k-fold, 0 circular.
+    pub symmetry_order: u32,
+    /// Every angle that fits equally well (the estimate plus its symmetric copies), ascending.
+    pub equivalent_angles_deg: Vec<f64>,
+    /// True when more than one angle fits (symmetry, or a second distinct angle nearly as fit).
+    pub ambiguous: bool,
+    /// Scale test / reference.
+    pub scale: f64,
+    /// Shift of the reference centroid in working pixels (x, y).
+    pub shift: (f64, f64),
+    /// Generations run.
+    pub generations: usize,
+    /// Fitness evaluations (including refinement iterations).
+    pub evaluations: usize,
+    /// The mode that produced it.
+    pub mode: Mode,
+    /// Best and mean fitness per generation.
+    pub history: Vec<GenerationSummary>,
+}
+
+enum Engine {
+    Paper { fitness: OverlapFitness, ga: PaperGa },
+    Robust { problem: Box<Problem>, ga: RobustGa },
+    Exhaustive { problem: Box<Problem>, search: Exhaustive },
+    Moments { angle: f64, fitness: OverlapFitness, done: bool },
+}
+
+/// A steppable estimate: each [`Evolution::step`] runs one generation and reports it; [`Evolution::finish`]
+/// runs what is left, refines and returns the [`Estimate`].
+pub struct Evolution {
+    engine: Engine,
+    rng: Pcg64Mcg,
+    options: Options,
+    reference: Silhouette,
+    test: Silhouette,
+    /// Silhouettes at the refinement resolution when it is finer than the working one.
+    history: Vec<GenerationSummary>,
+    generations: usize,
+    started: bool,
+    limit: usize,
+    extra_evaluations: usize,
+}
+
+impl Evolution {
+    /// Segments both images and prepares the search.
+    pub fn new(reference: &RgbaImage, test: &RgbaImage, options: &Options) -> Result<Self> {
+        options.validate()?;
+        for img in [reference, test] {
+            check_dimensions(img.width(), img.height(), options.max_pixels)?;
+        }
+        let (rp, tp) = (ColorPlanes::from_rgba(reference), ColorPlanes::from_rgba(test));
+        let r = Silhouette::from_planes(&rp.resized_to_fit(options.working_size), options.thresholds)?;
+        let t = Silhouette::from_planes(&tp.resized_to_fit(options.working_size), options.thresholds)?;
+        if (r.width(), r.height()) != (t.width(), t.height()) {
+            // Different frames: bring the test to the reference's working frame so that pixels are comparable.
+            let t = Silhouette::from_planes(&tp.resized(r.width(), r.height()), options.thresholds)?;
+            return Self::prepare(r, t, Some((&rp, &tp)), options);
+        }
+        Self::prepare(r, t, Some((&rp, &tp)), options)
+    }
+
+    /// Prepares the search from silhouettes that are already segmented (same frame size).
+    pub fn from_silhouettes(reference: Silhouette, test: Silhouette, options: &Options) -> Result<Self> {
+        options.validate()?;
+        if (reference.width(), reference.height()) != (test.width(), test.height()) {
+            return Err(Error::BadPixels(format!(
+                "reference is {} x {} but test is {} x {}: silhouettes must share a frame",
+                reference.width(),
+                reference.height(),
+                test.width(),
+                test.height()
+            )));
+        }
+        Self::prepare(reference, test, None, options)
+    }
+
+    fn prepare(
+        reference: Silhouette,
+        test: Silhouette,
+        planes: Option<(&ColorPlanes, &ColorPlanes)>,
+        options: &Options,
+    ) -> Result<Self> {
+        let mut rng = Pcg64Mcg::seed_from_u64(options.seed);
+        let limit = options.generation_limit();
+        let fine = |planes: Option<(&ColorPlanes, &ColorPlanes)>| -> Result<Option<(Silhouette, Silhouette)>> {
+            let Some((rp, tp)) = planes else { return Ok(None) };
+            let long = rp.width.max(rp.height);
+            if long <= reference.width().max(reference.height()) {
+                return Ok(None);
+            }
+            let rf = rp.resized_to_fit(options.refine_size);
+            let tf = tp.resized(rf.width, rf.height);
+            // A finer level that fails to segment is not fatal: refine at the working level instead.
+            match (
+                Silhouette::from_planes(&rf, options.thresholds),
+                Silhouette::from_planes(&tf, options.thresholds),
+            ) {
+                (Ok(a), Ok(b)) => Ok(Some((a, b))),
+                _ => Ok(None),
+            }
+        };
+        let problem = |fine: Option<(Silhouette, Silhouette)>| {
+            Box::new(Problem::new(&reference, &test, fine.as_ref().map(|(a, b)| (a, b))))
+        };
+        let engine = match options.mode {
+            Mode::Paper => {
+                let fitness = OverlapFitness::new(reference.clone(), test.clone());
+                let ga = PaperGa::new(&fitness, options.population(), &mut rng);
+                Engine::Paper { fitness, ga }
+            }
+            Mode::Robust => {
+                let problem = problem(fine(planes)?);
+                let ga = RobustGa::new(&problem, options.population(), &mut rng);
+                Engine::Robust { problem, ga }
+            }
+            Mode::Exhaustive => Engine::Exhaustive { problem: problem(fine(planes)?), search: Exhaustive::new() },
+            Mode::Moments => Engine::Moments {
+                angle: moments_angle(&reference, &test),
+                fitness: OverlapFitness::new(reference.clone(), test.clone()),
+                done: false,
+            },
+        };
+        Ok(Evolution {
+            engine,
+            rng,
+            options: options.clone(),
+            reference,
+            test,
+            history: Vec::new(),
+            generations: 0,
+            started: false,
+            limit,
+            extra_evaluations: 0,
+        })
+    }
+
+    /// The working-frame reference silhouette.
+    pub fn reference(&self) -> &Silhouette {
+        &self.reference
+    }
+    /// The working-frame test silhouette.
+    pub fn test(&self) -> &Silhouette {
+        &self.test
+    }
+    /// Generations reported so far.
+    pub fn generation(&self) -> usize {
+        self.generations
+    }
+
+    /// True when no further generation will run.
+    pub fn is_done(&self) -> bool {
+        if !self.started {
+            return false;
+        }
+        match &self.engine {
+            Engine::Paper { .. } => self.generations >= self.limit,
+            Engine::Robust { ga, .. } => self.generations >= self.limit || ga.converged(),
+            Engine::Exhaustive { search, .. } => search.done(),
+            Engine::Moments { done, .. } => *done,
+        }
+    }
+
+    /// Runs one generation and reports it; `None` once the search is done.
+    pub fn step(&mut self) -> Option<GenerationReport> {
+        if self.is_done() {
+            return None;
+        }
+        let first = !self.started;
+        self.started = true;
+        let report = match &mut self.engine {
+            Engine::Paper { fitness, ga } => {
+                if !first {
+                    ga.breed(fitness, &mut self.rng);
+                }
+                let pop = ga.population();
+                let best = ga.best();
+                report(
+                    ga.generation(),
+                    Candidate {
+                        angle_deg: best.chromosome.angle_deg(),
+                        fitness: best.fitness,
+                        scale: 1.0,
+                        shift: centroid_shift(fitness.reference(), fitness.test()),
+                    },
+                    pop.iter().map(|i| (i.chromosome.angle_deg(), i.fitness)),
+                    ga.evaluations(),
+                )
+            }
+            Engine::Robust { problem, ga } => {
+                if !first {
+                    ga.step(problem, &mut self.rng);
+                }
+                let best = ga.best();
+                report(
+                    ga.generation(),
+                    candidate(&best.genes, best.fitness),
+                    ga.population().iter().map(|m| (m.genes[0], m.fitness)),
+                    ga.evaluations(),
+                )
+            }
+            Engine::Exhaustive { problem, search } => {
+                search.step(problem, 36);
+                let (g, f) = search
+                    .grid
+                    .iter()
+                    .copied()
+                    .max_by(|a, b| a.1.total_cmp(&b.1))
+                    .unwrap_or((problem.init, 0.0));
+                report(
+                    self.generations + 1,
+                    candidate(&g, f),
+                    search.grid.iter().map(|(g, f)| (g[0], *f)),
+                    search.grid.len(),
+                )
+            }
+            Engine::Moments { angle, fitness, done } => {
+                *done = true;
+                let f = fitness.evaluate(*angle);
+                let c = Candidate {
+                    angle_deg: *angle,
+                    fitness: f,
+                    scale: 1.0,
+                    shift: centroid_shift(fitness.reference(), fitness.test()),
+                };
+                report(1, c, std::iter::once((*angle, f)), 1)
+            }
+        };
+        self.generations += 1;
+        self.history.push(GenerationSummary {
+            generation: report.generation,
+            best_angle_deg: report.best.angle_deg,
+            best_fitness: report.best.fitness,
+            mean_fitness: report.mean_fitness,
+        });
+        Some(report)
+    }
+
+    /// Runs the remaining generations, refines (robust and exhaustive modes) and returns the estimate.
+    pub fn finish(mut self) -> Estimate {
+        while self.step().is_some() {}
+        let symmetry = detect_symmetry(&self.reference);
+        let (best, second, evaluations) = match &self.engine {
+            Engine::Paper { ga, fitness } => {
+                let best = ga.best();
+                let c = Candidate {
+                    angle_deg: best.chromosome.angle_deg(),
+                    fitness: best.fitness,
+                    scale: 1.0,
+                    shift: centroid_shift(fitness.reference(), fitness.test()),
+                };
+                let second = ga
+                    .population()
+                    .iter()
+                    .filter(|i| !symmetry.equivalent(i.chromosome.angle_deg(), c.angle_deg, 10.0))
+                    .map(|i| i.fitness)
+                    .fold(0.0, f64::max);
+                (c, second, ga.evaluations())
+            }
+            Engine::Robust { problem, ga } => {
+                let leaders: Vec<Genes> = ga.leaders(3, 20.0).iter().map(|m| m.genes).collect();
+                let (c, second, ev) = refine_leaders(problem, &leaders, &symmetry);
+                (c, second, ga.evaluations() + ev)
+            }
+            Engine::Exhaustive { problem, search } => {
+                let leaders: Vec<Genes> = search.peaks(3).iter().map(|p| p.0).collect();
+                let (c, second, ev) = refine_leaders(problem, &leaders, &symmetry);
+                (c, second, search.grid.len() + ev)
+            }
+            Engine::Moments { angle, fitness, .. } => {
+                let f = fitness.evaluate(*angle);
+                let flipped = fitness.evaluate(wrap_deg(angle + 180.0));
+                let c = Candidate {
+                    angle_deg: *angle,
+                    fitness: f,
+                    scale: 1.0,
+                    shift: centroid_shift(fitness.reference(), fitness.test()),
+                };
+                (c, if symmetry.order == 1 { flipped } else { 0.0 }, 2)
+            }
+        };
+        let confidence = (best.fitness.clamp(0.0, 1.0) * ((best.fitness - second) / 0.1).clamp(0.0, 1.0)).clamp(0.0, 1.0);
+        let equivalent = symmetry.equivalents(best.angle_deg);
+        let ambiguous = symmetry.order != 1 || best.fitness - second < 0.02;
+        let mut angle = best.angle_deg;
+        if self.options.fold_symmetry && symmetry.order >= 2 {
+            angle = angle.rem_euclid(360.0 / symmetry.order as f64);
+        }
+        Estimate {
+            angle_deg: angle,
+            fitness: best.fitness,
+            confidence,
+            symmetry_order: symmetry.order,
+            equivalent_angles_deg: equivalent,
+            ambiguous,
+            scale: best.scale,
+            shift: best.shift,
+            generations: self.generations,
+            evaluations: evaluations + self.extra_evaluations,
+            mode: self.options.mode,
+            history: self.history,
+        }
+    }
+}
+
+impl Iterator for Evolution {
+    type Item = GenerationReport;
+    fn next(&mut self) -> Option<GenerationReport> {
+        self.step()
+    }
+}
+
+fn report(
+    generation: usize,
+    best: Candidate,
+    members: impl Iterator<Item = (f64, f64)>,
+    evaluations: usize,
+) -> GenerationReport {
+    let (angles_deg, fitnesses): (Vec<f64>, Vec<f64>) = members.map(|(a, f)| (wrap_deg(a), f)).unzip();
+    let mean_fitness = fitnesses.iter().sum::<f64>() / fitnesses.len().max(1) as f64;
+    GenerationReport { generation, best, mean_fitness, angles_deg, fitnesses, evaluations }
+}
+
+fn candidate(g: &Genes, fitness: f64) -> Candidate {
+    Candidate { angle_deg: wrap_deg(g[0]), fitness, scale: g[1].exp(), shift: (g[2], g[3]) }
+}
+
+fn centroid_shift(r: &Silhouette, t: &Silhouette) -> (f64, f64) {
+    (t.centroid().0 - r.centroid().0, t.centroid().1 - r.centroid().1)
+}
+
+/// Polishes each leader on the signed distance at the working level, keeps the best, refines it on the soft
+/// masks at the refinement level. Returns the best candidate, the best non-equivalent rival's score, and the
+/// number of evaluations spent.
+fn refine_leaders(problem: &Problem, leaders: &[Genes], symmetry: &Symmetry) -> (Candidate, f64, usize) {
+    let mut polished: Vec<(Genes, f64)> = leaders.iter().map(|g| problem.polish(g)).collect();
+    polished.sort_by(|a, b| b.1.total_cmp(&a.1));
+    let Some(&(g, _)) = polished.first() else {
+        return (candidate(&problem.init, 0.0), 0.0, 0);
+    };
+    let fine = problem.fine.refine(&g, 10);
+    let (s_fine, s_g) = (problem.work.score(&fine), problem.work.score(&g));
+    // The soft refinement is trusted unless it clearly made the working-level agreement worse.
+    let (g, score) = if s_fine >= s_g - 0.02 { (fine, s_fine) } else { (g, s_g) };
+    let second = polished
+        .iter()
+        .skip(1)
+        .filter(|(o, _)| !symmetry.equivalent(o[0], g[0], 10.0))
+        .map(|p| p.1)
+        .fold(0.0, f64::max);
+    let evaluations = leaders.len() * 13 + 2 * 11;
+    (candidate(&g, score), second, evaluations)
+}
+
+/// The reference's rotational symmetry, detected from its self-similarity.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Symmetry {
+    /// 1 none, k k-fold, 0 circular.
+    pub order: u32,
+}
+
+impl Symmetry {
+    /// Whether angles `a` and `b` are the same up to the symmetry, within `tol` degrees.
+    pub fn equivalent(&self, a: f64, b: f64, tol: f64) -> bool {
+        match self.order {
+            0 => true,
+            k => angle_error(a, b, 360.0 / k as f64) <= tol,
+        }
+    }
+
+    /// The symmetric copies of `angle`, ascending (just `angle` for order 1 and 0).
+    pub fn equivalents(&self, angle: f64) -> Vec<f64> {
+        let k = self.order.max(1);
+        let mut v: Vec<f64> = (0..k).map(|j| wrap_deg(angle + 360.0 * j as f64 / k as f64)).collect();
+        v.sort_by(f64::total_cmp);
+        v
+    }
+}
+
+/// Self-similarity score above which a rotation of the reference counts as "fits equally well".
+const SYMMETRY_SCORE: f64 = 0.80;
+
+/// Detects k-fold symmetry (k ≤ 12) or circularity: the reference is matched against itself rotated by 360/k
+/// (with a small local search, since real objects are only nearly symmetric) using the robust fitness.
+pub fn detect_symmetry(reference: &Silhouette) -> Symmetry {
+    let soft = Field { width: reference.width(), height: reference.height(), data: reference.soft().to_vec() };
+    let soft = if soft.width.max(soft.height) >= 64 { soft.halved() } else { soft };
+    let factor = soft.width as f64 / reference.width() as f64;
+    let level = Level::new(&soft, &soft, reference.centroid(), factor, 2.0, 240, 2.0);
+    let fits = |angle: f64| {
+        let g = [angle, 0.0, 0.0, 0.0];
+        let g = level.refine(&g, 6);
+        // Only a rotation close to the nominal one counts.
+        angle_error(g[0], angle, 360.0) < 4.0 && level.score(&g) >= SYMMETRY_SCORE
+    };
+    if [13.0, 47.0, 101.0, 163.0].iter().all(|&a| fits(a)) {
+        return Symmetry { order: 0 };
+    }
+    for k in (2..=12u32).rev() {
+        if fits(360.0 / k as f64) {
+            return Symmetry { order: k };
+        }
+    }
+    Symmetry { order: 1 }
+}
+
+/// Convenience: estimate in one call.
+pub fn estimate(reference: &RgbaImage, test: &RgbaImage, options: &Options) -> Result<Estimate> {
+    Ok(Evolution::new(reference, test, options)?.finish())
+}

@@ -1,0 +1,524 @@
+//! Robust mode: a real-coded genetic algorithm over the full in-plane pose (angle, log-scale, shift), with
+//! niching by deterministic crowding so that every plausible angle keeps its own sub-population, a self-adapting
+//! mutation step, a coarse-to-fine pyramid and a final Gauss–Newton refinement of the best niches.
+//!
+//! The fitness is a truncated signed-distance match: reference points on a band around the boundary must land
+//! where the test's signed distance equals their own. It is smooth (bilinear), sub-pixel (the signed distance is
+//! refined from the anti-aliased soft mask), and robust to occlusion (a hidden part of the boundary costs a
+//! bounded amount, and the shift is searched rather than taken from centroids).
+
+use crate::field::{signed_distance, Field};
+use crate::geometry::{angle_error, wrap_deg};
+use crate::paper::below;
+use crate::silhouette::Silhouette;
+use rand_core::Rng;
+
+/// Genes of one robust individual, in the working frame: angle (degrees, CCW), ln(scale), shift x, shift y (px).
+pub type Genes = [f64; 4];
+
+/// One level of the pyramid for the signed-distance fitness.
+#[derive(Clone, Debug)]
+pub struct Level {
+    /// Pixels of this level per working pixel.
+    factor: f64,
+    /// Reference pivot (its centroid) in this level's pixels.
+    pivot: (f32, f32),
+    /// The test's signed distance field.
+    test_sdf: Field,
+    /// Reference band points: offset from the pivot (x, y) and their own signed distance.
+    points: Vec<[f32; 3]>,
+    /// Truncation of the squared residual, in this level's pixels.
+    tau: f32,
+}
+
+/// Cap of the signed distance fields (level pixels): beyond it every mismatch costs the same.
+const SDF_CAP: f32 = 8.0;
+
+impl Level {
+    /// Builds a level from two soft masks of the same resolution.
+    pub fn new(
+        ref_soft: &Field,
+        test_soft: &Field,
+        pivot: (f64, f64),
+        factor: f64,
+        band: f32,
+        max_points: usize,
+        tau: f32,
+    ) -> Self {
+        let ref_sdf = signed_distance(&ref_soft.data, ref_soft.width, ref_soft.height, SDF_CAP);
+        let test_sdf = signed_distance(&test_soft.data, test_soft.width, test_soft.height, SDF_CAP);
+        let pivot = ((pivot.0 * factor) as f32, (pivot.1 * factor) as f32);
+        let all: Vec<[f32; 3]> = ref_sdf
+            .data
+            .iter()
+            .enumerate()
+            .filter(|(_, &d)| d.abs() <= band)
+            .map(|(i, &d)| {
+                let x = (i % ref_sdf.width) as f32 + 0.5 - pivot.0;
+                let y = (i / ref_sdf.width) as f32 + 0.5 - pivot.1;
+                [x, y, d]
+            })
+            .collect();
+        // An even, deterministic subsample keeps the cost of one evaluation bounded.
+        let stride = all.len().div_ceil(max_points.max(1)).max(1);
+        let points = all.into_iter().step_by(stride).collect();
+        Level { factor, pivot, test_sdf, points, tau }
+    }
+
+    /// The transform coefficients for `g` at this level: (a, b, tx, ty) with x' = tx + a·u + b·v,
+    /// y' = ty − b·u + a·v (CCW on screen).
+    #[inline]
+    fn coefficients(&self, g: &Genes) -> (f32, f32, f32, f32) {
+        let (s, c) = g[0].to_radians().sin_cos();
+        let k = g[1].exp();
+        let f = self.factor;
+        ((c * k) as f32, (s * k) as f32, (self.pivot.0 as f64 + f * g[2]) as f32, (self.pivot.1 as f64 + f * g[3]) as f32)
+    }
+
+    /// Fitness in [0, 1]: 1 − mean truncated squared signed-distance residual / τ².
+    pub fn score(&self, g: &Genes) -> f64 {
+        let (a, b, tx, ty) = self.coefficients(g);
+        let t2 = self.tau * self.tau;
+        let mut sum = 0f32;
+        for p in &self.points {
+            let x = tx + a * p[0] + b * p[1];
+            let y = ty - b * p[0] + a * p[1];
+            let d = self.test_sdf.sample(x, y) - p[2];
+            sum += (d * d).min(t2);
+        }
+        1.0 - (sum / (self.points.len() as f32 * t2)) as f64
+    }
+
+    /// Gauss–Newton (Levenberg–Marquardt damped) on the signed-distance residuals with Tukey weights,
+    /// `iterations` steps. Returns the refined genes.
+    pub fn refine(&self, g: &Genes, iterations: usize) -> Genes {
+        let f = self.factor;
+        let c = self.tau as f64;
+        gauss_newton(g, iterations, |g| {
+            let (a, b, tx, ty) = self.coefficients(g);
+            let mut acc = Normal::default();
+            for p in &self.points {
+                let (qx, qy) = (a * p[0] + b * p[1], -b * p[0] + a * p[1]);
+                let (v, gx, gy) = self.test_sdf.sample_grad(tx + qx, ty + qy);
+                let r = (v - p[2]) as f64;
+                // Tukey's biweight: points beyond c (occluded or clutter) do not pull.
+                let u = r / c;
+                let w = if u.abs() < 1.0 { (1.0 - u * u).powi(2) } else { 0.0 };
+                let (gx, gy) = (gx as f64, gy as f64);
+                let (qx, qy) = (qx as f64, qy as f64);
+                // d q / d θ(rad) = (qy, −qx); d q / d ln s = q; d / d shift = f.
+                let j = [(gx * qy - gy * qx).to_radians_inv(), gx * qx + gy * qy, gx * f, gy * f];
+                acc.add(&j, r, w, (r * r).min(c * c));
+            }
+            acc
+        })
+    }
+}
+
+/// Degrees ↔ radians helper for Jacobian columns (the angle gene is in degrees).
+trait DegJacobian {
+    fn to_radians_inv(self) -> f64;
+}
+impl DegJacobian for f64 {
+    /// d/dθ° = d/dθrad · π/180.
+    #[inline]
+    fn to_radians_inv(self) -> f64 {
+        self * std::f64::consts::PI / 180.0
+    }
+}
+
+/// Normal equations accumulator for a 4-parameter robust least-squares step.
+#[derive(Default)]
+struct Normal {
+    jtj: [[f64; 4]; 4],
+    jtr: [f64; 4],
+    cost: f64,
+}
+
+impl Normal {
+    #[inline]
+    fn add(&mut self, j: &[f64; 4], r: f64, w: f64, cost: f64) {
+        for a in 0..4 {
+            self.jtr[a] += w * j[a] * r;
+            for b in a..4 {
+                self.jtj[a][b] += w * j[a] * j[b];
+            }
+        }
+        self.cost += cost;
+    }
+}
+
+/// Levenberg–Marquardt loop over a function that linearises the problem at `g`.
+fn gauss_newton(g: &Genes, iterations: usize, linearise: impl Fn(&Genes) -> Normal) -> Genes {
+    let mut cur = *g;
+    let mut n = linearise(&cur);
+    let mut lambda = 1e-3;
+    for _ in 0..iterations {
+        let mut m = n.jtj;
+        for a in 0..4 {
+            for b in 0..a {
+                m[a][b] = m[b][a];
+            }
+            m[a][a] *= 1.0 + lambda;
+            m[a][a] += 1e-9;
+        }
+        let Some(delta) = solve4(m, n.jtr.map(|v| -v)) else { break };
+        let mut next = cur;
+        for a in 0..4 {
+            next[a] += delta[a];
+        }
+        next[1] = next[1].clamp(LN_SCALE_RANGE.0, LN_SCALE_RANGE.1);
+        let nn = linearise(&next);
+        if nn.cost <= n.cost {
+            cur = next;
+            n = nn;
+            lambda = (lambda * 0.3).max(1e-7);
+            if delta[0].abs() < 1e-5 && delta[2].abs() < 1e-5 && delta[3].abs() < 1e-5 {
+                break;
+            }
+        } else {
+            lambda *= 10.0;
+            if lambda > 1e4 {
+                break;
+            }
+        }
+    }
+    cur
+}
+
+/// Solves a 4×4 linear system by Gaussian elimination with partial pivoting.
+fn solve4(mut m: [[f64; 4]; 4], mut b: [f64; 4]) -> Option<[f64; 4]> {
+    for col in 0..4 {
+        let piv = (col..4).max_by(|&i, &j| m[i][col].abs().total_cmp(&m[j][col].abs()))?;
+        if m[piv][col].abs() < 1e-12 {
+            return None;
+        }
+        m.swap(col, piv);
+        b.swap(col, piv);
+        for row in col + 1..4 {
+            let f = m[row][col] / m[col][col];
+            for k in col..4 {
+                m[row][k] -= f * m[col][k];
+            }
+            b[row] -= f * b[col];
+        }
+    }
+    let mut x = [0f64; 4];
+    for row in (0..4).rev() {
+        let s: f64 = (row + 1..4).map(|k| m[row][k] * x[k]).sum();
+        x[row] = (b[row] - s) / m[row][row];
+    }
+    x.iter().all(|v| v.is_finite()).then_some(x)
+}
+
+/// The soft-mask level for the final sub-pixel refinement: intensity alignment of blurred anti-aliased masks.
+#[derive(Clone, Debug)]
+pub struct SoftLevel {
+    factor: f64,
+    pivot: (f32, f32),
+    /// Blurred test soft masks, coarse blur first.
+    test: Vec<Field>,
+    /// Per blur: reference band points (offset x, y, reference value).
+    points: Vec<Vec<[f32; 3]>>,
+}
+
+impl SoftLevel {
+    /// Builds the level from the two soft masks at the refinement resolution.
+    pub fn new(ref_soft: &Field, test_soft: &Field, pivot: (f64, f64), factor: f64) -> Self {
+        let pivot = ((pivot.0 * factor) as f32, (pivot.1 * factor) as f32);
+        let mut test = Vec::new();
+        let mut points = Vec::new();
+        for passes in [2usize, 1] {
+            let r = ref_soft.blurred(passes);
+            test.push(test_soft.blurred(passes));
+            points.push(
+                r.data
+                    .iter()
+                    .enumerate()
+                    .filter(|(_, &v)| v > 0.01 && v < 0.99)
+                    .map(|(i, &v)| {
+                        [(i % r.width) as f32 + 0.5 - pivot.0, (i / r.width) as f32 + 0.5 - pivot.1, v]
+                    })
+                    .collect(),
+            );
+        }
+        SoftLevel { factor, pivot, test, points }
+    }
+
+    /// Refines `g` by Gauss–Newton on the blurred soft masks, coarse blur then fine blur.
+    pub fn refine(&self, g: &Genes, iterations: usize) -> Genes {
+        let f = self.factor;
+        let mut cur = *g;
+        for (test, points) in self.test.iter().zip(&self.points) {
+            cur = gauss_newton(&cur, iterations, |g| {
+                let (s, c) = g[0].to_radians().sin_cos();
+                let k = g[1].exp();
+                let (a, b) = (c * k, s * k);
+                let (tx, ty) = (self.pivot.0 as f64 + f * g[2], self.pivot.1 as f64 + f * g[3]);
+                let mut acc = Normal::default();
+                for p in points {
+                    let (u, v) = (p[0] as f64, p[1] as f64);
+                    let (qx, qy) = (a * u + b * v, -b * u + a * v);
+                    let (val, gx, gy) = test.sample_grad((tx + qx) as f32, (ty + qy) as f32);
+                    let r = (val - p[2]) as f64;
+                    // Cauchy weights: a hidden (occluded) part disagrees by ~0.5 and is down-weighted.
+                    let w = 1.0 / (1.0 + (r / 0.25).powi(2));
+                    let (gx, gy) = (gx as f64, gy as f64);
+                    let j = [(gx * qy - gy * qx).to_radians_inv(), gx * qx + gy * qy, gx * f, gy * f];
+                    acc.add(&j, r, w, 0.0625 * (1.0 + (r / 0.25).powi(2)).ln());
+                }
+                acc
+            });
+        }
+        cur
+    }
+}
+
+/// Allowed range of the log-scale gene: the test object may be 0.7× to 1.4× the reference.
+pub const LN_SCALE_RANGE: (f64, f64) = (-0.356_674_943_938_732_4, 0.336_472_236_621_212_9);
+
+/// Everything the robust search needs about a reference/test pair, precomputed once.
+#[derive(Clone, Debug)]
+pub struct Problem {
+    /// GA level (half resolution when the working frame is large enough).
+    pub coarse: Level,
+    /// Working-resolution level: Gauss–Newton on signed distance, final scoring.
+    pub work: Level,
+    /// Refinement level (up to the refine resolution).
+    pub fine: SoftLevel,
+    /// Initial genes from moments: angle 0, scale from the area ratio, shift from the centroids.
+    pub init: Genes,
+    /// Working frame size (longest side), for bounds on the shift.
+    pub frame: f64,
+}
+
+impl Problem {
+    /// Precomputes the pyramid from the working silhouettes and the (optional, larger) refinement silhouettes.
+    pub fn new(
+        reference: &Silhouette,
+        test: &Silhouette,
+        fine: Option<(&Silhouette, &Silhouette)>,
+    ) -> Self {
+        let soft = |s: &Silhouette| Field { width: s.width(), height: s.height(), data: s.soft().to_vec() };
+        let (rw, tw) = (soft(reference), soft(test));
+        let pivot = reference.centroid();
+        let frame = reference.width().max(reference.height()) as f64;
+        let work = Level::new(&rw, &tw, pivot, 1.0, 2.5, 1200, 3.0);
+        let coarse = if frame >= 64.0 {
+            let (rc, tc) = (rw.halved(), tw.halved());
+            Level::new(&rc, &tc, pivot, rc.width as f64 / rw.width as f64, 2.0, 240, 2.0)
+        } else {
+            Level::new(&rw, &tw, pivot, 1.0, 2.5, 240, 3.0)
+        };
+        let fine = match fine {
+            Some((r, t)) => SoftLevel::new(&soft(r), &soft(t), pivot, r.width() as f64 / reference.width() as f64),
+            None => SoftLevel::new(&rw, &tw, pivot, 1.0),
+        };
+        let (rc, tc) = (reference.centroid(), test.centroid());
+        let ln_s = (0.5 * (test.area() as f64 / reference.area() as f64).ln()).clamp(-0.2, 0.2);
+        Problem { coarse, work, fine, init: [0.0, ln_s, tc.0 - rc.0, tc.1 - rc.1], frame }
+    }
+
+    /// Full refinement of one candidate: signed-distance Gauss–Newton at the working level. Returns genes and the
+    /// working-level score.
+    pub fn polish(&self, g: &Genes) -> (Genes, f64) {
+        let r = self.work.refine(g, 12);
+        let s = self.work.score(&r);
+        let g0 = self.work.score(g);
+        if s >= g0 {
+            (r, s)
+        } else {
+            (*g, g0)
+        }
+    }
+}
+
+/// A member of the robust population.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Member {
+    /// Genes in the working frame.
+    pub genes: Genes,
+    /// Coarse-level fitness.
+    pub fitness: f64,
+}
+
+/// The robust GA's state.
+pub struct RobustGa {
+    population: Vec<Member>,
+    sigma: Genes,
+    generation: usize,
+    evaluations: usize,
+    best_history: Vec<f64>,
+}
+
+const SIGMA_MIN: Genes = [0.02, 2e-4, 0.01, 0.01];
+const SIGMA_MAX: Genes = [30.0, 0.08, 3.0, 3.0];
+
+impl RobustGa {
+    /// Stratified initialisation: angles evenly spread over the circle with a random offset inside each stratum,
+    /// scale and shift from the moments with a little noise.
+    pub fn new(problem: &Problem, size: usize, rng: &mut impl Rng) -> Self {
+        let population = (0..size)
+            .map(|i| {
+                let mut g = problem.init;
+                g[0] = 360.0 * (i as f64 + uniform(rng)) / size as f64;
+                g[1] += 0.02 * normal(rng);
+                g[2] += 0.7 * normal(rng);
+                g[3] += 0.7 * normal(rng);
+                clamp_genes(&mut g, problem);
+                Member { genes: g, fitness: problem.coarse.score(&g) }
+            })
+            .collect();
+        let sigma = [180.0 / size as f64, 0.02, 0.8, 0.8];
+        let mut ga = RobustGa { population, sigma, generation: 1, evaluations: size, best_history: Vec::new() };
+        ga.best_history.push(ga.best().fitness);
+        ga
+    }
+
+    /// One generation: random pairing, crossover (blend within a niche; across niches only the pose genes are
+    /// exchanged, the angles stay), Gaussian mutation with the adaptive step, and deterministic crowding — each
+    /// child competes with the parent it resembles most and replaces it only when fitter, so every niche keeps
+    /// its best member (elitism per niche) and no single basin takes over the population.
+    pub fn step(&mut self, problem: &Problem, rng: &mut impl Rng) {
+        let n = self.population.len();
+        let mut order: Vec<usize> = (0..n).collect();
+        for i in (1..n).rev() {
+            order.swap(i, below(rng, i + 1));
+        }
+        let mut replaced = 0usize;
+        for pair in order.chunks_exact(2) {
+            let (p1, p2) = (self.population[pair[0]], self.population[pair[1]]);
+            let (mut c1, mut c2) = (p1.genes, p2.genes);
+            let near = angle_error(p1.genes[0], p2.genes[0], 360.0) < 30.0;
+            let u = -0.25 + 1.5 * uniform(rng);
+            for k in 0..4 {
+                if k == 0 && !near {
+                    continue;
+                }
+                let d = if k == 0 { signed_diff(p2.genes[0], p1.genes[0]) } else { p2.genes[k] - p1.genes[k] };
+                c1[k] = p1.genes[k] + u * d;
+                c2[k] = p2.genes[k] - u * d;
+            }
+            for c in [&mut c1, &mut c2] {
+                for k in 0..4 {
+                    c[k] += self.sigma[k] * normal(rng);
+                }
+                clamp_genes(c, problem);
+            }
+            let m1 = Member { genes: c1, fitness: problem.coarse.score(&c1) };
+            let m2 = Member { genes: c2, fitness: problem.coarse.score(&c2) };
+            self.evaluations += 2;
+            let d = |a: &Genes, b: &Genes| angle_error(a[0], b[0], 360.0);
+            let (first, second) = if d(&p1.genes, &c1) + d(&p2.genes, &c2) <= d(&p1.genes, &c2) + d(&p2.genes, &c1) {
+                ((pair[0], m1), (pair[1], m2))
+            } else {
+                ((pair[0], m2), (pair[1], m1))
+            };
+            for (slot, child) in [first, second] {
+                if child.fitness > self.population[slot].fitness {
+                    self.population[slot] = child;
+                    replaced += 1;
+                }
+            }
+        }
+        // Rechenberg's 1/5 success rule, per generation.
+        let rate = replaced as f64 / n as f64;
+        let factor = if rate > 0.2 { 1.15 } else { 0.8 };
+        for k in 0..4 {
+            self.sigma[k] = (self.sigma[k] * factor).clamp(SIGMA_MIN[k], SIGMA_MAX[k]);
+        }
+        self.generation += 1;
+        self.best_history.push(self.best().fitness);
+    }
+
+    /// True once the best fitness has stalled and the angle step has become small.
+    pub fn converged(&self) -> bool {
+        let h = &self.best_history;
+        h.len() > 12 && h[h.len() - 1] - h[h.len() - 7] < 1e-4 && self.sigma[0] < 0.5
+    }
+
+    /// The members.
+    pub fn population(&self) -> &[Member] {
+        &self.population
+    }
+    /// The fittest member.
+    pub fn best(&self) -> Member {
+        *self.population.iter().max_by(|a, b| a.fitness.total_cmp(&b.fitness)).unwrap_or(&self.population[0])
+    }
+    /// Generation number (1 after initialisation).
+    pub fn generation(&self) -> usize {
+        self.generation
+    }
+    /// Fitness evaluations so far.
+    pub fn evaluations(&self) -> usize {
+        self.evaluations
+    }
+
+    /// Up to `k` niche leaders: the best members whose angles are more than `apart` degrees from each other.
+    pub fn leaders(&self, k: usize, apart: f64) -> Vec<Member> {
+        let mut sorted = self.population.clone();
+        sorted.sort_by(|a, b| b.fitness.total_cmp(&a.fitness));
+        let mut out: Vec<Member> = Vec::new();
+        for m in sorted {
+            if out.iter().all(|o| angle_error(o.genes[0], m.genes[0], 360.0) > apart) {
+                out.push(m);
+                if out.len() == k {
+                    break;
+                }
+            }
+        }
+        out
+    }
+}
+
+fn clamp_genes(g: &mut Genes, problem: &Problem) {
+    g[0] = wrap_deg(g[0]);
+    g[1] = g[1].clamp(LN_SCALE_RANGE.0, LN_SCALE_RANGE.1);
+    let lim = 0.25 * problem.frame;
+    g[2] = g[2].clamp(problem.init[2] - lim, problem.init[2] + lim);
+    g[3] = g[3].clamp(problem.init[3] - lim, problem.init[3] + lim);
+}
+
+/// b − a as the short way round the circle, in (−180, 180].
+fn signed_diff(b: f64, a: f64) -> f64 {
+    let d = (b - a).rem_euclid(360.0);
+    if d > 180.0 {
+        d - 360.0
+    } else {
+        d
+    }
+}
+
+/// Uniform in [0, 1) from 53 random bits.
+pub(crate) fn uniform(rng: &mut impl Rng) -> f64 {
+    (rng.next_u64() >> 11) as f64 / (1u64 << 53) as f64
+}
+
+/// Standard normal by Box–Muller (portable: no platform math beyond ln/sqrt/cos).
+pub(crate) fn normal(rng: &mut impl Rng) -> f64 {
+    let u1 = 1.0 - uniform(rng);
+    let u2 = uniform(rng);
+    (-2.0 * u1.ln()).sqrt() * (std::f64::consts::TAU * u2).cos()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn solve4_solves() {
+        let m = [[4.0, 1.0, 0.0, 0.0], [1.0, 3.0, 0.5, 0.0], [0.0, 0.5, 2.0, 0.1], [0.0, 0.0, 0.1, 1.0]];
+        let x = [1.0, -2.0, 0.5, 3.0];
+        let b = [0, 1, 2, 3].map(|r| (0..4).map(|k| m[r][k] * x[k]).sum::<f64>());
+        let got = solve4(m, b).unwrap();
+        for k in 0..4 {
+            assert!((got[k] - x[k]).abs() < 1e-12);
+        }
+    }
+
+    #[test]
+    fn signed_diff_takes_the_short_way() {
+        assert_eq!(signed_diff(10.0, 350.0), 20.0);
+        assert_eq!(signed_diff(350.0, 10.0), -20.0);
+    }
+}

@@ -14,36 +14,44 @@ pub struct Field {
 
 impl Field {
     /// Value at continuous position (x, y).
-    #[inline]
+    #[inline(always)]
     pub fn sample(&self, x: f32, y: f32) -> f32 {
-        let (i, j, ax, ay) = self.cell(x, y);
+        let (idx, ax, ay) = self.cell(x, y);
         let w = self.width;
         let d = &self.data;
-        let top = d[j * w + i] + ax * (d[j * w + i + 1] - d[j * w + i]);
-        let bot = d[(j + 1) * w + i] + ax * (d[(j + 1) * w + i + 1] - d[(j + 1) * w + i]);
+        let (v00, v10, v01, v11) = (d[idx], d[idx + 1], d[idx + w], d[idx + w + 1]);
+        let top = v00 + ax * (v10 - v00);
+        let bot = v01 + ax * (v11 - v01);
         top + ay * (bot - top)
     }
 
     /// Value and gradient (d/dx, d/dy) of the bilinear interpolant at (x, y).
-    #[inline]
+    #[inline(always)]
     pub fn sample_grad(&self, x: f32, y: f32) -> (f32, f32, f32) {
-        let (i, j, ax, ay) = self.cell(x, y);
+        let (idx, ax, ay) = self.cell(x, y);
         let w = self.width;
         let d = &self.data;
-        let (v00, v10, v01, v11) = (d[j * w + i], d[j * w + i + 1], d[(j + 1) * w + i], d[(j + 1) * w + i + 1]);
+        let (v00, v10, v01, v11) = (d[idx], d[idx + 1], d[idx + w], d[idx + w + 1]);
         let top = v00 + ax * (v10 - v00);
         let bot = v01 + ax * (v11 - v01);
         let gx = (v10 - v00) + ay * ((v11 - v01) - (v10 - v00));
         (top + ay * (bot - top), gx, bot - top)
     }
 
-    /// Cell (i, j) and fractions for bilinear interpolation, clamped so that i + 1 and j + 1 are in range.
-    #[inline]
-    fn cell(&self, x: f32, y: f32) -> (usize, usize, f32, f32) {
-        let fx = (x - 0.5).clamp(0.0, (self.width - 1) as f32 - 1e-3);
-        let fy = (y - 0.5).clamp(0.0, (self.height - 1) as f32 - 1e-3);
-        let (i, j) = (fx as usize, fy as usize);
-        (i, j, fx - i as f32, fy - j as f32)
+    /// Index of the top-left sample of the bilinear cell and the fractions, clamped to the frame so that the
+    /// cell's right and lower neighbours exist. (Plain comparisons, not `clamp`, keep this branch-free.)
+    #[inline(always)]
+    fn cell(&self, x: f32, y: f32) -> (usize, f32, f32) {
+        let xmax = (self.width - 1) as f32 - 1e-3;
+        let ymax = (self.height - 1) as f32 - 1e-3;
+        let mut fx = x - 0.5;
+        let mut fy = y - 0.5;
+        fx = if fx > 0.0 { fx } else { 0.0 };
+        fx = if fx < xmax { fx } else { xmax };
+        fy = if fy > 0.0 { fy } else { 0.0 };
+        fy = if fy < ymax { fy } else { ymax };
+        let (i, j) = (fx as i32, fy as i32);
+        ((j as usize) * self.width + i as usize, fx - i as f32, fy - j as f32)
     }
 
     /// Separable blur with the binomial kernel [1 4 6 4 1] / 16 (σ ≈ 1 px), applied `passes` times.

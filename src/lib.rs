@@ -8,6 +8,7 @@ pub mod geometry;
 pub mod imageio;
 pub mod orientation;
 pub mod paper;
+pub mod render;
 pub mod robust;
 pub mod silhouette;
 pub mod threshold;

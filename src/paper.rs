@@ -77,7 +77,8 @@ impl OverlapFitness {
             for x in x0..=x1 {
                 // Inverse map: the test offset rotated back by −θ lands on the reference pixel to read.
                 let (u, v) = rotate_offset(c, -s, x as f64 + 0.5 - tc.0, y as f64 + 0.5 - tc.1);
-                let a = self.reference.get((rc.0 + u).floor() as i64, (rc.1 + v).floor() as i64);
+                // Offsetting before truncation is floor() for every coordinate that can be in the frame.
+                let a = self.reference.get((rc.0 + u + 4096.0) as i64 - 4096, (rc.1 + v + 4096.0) as i64 - 4096);
                 if a {
                     rotated += 1;
                     if self.test.get(x, y) {

@@ -75,18 +75,37 @@ impl Level {
         ((c * k) as f32, (s * k) as f32, (self.pivot.0 as f64 + f * g[2]) as f32, (self.pivot.1 as f64 + f * g[3]) as f32)
     }
 
+    /// Number of reference sample points.
+    pub fn len(&self) -> usize {
+        self.points.len()
+    }
+
     /// Fitness in [0, 1]: 1 − mean truncated squared signed-distance residual / τ².
     pub fn score(&self, g: &Genes) -> f64 {
         let (a, b, tx, ty) = self.coefficients(g);
         let t2 = self.tau * self.tau;
-        let mut sum = 0f32;
-        for p in &self.points {
+        let cost = |p: &[f32; 3]| {
             let x = tx + a * p[0] + b * p[1];
             let y = ty - b * p[0] + a * p[1];
             let d = self.test_sdf.sample(x, y) - p[2];
-            sum += (d * d).min(t2);
+            let d2 = d * d;
+            if d2 < t2 {
+                d2
+            } else {
+                t2
+            }
+        };
+        // Four partial sums break the dependency chain of one long accumulation.
+        let mut sum = [0f32; 4];
+        let mut chunks = self.points.chunks_exact(4);
+        for c in &mut chunks {
+            sum[0] += cost(&c[0]);
+            sum[1] += cost(&c[1]);
+            sum[2] += cost(&c[2]);
+            sum[3] += cost(&c[3]);
         }
-        1.0 - (sum / (self.points.len() as f32 * t2)) as f64
+        let total = sum[0] + sum[1] + sum[2] + sum[3] + chunks.remainder().iter().map(cost).sum::<f32>();
+        1.0 - (total / (self.points.len() as f32 * t2)) as f64
     }
 
     /// Gauss–Newton (Levenberg–Marquardt damped) on the signed-distance residuals with Tukey weights,

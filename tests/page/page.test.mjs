@@ -1,0 +1,204 @@
+// The demo page, driven in real headless Chromium against the real wasm package (pkg/, built by
+// scripts/build-wasm.sh). Run: node --test tests/page/page.test.mjs  (scripts/test.sh does).
+
+import { after, before, describe, test } from 'node:test';
+import assert from 'node:assert/strict';
+import { existsSync } from 'node:fs';
+import { basename, join } from 'node:path';
+import { ARTIFACTS, CASES, ROOT, ensureArtifacts, launchBrowser, makeBadFiles, readCases, startServer, turn } from './harness.mjs';
+
+const RUN_TIMEOUT = 120_000;
+
+let server;
+let browser;
+let bad;
+const pageErrors = [];
+
+// A plain tool case (no symmetry) and a second one for the "good run after a bad file" step.
+const cases = readCases().filter((c) => c.case_id.startsWith('tool_') && c.variant === 'plain' && c.symmetry_order === '1');
+const [caseA, caseB] = cases;
+const ref = (c) => join(CASES, c.reference_file);
+const tst = (c) => join(CASES, c.test_file);
+
+async function openPage(viewport = { width: 1280, height: 800 }) {
+  const page = await browser.context.newPage();
+  await page.setViewportSize(viewport);
+  page.on('pageerror', (err) => pageErrors.push(String(err)));
+  await page.goto(server.url);
+  await page.waitForFunction(() => document.body.dataset.wasm === 'ready', null, { timeout: 60_000 });
+  // The page loads a sample pair by itself: wait for it so it cannot race with the uploads below.
+  await page.waitForFunction(() => document.body.dataset.test, null, { timeout: 30_000 });
+  return page;
+}
+
+async function upload(page, role, path) {
+  await page.setInputFiles(`#${role}-input`, path);
+  const name = basename(path);
+  await page.waitForFunction(([r, n]) => document.body.dataset[r] === n || document.querySelector('#error').textContent, [role, name]);
+  assert.equal(await page.textContent('#error'), '', `uploading ${name} as ${role}`);
+}
+
+async function run(page, mode) {
+  await page.selectOption('#mode', mode);
+  await page.selectOption('#speed', '0');
+  await page.click('#run');
+  await page.waitForFunction(() => ['done', 'error'].includes(document.body.dataset.state) && document.querySelector('#run'), null, { timeout: RUN_TIMEOUT });
+  assert.equal(await page.textContent('#error'), '', `${mode} run reported an error`);
+  assert.equal(await page.evaluate(() => document.body.dataset.state), 'done');
+  return Number(await page.textContent('#result-angle'));
+}
+
+before(async () => {
+  assert.ok(existsSync(join(ROOT, 'pkg/ga_orient.js')), 'pkg/ is missing: run bash scripts/build-wasm.sh first');
+  assert.ok(caseA && caseB, 'no plain tool cases in ../shared/data/cases/cases.csv');
+  ensureArtifacts();
+  server = await startServer();
+  browser = await launchBrowser();
+  bad = makeBadFiles();
+});
+
+after(async () => {
+  await browser?.close();
+  server?.stop();
+  bad?.cleanup();
+});
+
+describe('demo page', () => {
+  test('robust mode: a plain tool case is estimated within 1° of the truth', { timeout: RUN_TIMEOUT }, async () => {
+    const page = await openPage();
+    await upload(page, 'reference', ref(caseA));
+    await upload(page, 'test', tst(caseA));
+    // The thresholding view is filled: both edge maps have white pixels on black.
+    for (const id of ['#reference-edges', '#test-edges']) {
+      const white = await page.$eval(id, (c) => {
+        const d = c.getContext('2d').getImageData(0, 0, c.width, c.height).data;
+        let n = 0;
+        for (let i = 0; i < d.length; i += 4) if (d[i] > 128) n++;
+        return n;
+      });
+      assert.ok(white > 10, `${id} shows an edge map (${white} white pixels)`);
+    }
+    const angle = await run(page, 'robust');
+    const truth = Number(caseA.true_angle_ccw_deg);
+    assert.ok(turn(angle, truth) <= 1, `estimated ${angle}°, true ${truth}°`);
+    assert.ok(Number(await page.textContent('#generation')) >= 1, 'the generation counter moved');
+    const chartInk = await page.$eval('#fitness-chart', (c) => {
+      const d = c.getContext('2d').getImageData(0, 0, c.width, c.height).data;
+      let n = 0;
+      for (let i = 3; i < d.length; i += 4) if (d[i]) n++;
+      return n;
+    });
+    assert.ok(chartInk > 1000, 'the fitness chart was drawn');
+    await page.screenshot({ path: join(ARTIFACTS, 'page-desktop.png') });
+    await page.screenshot({ path: join(ARTIFACTS, 'page-desktop-full.png'), fullPage: true });
+    await page.close();
+  });
+
+  test('paper mode finishes and reports an angle', { timeout: RUN_TIMEOUT }, async () => {
+    const page = await openPage({ width: 390, height: 844 });
+    await upload(page, 'reference', ref(caseA));
+    await upload(page, 'test', tst(caseA));
+    const angle = await run(page, 'paper');
+    assert.ok(Number.isFinite(angle) && angle >= 0 && angle < 360, `paper mode reported ${angle}`);
+    assert.equal(await page.textContent('#result-generations'), '100');
+    await page.screenshot({ path: join(ARTIFACTS, 'page-phone.png') });
+    await page.screenshot({ path: join(ARTIFACTS, 'page-phone-full.png'), fullPage: true });
+    await page.close();
+  });
+
+  test('bad files show #error and a following good run still works', { timeout: RUN_TIMEOUT }, async () => {
+    const page = await openPage();
+    await upload(page, 'reference', ref(caseB));
+    for (const [kind, path] of Object.entries(bad.files)) {
+      await page.evaluate(() => { document.querySelector('#error').textContent = ''; });
+      await page.setInputFiles('#test-input', path);
+      await page.waitForFunction(() => document.querySelector('#error').textContent !== '', null, { timeout: 30_000 });
+      const message = await page.textContent('#error');
+      assert.equal(await page.evaluate(() => document.body.dataset.state), 'error', kind);
+      assert.ok(message.length > 10, `${kind}: ${message}`);
+      if (kind === 'huge') assert.match(message, /large|megapixel|limit/i);
+      if (kind === 'blank') assert.match(message, /object/i);
+      if (kind === 'text') await page.screenshot({ path: join(ARTIFACTS, 'page-error.png') });
+    }
+    await upload(page, 'test', tst(caseB));
+    const angle = await run(page, 'robust');
+    assert.ok(turn(angle, Number(caseB.true_angle_ccw_deg)) <= 1, `after errors: ${angle}° vs ${caseB.true_angle_ccw_deg}°`);
+    await page.close();
+  });
+
+  test('the Worker keeps the main thread responsive during Evaluate (Fig. 3 table)', { timeout: 300_000 }, async () => {
+    const page = await openPage();
+    await page.selectOption('#mode', 'robust');
+    await page.evaluate(() => {
+      window.__ticks = [];
+      window.__timer = setInterval(() => window.__ticks.push(performance.now()), 50);
+    });
+    await page.click('#evaluate');
+    await page.waitForFunction(() => document.body.dataset.state === 'running');
+    await page.waitForFunction(() => ['done', 'error'].includes(document.body.dataset.state), null, { timeout: 280_000 });
+    assert.equal(await page.textContent('#error'), '');
+    const { ticks, gap, span } = await page.evaluate(() => {
+      clearInterval(window.__timer);
+      const t = window.__ticks;
+      let gap = 0;
+      for (let i = 1; i < t.length; i++) gap = Math.max(gap, t[i] - t[i - 1]);
+      return { ticks: t.length, gap, span: t[t.length - 1] - t[0] };
+    });
+    assert.ok(ticks >= 5, `timer fired ${ticks} times over ${span.toFixed(0)} ms`);
+    assert.ok(gap < 400, `longest gap between timer ticks ${gap.toFixed(0)} ms`);
+    const rows = await page.$$eval('#eval-table tbody tr', (trs) => trs.map((tr) => [...tr.children].map((td) => td.textContent)));
+    assert.equal(rows.length, 6);
+    assert.deepEqual(rows.map((r) => Number(r[1])), [320, 150, 330, 190, 320, 50]);
+    for (const r of rows) assert.ok(Number.isFinite(Number(r[2])), `estimated cell ${r[2]}`);
+    assert.match(await page.textContent('#eval-summary'), /°/);
+    const download = page.waitForEvent('download');
+    await page.click('#download-csv');
+    const csv = await (await download).createReadStream();
+    let text = '';
+    for await (const chunk of csv) text += chunk;
+    assert.equal(text.trim().split('\n').length, 7, 'CSV has a header and six rows');
+    await page.screenshot({ path: join(ARTIFACTS, 'page-evaluate.png'), fullPage: true });
+    await page.close();
+  });
+
+  test('make a test image: the known truth is shown next to the estimate', { timeout: RUN_TIMEOUT }, async () => {
+    const page = await openPage();
+    await page.fill('#make-angle', '123');
+    await page.click('#make-test');
+    await page.waitForFunction(() => /made here/.test(document.body.dataset.test ?? ''));
+    const angle = await run(page, 'robust');
+    assert.ok(turn(angle, 123) <= 1, `made test 123°, estimated ${angle}°`);
+    assert.match(await page.textContent('#result-truth'), /123/);
+    const download = page.waitForEvent('download');
+    await page.click('#download-json');
+    let text = '';
+    for await (const chunk of await (await download).createReadStream()) text += chunk;
+    const json = JSON.parse(text);
+    assert.equal(json.trueAngleDeg, 123);
+    assert.ok(json.generations.length >= 1 && json.estimate.angleDeg === angle || turn(json.estimate.angleDeg, angle) < 0.01);
+    await page.close();
+  });
+
+  test('live camera (fake stream) produces live estimates', { timeout: RUN_TIMEOUT }, async () => {
+    const page = await openPage();
+    await page.click('#camera');
+    await page.waitForFunction(() => document.body.dataset.camera === 'on', null, { timeout: 30_000 });
+    // The fake stream shows no tool, so its own frame becomes the reference: the live estimate then tracks it.
+    await page.waitForTimeout(500);
+    await page.click('#camera-reference');
+    await page.waitForFunction(() => document.body.dataset.reference === 'camera frame' || document.querySelector('#error').textContent);
+    assert.equal(await page.textContent('#error'), '');
+    await page.waitForFunction(() => Number(document.body.dataset.liveCount ?? 0) >= 3, null, { timeout: 60_000 });
+    const live = Number(await page.textContent('#live-angle'));
+    assert.ok(Number.isFinite(live) && live >= 0 && live < 360, `live angle ${live}`);
+    assert.ok(Number.isFinite(Number(await page.textContent('#live-confidence'))));
+    await page.screenshot({ path: join(ARTIFACTS, 'page-camera.png') });
+    await page.click('#camera');
+    await page.waitForFunction(() => document.body.dataset.camera === 'off');
+    await page.close();
+  });
+
+  test('no uncaught errors on the page', () => {
+    assert.deepEqual(pageErrors, []);
+  });
+});

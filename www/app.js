@@ -1,0 +1,692 @@
+// The page: inputs, controls and drawing. It holds no algorithm: the Worker (www/worker.js) owns the wasm module
+// and every number shown here is one the library reported.
+
+import { drawImage, drawDial, drawChart, clear } from './draw.js';
+import { WorkerClient } from './client.js';
+
+const $ = (sel) => document.querySelector(sel);
+const MAX_BYTES = 64 * 1024 * 1024; // a file larger than this is refused before decoding
+const MAX_PIXELS = 40_000_000; // the library's own limit per image
+const SAMPLES = [
+  // The six induced angles of the paper's Fig. 3, in its order.
+  { name: 'sil_key_a', angle: 320, label: 'key' },
+  { name: 'sil_bat', angle: 150, label: 'bat' },
+  { name: 'ocv_pca_part_b', angle: 330, label: 'part' },
+  { name: 'sil_car', angle: 190, label: 'car' },
+  { name: 'sil_apple', angle: 320, label: 'apple' },
+  { name: 'ocv_stuff_pencil', angle: 50, label: 'pencil' },
+];
+
+const worker = new WorkerClient(new URL('./worker.js', import.meta.url));
+
+const state = {
+  images: { reference: null, test: null }, // { name, width, height }
+  truth: null, // true CCW angle of the current pair when known
+  truthSource: '',
+  loadToken: { reference: 0, test: 0 },
+  runToken: 0,
+  active: false, // an Estimator exists in the worker for the current pair
+  paused: false,
+  looping: false,
+  history: [],
+  lastReport: null,
+  limit: 0,
+  startedAt: 0,
+  options: null,
+  lastRun: null,
+  evalRows: [],
+  camera: null,
+};
+
+// ---------------------------------------------------------------------------------------------------------------
+// State, status and errors
+
+const STATUS = { idle: 'Ready', running: 'Running…', done: 'Done', error: 'Something went wrong' };
+function setState(s, text) {
+  document.body.dataset.state = s;
+  $('#status-text').textContent = text ?? STATUS[s];
+}
+function showError(err) {
+  const message = String(err?.message ?? err);
+  $('#error').textContent = message;
+  setState('error', 'Error — see the message above');
+}
+function clearError() {
+  $('#error').textContent = '';
+}
+
+// ---------------------------------------------------------------------------------------------------------------
+// Inputs: decode in the browser (createImageBitmap → canvas → ImageData), hand RGBA to the worker.
+
+async function decodeBlob(blob, name) {
+  if (blob.size === 0) throw new Error(`${name} is empty (0 bytes).`);
+  if (blob.size > MAX_BYTES) {
+    throw new Error(`${name} is ${(blob.size / 1048576).toFixed(0)} MB; files over ${MAX_BYTES / 1048576} MB are refused.`);
+  }
+  // The <img> load reads the header, so a huge image is refused before its pixels are decoded.
+  const url = URL.createObjectURL(blob);
+  try {
+    const img = new Image();
+    img.src = url;
+    await new Promise((resolve, reject) => {
+      img.onload = resolve;
+      img.onerror = () => reject(new Error('undecodable'));
+    });
+    const pixels = img.naturalWidth * img.naturalHeight;
+    if (pixels > MAX_PIXELS) {
+      throw new Error(`${name} is ${img.naturalWidth} × ${img.naturalHeight} = ${(pixels / 1e6).toFixed(1)} megapixels; the limit is ${MAX_PIXELS / 1e6} megapixels.`);
+    }
+    const bitmap = await createImageBitmap(blob);
+    const canvas = new OffscreenCanvas(bitmap.width, bitmap.height);
+    const g = canvas.getContext('2d', { willReadFrequently: true });
+    g.drawImage(bitmap, 0, 0);
+    bitmap.close();
+    const data = g.getImageData(0, 0, canvas.width, canvas.height);
+    return { width: data.width, height: data.height, data: data.data };
+  } catch (err) {
+    if (err.message.includes('megapixels')) throw err;
+    return null; // the browser could not decode it: let the library's decoder try (and explain)
+  } finally {
+    URL.revokeObjectURL(url);
+  }
+}
+
+function truthFromName(name) {
+  const m = /_rot(\d+(?:\.\d+)?)/.exec(name);
+  return m ? Number(m[1]) : null;
+}
+
+/** Loads a file (or fetched blob) as the reference or the test image. */
+async function loadImage(role, blob, name, { truth } = {}) {
+  const token = ++state.loadToken[role];
+  clearError();
+  setState(document.body.dataset.state === 'running' ? 'running' : 'idle', `Reading ${name}…`);
+  try {
+    const image = await decodeBlob(blob, name);
+    if (token !== state.loadToken[role]) return false;
+    let reply;
+    if (image) {
+      reply = await worker.call({ type: 'set', role, image, name }, [image.data.buffer]);
+    } else {
+      const bytes = await blob.arrayBuffer();
+      if (token !== state.loadToken[role]) return false;
+      reply = await worker.call({ type: 'decode', role, bytes, name }, [bytes]).catch((err) => {
+        throw new Error(`${name} is not an image that can be read (${err.message}).`);
+      });
+    }
+    if (token !== state.loadToken[role]) return false;
+    showThresholded(role, reply, name);
+    if (role === 'reference') {
+      state.truth = null;
+      state.truthSource = '';
+    } else {
+      const t = truth ?? truthFromName(name);
+      state.truth = Number.isFinite(t) ? t : null;
+      state.truthSource = truth != null ? 'known' : 'from the file name';
+    }
+    afterInputChange();
+    setState('idle', `Loaded ${name}`);
+    return true;
+  } catch (err) {
+    if (token === state.loadToken[role]) showError(err);
+    return false;
+  }
+}
+
+function showThresholded(role, reply, name) {
+  const { image, result } = reply;
+  drawImage($(`#${role}-original`), image);
+  drawImage($(`#${role}-edges`), { width: result.width, height: result.height, data: result.edges });
+  renderLevels($(`#${role}-levels`), result.levels);
+  state.images[role] = { name, width: image.width, height: image.height, levels: result.levels };
+  $(`#${role}-name`).textContent = `${name} · ${image.width} × ${image.height}`;
+  $(`#${role}-drop`).classList.add('loaded');
+  document.body.dataset[role] = name;
+  $('#camera-reference').disabled = !state.camera;
+}
+
+function renderLevels(el, levels) {
+  el.replaceChildren();
+  const title = document.createElement('span');
+  title.className = 'levels-title';
+  title.textContent = 'Gray-level threshold per channel (0–255):';
+  el.append(title);
+  ['r', 'g', 'b'].forEach((ch, i) => {
+    const v = levels?.[i];
+    const item = document.createElement('span');
+    item.className = `level ${ch}`;
+    const bar = document.createElement('span');
+    bar.className = 'bar';
+    if (Number.isFinite(v)) {
+      const mark = document.createElement('i');
+      mark.style.left = `${(v / 255) * 100}%`;
+      bar.append(mark);
+    }
+    item.append(ch.toUpperCase(), bar, Number.isFinite(v) ? String(Math.round(v)) : '—');
+    item.title = `${{ r: 'Red', g: 'Green', b: 'Blue' }[ch]} channel threshold`;
+    el.append(item);
+  });
+}
+
+function afterInputChange() {
+  resetRun();
+  for (const b of document.querySelectorAll('.sample')) b.setAttribute('aria-pressed', 'false');
+}
+
+async function loadSample(sample, button) {
+  const fetchBlob = async (file) => {
+    const res = await fetch(`samples/${file}`);
+    if (!res.ok) throw new Error(`could not load samples/${file} (HTTP ${res.status})`);
+    return res.blob();
+  };
+  try {
+    const [ref, test] = await Promise.all([fetchBlob(`${sample.name}.png`), fetchBlob(`${sample.name}_rot${sample.angle}.png`)]);
+    if (!(await loadImage('reference', ref, `${sample.name}.png`))) return;
+    if (!(await loadImage('test', test, `${sample.name}_rot${sample.angle}.png`, { truth: sample.angle }))) return;
+    button?.setAttribute('aria-pressed', 'true');
+  } catch (err) {
+    showError(err);
+  }
+}
+
+function setupInputs() {
+  for (const role of ['reference', 'test']) {
+    const input = $(`#${role}-input`);
+    input.addEventListener('change', () => {
+      const file = input.files?.[0];
+      if (file) loadImage(role, file, file.name);
+      input.value = '';
+    });
+    const zone = $(`#${role}-drop`);
+    zone.addEventListener('dragover', (e) => { e.preventDefault(); zone.classList.add('over'); });
+    zone.addEventListener('dragleave', () => zone.classList.remove('over'));
+    zone.addEventListener('drop', (e) => {
+      e.preventDefault();
+      zone.classList.remove('over');
+      const file = e.dataTransfer?.files?.[0];
+      if (file) loadImage(role, file, file.name);
+      else showError('Drop an image file (PNG, JPEG, BMP…).');
+    });
+    zone.querySelector('.frame').addEventListener('click', () => input.click());
+  }
+  // Dropping outside a zone must not navigate away from the page.
+  window.addEventListener('dragover', (e) => e.preventDefault());
+  window.addEventListener('drop', (e) => e.preventDefault());
+
+  const box = $('#samples');
+  for (const s of SAMPLES) {
+    const b = document.createElement('button');
+    b.type = 'button';
+    b.className = 'sample';
+    b.setAttribute('aria-pressed', 'false');
+    b.setAttribute('aria-label', `Sample ${s.label}, turned ${s.angle} degrees`);
+    const img = document.createElement('img');
+    img.src = `samples/${s.name}_rot${s.angle}.png`;
+    img.alt = '';
+    img.width = 60;
+    img.height = 60;
+    const cap = document.createElement('span');
+    cap.textContent = `${s.label} ${s.angle}°`;
+    b.append(img, cap);
+    b.addEventListener('click', () => loadSample(s, b));
+    box.append(b);
+  }
+
+  $('#make-random').addEventListener('click', () => {
+    $('#make-angle').value = (Math.random() * 360).toFixed(1);
+  });
+  $('#make-test').addEventListener('click', makeTest);
+}
+
+async function makeTest() {
+  clearError();
+  const angle = Number($('#make-angle').value);
+  if (!Number.isFinite(angle) || angle < 0 || angle > 360) return showError('The angle must be a number from 0 to 360.');
+  if (!state.images.reference) return showError('Choose a reference image first.');
+  const token = ++state.loadToken.test;
+  try {
+    const reply = await worker.call({ type: 'make-test', angle });
+    if (token !== state.loadToken.test) return;
+    const name = `${state.images.reference.name.replace(/\.[^.]*$/, '')}_rot${angle}.png (made here)`;
+    showThresholded('test', reply, name);
+    state.truth = angle;
+    state.truthSource = 'induced';
+    afterInputChange();
+    setState('idle', `Made a test image turned ${angle}°`);
+  } catch (err) {
+    showError(err);
+  }
+}
+
+// ---------------------------------------------------------------------------------------------------------------
+// The GA run: the page asks the worker for generations at the chosen pace and draws each report.
+
+function readOptions() {
+  const o = { mode: $('#mode').value };
+  const seed = $('#seed').value.trim();
+  const pop = $('#population').value.trim();
+  const gens = $('#generations').value.trim();
+  const int = (v, name) => {
+    const n = Number(v);
+    if (!Number.isInteger(n) || n < 0) throw new Error(`${name} must be a whole number ≥ 0.`);
+    return n;
+  };
+  if (seed) o.seed = int(seed, 'Seed');
+  if (pop) o.populationSize = int(pop, 'Population');
+  if (gens) o.generations = int(gens, 'Generations');
+  return o;
+}
+
+function defaultLimit(o) {
+  if (o.generations) return o.generations;
+  return { robust: 60, paper: 100, exhaustive: 360, moments: 1 }[o.mode] ?? 0;
+}
+
+async function startRun() {
+  if (!state.images.reference || !state.images.test) throw new Error('Choose a reference and a test image first.');
+  const options = readOptions();
+  const token = ++state.runToken;
+  state.active = false;
+  state.history = [];
+  state.lastReport = null;
+  state.options = options;
+  state.limit = defaultLimit(options);
+  state.startedAt = performance.now();
+  clearResult();
+  drawGa();
+  await worker.call({ type: 'start', options });
+  if (token !== state.runToken) return null;
+  state.active = true;
+  return token;
+}
+
+async function run() {
+  clearError();
+  state.paused = false;
+  setPauseButton();
+  setState('running');
+  try {
+    const token = await startRun();
+    if (token) loop(token);
+  } catch (err) {
+    showError(err);
+  }
+}
+
+const sleep = (ms) => new Promise((r) => setTimeout(r, ms));
+
+async function loop(token) {
+  if (state.looping) return;
+  state.looping = true;
+  $('#pause').disabled = false;
+  try {
+    while (token === state.runToken && state.active && !state.paused) {
+      const speed = Number($('#speed').value);
+      const t0 = performance.now();
+      const reply = await worker.call({ type: 'step', count: speed === 0 ? 25 : 1 });
+      if (token !== state.runToken) return;
+      applyReports(reply);
+      if (reply.done) return;
+      const wait = speed === 0 ? 0 : 1000 / speed - (performance.now() - t0);
+      await sleep(Math.max(0, wait));
+    }
+  } catch (err) {
+    if (token === state.runToken) {
+      state.active = false;
+      showError(err);
+    }
+  } finally {
+    state.looping = false;
+  }
+}
+
+async function stepOnce() {
+  clearError();
+  try {
+    state.paused = true;
+    setPauseButton();
+    if (!state.active) {
+      setState('running', 'Paused — press Step for the next generation');
+      if (!(await startRun())) return;
+    }
+    const token = state.runToken;
+    const reply = await worker.call({ type: 'step', count: 1 });
+    if (token !== state.runToken) return;
+    applyReports(reply);
+    if (!reply.done) setState('running', 'Paused — press Step for the next generation');
+  } catch (err) {
+    showError(err);
+  }
+}
+
+function togglePause() {
+  if (!state.active) return;
+  state.paused = !state.paused;
+  setPauseButton();
+  if (state.paused) setState('running', 'Paused');
+  else {
+    setState('running');
+    loop(state.runToken);
+  }
+}
+
+function setPauseButton() {
+  const b = $('#pause');
+  b.textContent = state.paused ? 'Resume' : 'Pause';
+  b.setAttribute('aria-pressed', String(state.paused));
+}
+
+function resetRun() {
+  state.runToken++;
+  state.active = false;
+  state.paused = false;
+  state.history = [];
+  state.lastReport = null;
+  state.limit = 0;
+  setPauseButton();
+  $('#pause').disabled = true;
+  clearResult();
+  drawGa();
+  clear($('#overlay'));
+  if (document.body.dataset.state !== 'error') setState('idle');
+}
+
+function applyReports(reply) {
+  for (const r of reply.reports) state.history.push(r);
+  if (reply.reports.length) state.lastReport = reply.reports[reply.reports.length - 1];
+  if (reply.overlay) drawImage($('#overlay'), reply.overlay);
+  drawGa();
+  if (reply.done) finish(reply);
+}
+
+function drawGa() {
+  const r = state.lastReport;
+  drawDial($('#dial'), r, state.truth);
+  drawChart($('#fitness-chart'), state.history, state.limit);
+  $('#generation').textContent = String(r ? r.generation : 0);
+  $('#generation-limit').textContent = state.limit ? ` of at most ${state.limit}` : '';
+  $('#live-best').textContent = r ? `${r.bestAngleDeg.toFixed(2)}° (fitness ${r.bestFitness.toFixed(3)})` : '—';
+  $('#live-evals').textContent = r ? String(r.evaluations) : '—';
+}
+
+/** Smallest turn between two angles, in degrees. */
+const turn = (a, b) => {
+  const d = Math.abs((((a - b) % 360) + 360) % 360);
+  return Math.min(d, 360 - d);
+};
+const errorOf = (induced, e) => Math.min(turn(induced, e.angleDeg), ...e.equivalentAnglesDeg.map((a) => turn(induced, a)));
+const fmt = (v, d = 2) => (Number.isFinite(v) ? v.toFixed(d) : '—');
+
+function finish(reply) {
+  const e = reply.estimate;
+  state.active = false;
+  $('#pause').disabled = true;
+  const wall = performance.now() - state.startedAt;
+  $('#result-angle').textContent = fmt(e.angleDeg, 2);
+  $('#result-fitness').textContent = fmt(e.fitness, 4);
+  $('#result-confidence').textContent = fmt(e.confidence, 3);
+  $('#result-symmetry').textContent = e.symmetryOrder === 0 ? '0 (circular)' : e.symmetryOrder === 1 ? '1 (none)' : `${e.symmetryOrder}-fold`;
+  $('#result-equivalents').textContent = e.equivalentAnglesDeg.length ? e.equivalentAnglesDeg.map((a) => `${fmt(a, 1)}°`).join(', ') : '—';
+  $('#result-generations').textContent = String(e.generations);
+  $('#result-evaluations').textContent = String(e.evaluations);
+  $('#result-time').textContent = `${fmt(reply.ms, 0)} ms compute · ${fmt(wall / 1000, 1)} s shown`;
+  $('#result-mode').textContent = e.mode + (e.ambiguous ? ' · ambiguous' : '');
+  const truth = $('#result-truth');
+  truth.replaceChildren();
+  if (state.truth != null) {
+    const err = errorOf(state.truth, e);
+    const span = document.createElement('span');
+    span.className = err <= 1 ? 'ok' : 'bad';
+    span.textContent = `error ${fmt(err, 2)}°`;
+    truth.append(`True angle ${state.truth}° (${state.truthSource}) · `, span);
+  } else {
+    truth.textContent = 'True angle unknown for this pair.';
+  }
+  state.lastRun = {
+    tool: 'ga-orient demo page',
+    date: new Date().toISOString(),
+    reference: state.images.reference,
+    test: state.images.test,
+    trueAngleDeg: state.truth,
+    options: state.options,
+    estimate: e,
+    computeMs: reply.ms,
+    wallMs: wall,
+    generations: state.history.map((r) => ({
+      generation: r.generation,
+      bestAngleDeg: r.bestAngleDeg,
+      bestFitness: r.bestFitness,
+      meanFitness: r.meanFitness,
+      evaluations: r.evaluations,
+      angles: Array.from(r.angles),
+      fitnesses: Array.from(r.fitnesses),
+    })),
+  };
+  $('#download-json').disabled = false;
+  setState('done', `Done — ${fmt(e.angleDeg, 2)}° CCW`);
+}
+
+function clearResult() {
+  for (const id of ['fitness', 'confidence', 'symmetry', 'equivalents', 'generations', 'evaluations', 'time', 'mode']) {
+    $(`#result-${id}`).textContent = '—';
+  }
+  $('#result-angle').textContent = '';
+  $('#result-truth').textContent = '';
+  $('#download-json').disabled = true;
+}
+
+function download(name, text, type) {
+  const url = URL.createObjectURL(new Blob([text], { type }));
+  const a = document.createElement('a');
+  a.href = url;
+  a.download = name;
+  document.body.append(a);
+  a.click();
+  a.remove();
+  setTimeout(() => URL.revokeObjectURL(url), 1000);
+}
+
+// ---------------------------------------------------------------------------------------------------------------
+// Evaluate: the Fig. 3 table on the current reference.
+
+async function evaluate() {
+  clearError();
+  const text = $('#eval-angles').value;
+  const angles = text.split(/[\s,;]+/).filter(Boolean).map(Number);
+  if (!angles.length || angles.some((a) => !Number.isFinite(a) || a < 0 || a > 360)) {
+    return showError('Induced angles must be numbers from 0 to 360, separated by commas.');
+  }
+  if (!state.images.reference) return showError('Choose a reference image first.');
+  let options;
+  try { options = readOptions(); } catch (err) { return showError(err); }
+  resetRun();
+  const body = $('#eval-table tbody');
+  body.replaceChildren();
+  state.evalRows = [];
+  const rows = angles.map((a, i) => {
+    const tr = document.createElement('tr');
+    tr.className = 'pending';
+    tr.innerHTML = `<td>${i + 1}</td><td>${fmt(a, 1)}</td><td>…</td><td></td><td></td><td></td><td></td>`;
+    body.append(tr);
+    return tr;
+  });
+  $('#eval-summary').textContent = '…';
+  $('#download-csv').disabled = true;
+  $('#evaluate').disabled = true;
+  setState('running', `Evaluating ${angles.length} induced angles…`);
+  try {
+    await worker.call({ type: 'evaluate', angles, options }, [], (msg) => {
+      const e = msg.estimate;
+      const err = errorOf(msg.induced, e);
+      state.evalRows.push({ induced: msg.induced, estimated: e.angleDeg, error: err, fitness: e.fitness, confidence: e.confidence, ms: msg.ms });
+      const tr = rows[msg.index];
+      tr.className = '';
+      const cells = tr.children;
+      cells[2].textContent = fmt(e.angleDeg, 2);
+      cells[3].textContent = fmt(err, 2);
+      cells[3].className = err <= 1 ? 'err-ok' : 'err-bad';
+      cells[4].textContent = fmt(e.fitness, 3);
+      cells[5].textContent = fmt(e.confidence, 2);
+      cells[6].textContent = `${fmt(msg.ms, 0)} ms`;
+      setState('running', `Evaluating… ${state.evalRows.length} of ${angles.length}`);
+    });
+    const errs = state.evalRows.map((r) => r.error);
+    const mean = errs.reduce((s, v) => s + v, 0) / errs.length;
+    $('#eval-summary').textContent = `${fmt(mean, 2)}° / ${fmt(Math.max(...errs), 2)}°`;
+    $('#download-csv').disabled = false;
+    setState('done', `Evaluated ${angles.length} angles — mean error ${fmt(mean, 2)}°`);
+  } catch (err) {
+    $('#eval-summary').textContent = '—';
+    showError(err);
+  } finally {
+    $('#evaluate').disabled = false;
+  }
+}
+
+function evalCsv() {
+  const head = 'induced_deg,estimated_deg,error_deg,fitness,confidence,time_ms';
+  const lines = state.evalRows.map((r) => [r.induced, r.estimated.toFixed(3), r.error.toFixed(3), r.fitness.toFixed(4), r.confidence.toFixed(3), r.ms.toFixed(1)].join(','));
+  return `${[head, ...lines].join('\n')}\n`;
+}
+
+// ---------------------------------------------------------------------------------------------------------------
+// Live camera: frames are the test image; one estimate in flight at a time, a few per second.
+
+const LIVE_INTERVAL_MS = 250;
+const LIVE_SIDE = 160;
+
+function grabFrame(video, maxSide) {
+  const s = Math.min(1, maxSide / Math.max(video.videoWidth, video.videoHeight));
+  const w = Math.max(1, Math.round(video.videoWidth * s));
+  const h = Math.max(1, Math.round(video.videoHeight * s));
+  const canvas = new OffscreenCanvas(w, h);
+  const g = canvas.getContext('2d', { willReadFrequently: true });
+  g.drawImage(video, 0, 0, w, h);
+  const d = g.getImageData(0, 0, w, h);
+  return { width: w, height: h, data: d.data };
+}
+
+async function toggleCamera() {
+  if (state.camera) return stopCamera();
+  clearError();
+  if (!navigator.mediaDevices?.getUserMedia) return showError('This browser offers no camera access (getUserMedia).');
+  const video = $('#camera-video');
+  try {
+    const stream = await navigator.mediaDevices.getUserMedia({ video: { width: { ideal: 640 }, height: { ideal: 480 } }, audio: false });
+    state.camera = { stream, count: 0, times: [] };
+    video.srcObject = stream;
+    await video.play();
+  } catch (err) {
+    state.camera = null;
+    return showError(`Camera unavailable: ${err.message}`);
+  }
+  $('#camera-panel').hidden = false;
+  $('#camera').textContent = 'Stop camera';
+  $('#camera').setAttribute('aria-pressed', 'true');
+  $('#camera-reference').disabled = false;
+  document.body.dataset.camera = 'on';
+  liveLoop(state.camera);
+}
+
+function stopCamera() {
+  const cam = state.camera;
+  if (!cam) return;
+  state.camera = null;
+  for (const t of cam.stream.getTracks()) t.stop();
+  $('#camera-video').srcObject = null;
+  $('#camera').textContent = 'Start camera';
+  $('#camera').setAttribute('aria-pressed', 'false');
+  $('#camera-reference').disabled = true;
+  $('#live-status').textContent = 'Camera stopped.';
+  document.body.dataset.camera = 'off';
+}
+
+async function liveLoop(cam) {
+  const video = $('#camera-video');
+  while (state.camera === cam) {
+    const t0 = performance.now();
+    if (!state.images.reference) {
+      $('#live-status').textContent = 'Choose a reference image (or press “Frame → reference”).';
+    } else if (video.videoWidth) {
+      try {
+        const options = { ...readOptions() };
+        const reply = await worker.call({ type: 'frame', image: grabFrame(video, LIVE_SIDE), options });
+        if (state.camera !== cam) return;
+        const e = reply.estimate;
+        cam.count++;
+        cam.times.push(performance.now());
+        cam.times = cam.times.filter((t) => t > performance.now() - 3000);
+        $('#live-angle').textContent = fmt(e.angleDeg, 1);
+        $('#live-confidence').textContent = fmt(e.confidence, 2);
+        $('#live-fitness').textContent = fmt(e.fitness, 3);
+        $('#live-count').textContent = String(cam.count);
+        $('#live-rate').textContent = `${(cam.times.length / 3).toFixed(1)} /s · ${fmt(reply.ms, 0)} ms`;
+        $('#live-status').textContent = `Live: ${e.mode} mode against ${state.images.reference.name}.`;
+        document.body.dataset.liveCount = String(cam.count);
+      } catch (err) {
+        if (state.camera !== cam) return;
+        // A frame without an object is normal on a live feed: say so here, keep going.
+        $('#live-status').textContent = `No estimate for this frame: ${err.message}`;
+      }
+    }
+    await sleep(Math.max(30, LIVE_INTERVAL_MS - (performance.now() - t0)));
+  }
+}
+
+async function frameToReference() {
+  if (!state.camera) return;
+  clearError();
+  const image = grabFrame($('#camera-video'), 400);
+  try {
+    const reply = await worker.call({ type: 'set', role: 'reference', image, name: 'camera frame' });
+    showThresholded('reference', reply, 'camera frame');
+    state.truth = null;
+    afterInputChange();
+  } catch (err) {
+    showError(err);
+  }
+}
+
+// ---------------------------------------------------------------------------------------------------------------
+
+function setupControls() {
+  $('#run').addEventListener('click', run);
+  $('#pause').addEventListener('click', togglePause);
+  $('#step').addEventListener('click', stepOnce);
+  $('#reset').addEventListener('click', () => { clearError(); resetRun(); setState('idle'); });
+  $('#evaluate').addEventListener('click', evaluate);
+  $('#eval-random').addEventListener('click', () => {
+    $('#eval-angles').value = Array.from({ length: 6 }, () => (Math.random() * 360).toFixed(1)).join(', ');
+  });
+  $('#download-json').addEventListener('click', () => {
+    if (state.lastRun) download('ga-orient-run.json', `${JSON.stringify(state.lastRun, null, 2)}\n`, 'application/json');
+  });
+  $('#download-csv').addEventListener('click', () => download('ga-orient-evaluation.csv', evalCsv(), 'text/csv'));
+  $('#camera').addEventListener('click', toggleCamera);
+  $('#camera-reference').addEventListener('click', frameToReference);
+  $('#mode').addEventListener('change', () => {
+    const paper = $('#mode').value === 'paper';
+    $('#population').placeholder = paper ? 'auto (10)' : $('#mode').value === 'robust' ? 'auto (24)' : 'auto';
+    $('#generations').placeholder = paper ? 'auto (100)' : $('#mode').value === 'robust' ? 'auto (60)' : 'auto';
+  });
+  $('#mode').dispatchEvent(new Event('change'));
+}
+
+async function main() {
+  setupInputs();
+  setupControls();
+  drawGa();
+  worker.onCrash = (message) => showError(message);
+  try {
+    await worker.call({ type: 'init' });
+  } catch (err) {
+    showError(`The WebAssembly module could not be loaded (${err.message}). Build it with: bash scripts/build-wasm.sh`);
+    return;
+  }
+  document.body.dataset.wasm = 'ready';
+  setState('idle', 'Library ready');
+  // Something to look at straight away, unless the user already chose images.
+  if (!state.loadToken.reference && !state.loadToken.test) loadSample(SAMPLES[0], document.querySelector('.sample'));
+}
+
+main();

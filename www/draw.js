@@ -1,0 +1,190 @@
+// Drawing only: every function here renders numbers or pixels that the library reported.
+
+const COLORS = {
+  ink: '#111827',
+  muted: '#6b7280',
+  grid: '#e5e7eb',
+  accent: '#0f766e',
+  dot: 'rgba(20, 184, 166, 0.75)',
+  best: '#f59e0b',
+  truth: '#7c3aed',
+  mean: '#94a3b8',
+};
+const FONT = '600 22px system-ui, -apple-system, "Segoe UI", Roboto, sans-serif';
+const SMALL = '500 20px system-ui, -apple-system, "Segoe UI", Roboto, sans-serif';
+
+/** Puts an RGBA image ({width, height, data}) on a canvas at its own size (CSS scales it). */
+export function drawImage(canvas, image) {
+  if (!image || !image.width || !image.height) return clear(canvas);
+  canvas.width = image.width;
+  canvas.height = image.height;
+  const data = image.data instanceof Uint8ClampedArray ? image.data : new Uint8ClampedArray(image.data);
+  canvas.getContext('2d').putImageData(new ImageData(data, image.width, image.height), 0, 0);
+}
+
+export function clear(canvas) {
+  canvas.getContext('2d').clearRect(0, 0, canvas.width, canvas.height);
+}
+
+// Screen point of a CCW angle (0° at the right, y down on screen).
+const polar = (cx, cy, r, deg) => [cx + r * Math.cos((deg * Math.PI) / 180), cy - r * Math.sin((deg * Math.PI) / 180)];
+
+/**
+ * The population on an angle dial: each chromosome a dot at its angle, radius growing with fitness; the best
+ * highlighted; the true angle (when known) as a violet hand.
+ */
+export function drawDial(canvas, report, truthDeg) {
+  const size = 720;
+  if (canvas.width !== size) { canvas.width = size; canvas.height = size; }
+  const g = canvas.getContext('2d');
+  const c = size / 2;
+  const R = size / 2 - 70;
+  g.clearRect(0, 0, size, size);
+
+  // Rings at fitness 0, 0.5, 1 and ticks every 30°.
+  g.strokeStyle = COLORS.grid;
+  g.lineWidth = 2;
+  for (const f of [0, 0.5, 1]) {
+    g.beginPath();
+    g.arc(c, c, radiusOf(R, f), 0, Math.PI * 2);
+    g.stroke();
+  }
+  g.font = SMALL;
+  g.fillStyle = COLORS.muted;
+  g.textAlign = 'center';
+  g.textBaseline = 'middle';
+  for (let a = 0; a < 360; a += 30) {
+    const [x1, y1] = polar(c, c, R, a);
+    const [x2, y2] = polar(c, c, R + (a % 90 === 0 ? 16 : 9), a);
+    g.strokeStyle = a % 90 === 0 ? COLORS.muted : '#cbd2dc';
+    g.beginPath(); g.moveTo(x1, y1); g.lineTo(x2, y2); g.stroke();
+    const [tx, ty] = polar(c, c, R + 40, a);
+    g.fillStyle = a % 90 === 0 ? COLORS.ink : COLORS.muted;
+    g.font = a % 90 === 0 ? FONT : SMALL;
+    g.fillText(`${a}°`, tx, ty);
+  }
+  // CCW arrow hint.
+  g.strokeStyle = '#cbd2dc';
+  g.lineWidth = 3;
+  g.beginPath();
+  g.arc(c, c, radiusOf(R, 0) - 18, -0.15, -1.2, true);
+  g.stroke();
+  const [ax, ay] = polar(c, c, radiusOf(R, 0) - 18, 1.2 * 180 / Math.PI);
+  g.fillStyle = '#cbd2dc';
+  g.beginPath(); g.arc(ax, ay, 6, 0, Math.PI * 2); g.fill();
+
+  if (Number.isFinite(truthDeg)) hand(g, c, R + 6, truthDeg, COLORS.truth, 4, [14, 10]);
+
+  if (report) {
+    const { angles, fitnesses } = report;
+    for (let i = 0; i < angles.length; i++) {
+      const [x, y] = polar(c, c, radiusOf(R, fitnesses[i]), angles[i]);
+      g.fillStyle = COLORS.dot;
+      g.strokeStyle = '#fff';
+      g.lineWidth = 2;
+      g.beginPath(); g.arc(x, y, 11, 0, Math.PI * 2); g.fill(); g.stroke();
+    }
+    hand(g, c, radiusOf(R, report.bestFitness), report.bestAngleDeg, COLORS.best, 6);
+    const [bx, by] = polar(c, c, radiusOf(R, report.bestFitness), report.bestAngleDeg);
+    g.fillStyle = COLORS.best;
+    g.strokeStyle = COLORS.ink;
+    g.lineWidth = 3;
+    g.beginPath(); g.arc(bx, by, 17, 0, Math.PI * 2); g.fill(); g.stroke();
+  }
+  g.fillStyle = COLORS.ink;
+  g.beginPath(); g.arc(c, c, 7, 0, Math.PI * 2); g.fill();
+  g.font = '700 40px system-ui, sans-serif';
+  g.fillStyle = COLORS.ink;
+  g.textAlign = 'center';
+  g.fillText(report ? `${report.bestAngleDeg.toFixed(1)}°` : '', c, c + 48);
+}
+
+const radiusOf = (R, fitness) => R * (0.3 + 0.7 * Math.min(1, Math.max(0, fitness)));
+
+function hand(g, c, r, deg, color, width, dash = []) {
+  const [x, y] = polar(c, c, r, deg);
+  g.save();
+  g.strokeStyle = color;
+  g.lineWidth = width;
+  g.lineCap = 'round';
+  g.setLineDash(dash);
+  g.beginPath(); g.moveTo(c, c); g.lineTo(x, y); g.stroke();
+  g.restore();
+}
+
+/** Best (solid) and mean (dashed) fitness per generation. */
+export function drawChart(canvas, history, limit) {
+  const W = 1120, H = 600;
+  if (canvas.width !== W) { canvas.width = W; canvas.height = H; }
+  const g = canvas.getContext('2d');
+  g.clearRect(0, 0, W, H);
+  const left = 88, right = 28, top = 28, bottom = 80;
+  const w = W - left - right, h = H - top - bottom;
+  const n = Math.max(limit || 0, history.length ? history[history.length - 1].generation : 0, 2);
+  let lo = 0;
+  if (history.length) {
+    const min = Math.min(...history.map((r) => Math.min(r.meanFitness, r.bestFitness)));
+    lo = Math.max(0, Math.floor(min * 10) / 10 - 0.1);
+  }
+  const x = (gen) => left + ((gen - 1) / (n - 1)) * w;
+  const y = (f) => top + (1 - (f - lo) / (1 - lo)) * h;
+
+  g.font = SMALL;
+  g.textBaseline = 'middle';
+  g.lineWidth = 2;
+  for (let k = 0; k <= 5; k++) {
+    const f = lo + ((1 - lo) * k) / 5;
+    g.strokeStyle = COLORS.grid;
+    g.beginPath(); g.moveTo(left, y(f)); g.lineTo(W - right, y(f)); g.stroke();
+    g.fillStyle = COLORS.muted;
+    g.textAlign = 'right';
+    g.fillText(f.toFixed(2), left - 12, y(f));
+  }
+  g.textAlign = 'center';
+  g.textBaseline = 'top';
+  const stepX = niceStep(n);
+  for (let gen = 1; gen <= n; gen += gen === 1 && stepX > 1 ? stepX - 1 : stepX) {
+    g.fillStyle = COLORS.muted;
+    g.fillText(String(gen), x(gen), top + h + 10);
+  }
+  g.fillStyle = COLORS.ink;
+  g.font = FONT;
+  g.fillText('generation', left + w / 2, H - 34);
+  g.save();
+  g.translate(24, top + h / 2);
+  g.rotate(-Math.PI / 2);
+  g.textBaseline = 'middle';
+  g.fillText('fitness', 0, 0);
+  g.restore();
+
+  if (!history.length) {
+    g.fillStyle = COLORS.muted;
+    g.font = SMALL;
+    g.textBaseline = 'middle';
+    g.fillText('Press Run to watch the generations evolve', left + w / 2, top + h / 2);
+    return;
+  }
+  line(g, history, x, y, 'meanFitness', COLORS.mean, 4, [12, 9]);
+  line(g, history, x, y, 'bestFitness', COLORS.accent, 5, []);
+  const last = history[history.length - 1];
+  g.fillStyle = COLORS.accent;
+  g.beginPath(); g.arc(x(last.generation), y(last.bestFitness), 8, 0, Math.PI * 2); g.fill();
+}
+
+function line(g, history, x, y, key, color, width, dash) {
+  g.save();
+  g.strokeStyle = color;
+  g.lineWidth = width;
+  g.lineJoin = 'round';
+  g.setLineDash(dash);
+  g.beginPath();
+  history.forEach((r, i) => (i ? g.lineTo(x(r.generation), y(r[key])) : g.moveTo(x(r.generation), y(r[key]))));
+  if (history.length === 1) g.lineTo(x(history[0].generation) + 4, y(history[0][key]));
+  g.stroke();
+  g.restore();
+}
+
+function niceStep(n) {
+  for (const s of [1, 2, 5, 10, 20, 25, 50, 100, 200, 500, 1000, 2000, 5000, 10000]) if (n / s <= 10) return s;
+  return Math.ceil(n / 10);
+}

@@ -38,7 +38,7 @@ impl Silhouette {
             }
         }
         let raw: Vec<bool> = objectness.iter().map(|&o| o > 0.0).collect();
-        let mask = fill_holes(&largest_component(&raw, w, h), w, h);
+        let mask = fill_holes(&main_components(&raw, w, h, FRAGMENT_SHARE), w, h);
         let mut s = Self::build(w, h, mask, Some(levels))?;
         // Anti-aliased edge: in the one-pixel band either side of the boundary, use the channel evidence.
         for y in 0..h {
@@ -215,11 +215,21 @@ fn empty_rgba() -> RgbaImage {
     RgbaImage::from_rgba(side, side, vec![0; (side * side * 4) as usize]).unwrap_or_else(|_| unreachable!())
 }
 
+/// A component at least this share of the largest one is kept as a fragment of the object: an object cut in two
+/// by an occluder, or pliers whose thin metal joint falls below the threshold, stays whole; specks are dropped.
+pub const FRAGMENT_SHARE: f64 = 0.12;
+
 /// Keeps only the largest 8-connected component of `mask` (drops specks and stray texture).
 pub fn largest_component(mask: &[bool], w: usize, h: usize) -> Vec<bool> {
+    main_components(mask, w, h, 1.0)
+}
+
+/// Keeps the largest 8-connected component and every component at least `share` of its size.
+pub fn main_components(mask: &[bool], w: usize, h: usize, share: f64) -> Vec<bool> {
     let mut label = vec![0u32; w * h];
     let mut stack = Vec::new();
-    let (mut best_label, mut best_size, mut next) = (0u32, 0usize, 1u32);
+    let mut sizes = vec![0usize]; // sizes[label]
+    let mut next = 1u32;
     for start in 0..w * h {
         if !mask[start] || label[start] != 0 {
             continue;
@@ -244,13 +254,18 @@ pub fn largest_component(mask: &[bool], w: usize, h: usize) -> Vec<bool> {
                 }
             }
         }
-        if size > best_size {
-            best_size = size;
-            best_label = next;
-        }
+        sizes.push(size);
         next += 1;
     }
-    label.iter().map(|&l| l != 0 && l == best_label).collect()
+    let largest = sizes.iter().copied().max().unwrap_or(0);
+    // Ties in size keep the first-found component only when share = 1, as "the single largest".
+    let first_largest = sizes.iter().position(|&s| s == largest).unwrap_or(0);
+    let keep: Vec<bool> = sizes
+        .iter()
+        .enumerate()
+        .map(|(l, &s)| l != 0 && (l == first_largest || (share < 1.0 && s as f64 >= share * largest as f64)))
+        .collect();
+    label.iter().map(|&l| keep[l as usize]).collect()
 }
 
 /// Fills holes: background pixels not 4-connected to the frame border become object.
@@ -298,6 +313,13 @@ mod tests {
         let (w, h, m) = parse(&["#.......", "........", "..###...", "..###...", "..###...", "......#."]);
         let (_, _, want) = parse(&["........", "........", "..###...", "..###...", "..###...", "........"]);
         assert_eq!(largest_component(&m, w, h), want);
+    }
+
+    #[test]
+    fn fragments_of_the_object_are_kept_specks_are_not() {
+        let (w, h, m) = parse(&["###.##..", "###.##..", "###.....", "###....#"]);
+        let (_, _, want) = parse(&["###.##..", "###.##..", "###.....", "###....."]);
+        assert_eq!(main_components(&m, w, h, 0.3), want);
     }
 
     #[test]

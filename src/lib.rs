@@ -12,6 +12,8 @@ pub mod render;
 pub mod robust;
 pub mod silhouette;
 pub mod threshold;
+#[cfg(target_arch = "wasm32")]
+pub mod wasm;
 
 pub use error::{Error, Result};
 pub use imageio::{decode, RgbaImage};

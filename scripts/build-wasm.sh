@@ -1,0 +1,106 @@
+#!/usr/bin/env bash
+# Builds the npm package in pkg/: the wasm module (profile wasm-release, tuned for size), its JS bindings
+# (wasm-bindgen --target web --weak-refs), wasm-opt from npm binaryen, a Node entry point and package.json.
+#   bash scripts/build-wasm.sh            # → pkg/
+#   bash scripts/build-wasm.sh --pack     # … and `npm pack` → pkg/ga-orient-<version>.tgz (path printed last)
+# Environment: WASM_PROFILE (default wasm-release), WASM_OPT (default -Oz; "none" to skip), OUT (default pkg).
+set -euo pipefail
+cd "$(dirname "$0")/.."
+
+PROFILE=${WASM_PROFILE:-wasm-release}
+WASM_OPT=${WASM_OPT:--Oz}
+OUT=${OUT:-pkg}
+PACK=0
+[ "${1:-}" = "--pack" ] && PACK=1
+
+version=$(sed -n 's/^version = "\(.*\)"/\1/p' Cargo.toml | head -n1)
+cargo build --quiet --lib --target wasm32-unknown-unknown --profile "$PROFILE"
+raw=target/wasm32-unknown-unknown/$PROFILE/ga_orient.wasm
+
+rm -rf "$OUT"
+mkdir -p "$OUT"
+wasm-bindgen --target web --weak-refs --out-dir "$OUT" --out-name ga_orient "$raw"
+
+if [ "$WASM_OPT" != none ]; then
+  [ -x node_modules/.bin/wasm-opt ] || npm install --no-audit --no-fund
+  # wasm-opt is slow (20–60 s): reuse its output while the bindgen output is byte-identical.
+  key=$(cat "$OUT/ga_orient_bg.wasm" <(echo "$WASM_OPT") | sha256sum | cut -c1-16)
+  cache=target/wasm-opt-cache/$key.wasm
+  if [ ! -f "$cache" ]; then
+    mkdir -p target/wasm-opt-cache
+    # shellcheck disable=SC2086
+    node_modules/.bin/wasm-opt $WASM_OPT "$OUT/ga_orient_bg.wasm" -o "$cache.tmp"
+    mv "$cache.tmp" "$cache"
+  fi
+  cp "$cache" "$OUT/ga_orient_bg.wasm"
+fi
+
+# Node: load the bytes with fs and instantiate synchronously, so `import { estimate } from 'ga-orient'` just works;
+# the default export is a no-op `init()` so code written for browsers (`await init()`) runs unchanged.
+cat >"$OUT/node.js" <<'EOF'
+import { readFileSync } from "node:fs";
+import { initSync } from "./ga_orient.js";
+
+const exports = initSync({ module: readFileSync(new URL("./ga_orient_bg.wasm", import.meta.url)) });
+
+export * from "./ga_orient.js";
+
+/** Already initialised in Node; returns the wasm exports like the browser's `init()`. */
+export default async function init() {
+  return exports;
+}
+EOF
+
+cat >"$OUT/package.json" <<EOF
+{
+  "name": "ga-orient",
+  "version": "$version",
+  "description": "In-plane orientation of an industrial object in a test image relative to a reference image: per-channel thresholding and a genetic algorithm, in WebAssembly",
+  "license": "MIT OR Apache-2.0",
+  "type": "module",
+  "main": "./node.js",
+  "module": "./ga_orient.js",
+  "browser": "./ga_orient.js",
+  "types": "./ga_orient.d.ts",
+  "exports": {
+    ".": {
+      "types": "./ga_orient.d.ts",
+      "node": "./node.js",
+      "browser": "./ga_orient.js",
+      "default": "./ga_orient.js"
+    },
+    "./ga_orient_bg.wasm": "./ga_orient_bg.wasm",
+    "./package.json": "./package.json"
+  },
+  "files": ["ga_orient.js", "ga_orient.d.ts", "ga_orient_bg.wasm", "ga_orient_bg.wasm.d.ts", "node.js", "README.md"],
+  "sideEffects": false,
+  "keywords": ["orientation", "genetic-algorithm", "image", "webassembly", "wasm"]
+}
+EOF
+
+cat >"$OUT/README.md" <<'EOF'
+# ga-orient (WebAssembly)
+
+Estimates the in-plane orientation (0–360°, counter-clockwise on screen) of an object in a test image relative to
+a reference image: per-channel gray-level thresholding and a genetic algorithm.
+
+```js
+import init, { decodeImage, estimate, Estimator } from "ga-orient";
+await init(); // fetches ga_orient_bg.wasm in browsers; a no-op in Node
+const reference = decodeImage(new Uint8Array(await (await fetch("ref.png")).arrayBuffer()));
+const test = decodeImage(new Uint8Array(await (await fetch("test.png")).arrayBuffer()));
+console.log(estimate(reference, test, { seed: 1 }).angleDeg);
+```
+
+Images are `ImageData` or `{ width, height, data }` RGBA objects. Every failure is a thrown `Error` whose
+message names the bad field. With a bundler, serve `ga-orient/ga_orient_bg.wasm` and pass its URL to `init()`.
+EOF
+
+wasm_bytes=$(stat -c %s "$OUT/ga_orient_bg.wasm")
+gz_bytes=$(gzip -9 -c "$OUT/ga_orient_bg.wasm" | wc -c)
+echo "built $OUT/ (profile $PROFILE, wasm-opt $WASM_OPT): ga_orient_bg.wasm $wasm_bytes bytes, $gz_bytes gzipped" >&2
+
+if [ "$PACK" = 1 ]; then
+  (cd "$OUT" && npm pack --silent >/dev/null)
+  echo "$(cd "$OUT" && pwd)/ga-orient-$version.tgz"
+fi

@@ -1,0 +1,606 @@
+//! The JavaScript API (compiled only for `wasm32`): thin wrappers over the core that check every JS value at the
+//! boundary, so that bad input is a thrown `Error` whose message names the field — never a trap — and the module
+//! stays usable afterwards. Results are plain JS objects built with `Reflect::set`; pixel and population data are
+//! copied out into fresh typed arrays, never handed out as views of wasm memory (those detach when it grows).
+
+use crate::error::Error;
+use crate::geometry::rotate_image;
+use crate::imageio::{decode, RgbaImage};
+use crate::orientation::{
+    segment, Candidate, Estimate, Evolution, GenerationReport, Mode, Options,
+};
+use crate::render::overlay;
+use crate::silhouette::Silhouette;
+use crate::threshold::Thresholds;
+use js_sys::{Array, ArrayBuffer, Float64Array, Object, Reflect, Uint8Array, Uint8ClampedArray};
+use wasm_bindgen::prelude::*;
+use wasm_bindgen::JsCast;
+
+#[wasm_bindgen(typescript_custom_section)]
+const TS_TYPES: &'static str = r#"
+/** RGBA pixels, row-major, 4 bytes per pixel: an `ImageData` or anything shaped like one. */
+export interface ImageLike {
+  readonly width: number;
+  readonly height: number;
+  readonly data: Uint8ClampedArray | Uint8Array;
+}
+
+/** An RGBA image made by ga-orient; `data` is ready for `new ImageData(data, width, height)`. */
+export interface RgbaImageResult {
+  width: number;
+  height: number;
+  data: Uint8ClampedArray;
+}
+
+/** Per-channel gray levels: Otsu's (the default) or fixed R, G, B levels in 0..=255. */
+export type ThresholdsOption = "otsu" | [number, number, number];
+
+/** Options of `threshold()`. */
+export interface ThresholdOptions {
+  /** Longest side of the working frame in pixels; 0 = full size (default 100). */
+  workingSize?: number;
+  thresholds?: ThresholdsOption;
+}
+
+/** Options of `estimate()` and `new Estimator()`; unknown keys are an error. */
+export interface EstimateOptions extends ThresholdOptions {
+  /** Search method (default "robust"). */
+  mode?: "robust" | "paper" | "exhaustive" | "moments";
+  /** Seed of the PCG generator, an integer in 0..=4294967295: the same seed gives the same run everywhere. */
+  seed?: number;
+  /** Longest side for the final sub-pixel refinement (default 400). */
+  refineSize?: number;
+  /** Population size (default 10 in paper mode, 24 in robust mode; even in robust mode). */
+  populationSize?: number;
+  /** Maximum number of generations (default 100 in paper mode, 60 in robust mode). */
+  generations?: number;
+  /** Return the angle in [0, 360/k) when the reference has k-fold symmetry. */
+  foldSymmetry?: boolean;
+  /** Pixel limit for each input image (default 40 000 000). */
+  maxPixels?: number;
+}
+
+/** What `threshold()` sees: the working-frame silhouette and its edge map. */
+export interface ThresholdResult {
+  width: number;
+  height: number;
+  /** The gray level chosen for R, G and B. */
+  levels: [number, number, number];
+  /** 1 for object pixels, 0 for background, row-major. */
+  mask: Uint8Array;
+  /** White edges on black, RGBA, ready for `new ImageData(edges, width, height)`. */
+  edges: Uint8ClampedArray;
+}
+
+/** One generation of the search. */
+export interface GenerationReport {
+  /** 1 for the initial population. */
+  generation: number;
+  bestAngleDeg: number;
+  bestFitness: number;
+  meanFitness: number;
+  /** Every individual's angle (degrees, CCW on screen), in population order. */
+  angles: Float64Array;
+  /** Every individual's fitness, same order. */
+  fitnesses: Float64Array;
+  /** Fitness evaluations so far. */
+  evaluations: number;
+  bestScale: number;
+  bestShiftX: number;
+  bestShiftY: number;
+}
+
+/** The best candidate so far. */
+export interface BestCandidate {
+  angleDeg: number;
+  fitness: number;
+  scale: number;
+  shiftX: number;
+  shiftY: number;
+}
+
+/** The final estimate. */
+export interface EstimateResult {
+  /** CCW angle of the test object relative to the reference, in [0, 360) (or [0, 360/k) when folding). */
+  angleDeg: number;
+  fitness: number;
+  /** In [0, 1]. */
+  confidence: number;
+  /** 1 none, k k-fold, 0 circular. */
+  symmetryOrder: number;
+  equivalentAnglesDeg: number[];
+  ambiguous: boolean;
+  generations: number;
+  evaluations: number;
+  mode: "robust" | "paper" | "exhaustive" | "moments";
+  scale: number;
+  shiftX: number;
+  shiftY: number;
+}
+"#;
+
+/// A core error as a JS `Error` (its message is the core's `Display`, which names the field at fault).
+fn js_err(e: Error) -> JsError {
+    JsError::new(&e.to_string())
+}
+
+/// Sets `key` on a fresh object. Setting a data property on a plain `Object` cannot fail, but a failure is still
+/// reported rather than ignored.
+fn set(obj: &Object, key: &str, value: impl Into<JsValue>) -> Result<(), JsError> {
+    Reflect::set(obj, &JsValue::from_str(key), &value.into())
+        .map(|_| ())
+        .map_err(|_| JsError::new(&format!("cannot set `{key}` on the result object")))
+}
+
+fn get(obj: &JsValue, key: &str) -> Result<JsValue, JsError> {
+    Reflect::get(obj, &JsValue::from_str(key))
+        .map_err(|_| JsError::new(&format!("cannot read `{key}`")))
+}
+
+fn type_name(v: &JsValue) -> String {
+    if v.is_null() {
+        "null".into()
+    } else if v.is_array() {
+        "an array".into()
+    } else {
+        v.js_typeof()
+            .as_string()
+            .unwrap_or_else(|| "an unknown value".into())
+    }
+}
+
+/// A JS number that must be a finite integer in `lo..=hi`.
+fn integer(v: &JsValue, what: &str, lo: f64, hi: f64) -> Result<f64, JsError> {
+    let Some(x) = v.as_f64() else {
+        return Err(JsError::new(&format!(
+            "{what} must be a number, got {}",
+            type_name(v)
+        )));
+    };
+    if !x.is_finite() || x.fract() != 0.0 || x < lo || x > hi {
+        return Err(JsError::new(&format!(
+            "{what} must be an integer in {lo}..={hi}, got {x}"
+        )));
+    }
+    Ok(x)
+}
+
+/// An option that must be a non-negative integer; the message has the core's shape "invalid option `field`: …".
+fn option_integer(v: &JsValue, field: &str, hi: f64) -> Result<f64, JsError> {
+    integer(v, &format!("invalid option `{field}`:"), 0.0, hi)
+}
+
+/// Reads `{ width, height, data }` (an `ImageData` or a plain object) into an [`RgbaImage`], copying the pixels.
+fn image_from_js(v: &JsValue, name: &str) -> Result<RgbaImage, JsError> {
+    if !v.is_object() {
+        return Err(JsError::new(&format!(
+            "{name} must be an ImageData or {{ width, height, data }} object, got {}",
+            type_name(v)
+        )));
+    }
+    let width = integer(
+        &get(v, "width")?,
+        &format!("{name}.width"),
+        1.0,
+        u32::MAX as f64,
+    )? as u32;
+    let height = integer(
+        &get(v, "height")?,
+        &format!("{name}.height"),
+        1.0,
+        u32::MAX as f64,
+    )? as u32;
+    let data = get(v, "data")?;
+    let bytes = if let Some(a) = data.dyn_ref::<Uint8ClampedArray>() {
+        a.to_vec()
+    } else if let Some(a) = data.dyn_ref::<Uint8Array>() {
+        a.to_vec()
+    } else {
+        return Err(JsError::new(&format!(
+            "{name}.data must be a Uint8ClampedArray or Uint8Array of RGBA bytes, got {}",
+            type_name(&data)
+        )));
+    };
+    RgbaImage::from_rgba(width, height, bytes).map_err(|e| JsError::new(&format!("{name}: {e}")))
+}
+
+fn image_to_js(img: RgbaImage) -> Result<JsValue, JsError> {
+    let o = Object::new();
+    set(&o, "width", img.width())?;
+    set(&o, "height", img.height())?;
+    set(&o, "data", Uint8ClampedArray::from(img.data()))?;
+    Ok(o.into())
+}
+
+fn thresholds_from_js(v: &JsValue) -> Result<Thresholds, JsError> {
+    if v.as_string().as_deref() == Some("otsu") {
+        return Ok(Thresholds::Otsu);
+    }
+    let levels = triplet(
+        v,
+        "invalid option `thresholds`: must be \"otsu\" or [r, g, b] levels in 0..=255",
+    )?;
+    Ok(Thresholds::Fixed(levels))
+}
+
+/// An array of exactly three integers in 0..=255.
+fn triplet(v: &JsValue, message: &str) -> Result<[u8; 3], JsError> {
+    let fail = || JsError::new(message);
+    let array = v.dyn_ref::<Array>().ok_or_else(fail)?;
+    if array.length() != 3 {
+        return Err(fail());
+    }
+    let mut out = [0u8; 3];
+    for (i, o) in out.iter_mut().enumerate() {
+        let x = array.get(i as u32).as_f64().ok_or_else(fail)?;
+        if !x.is_finite() || x.fract() != 0.0 || !(0.0..=255.0).contains(&x) {
+            return Err(fail());
+        }
+        *o = x as u8;
+    }
+    Ok(out)
+}
+
+const ESTIMATE_KEYS: [&str; 9] = [
+    "mode",
+    "seed",
+    "workingSize",
+    "refineSize",
+    "populationSize",
+    "generations",
+    "thresholds",
+    "foldSymmetry",
+    "maxPixels",
+];
+const THRESHOLD_KEYS: [&str; 2] = ["workingSize", "thresholds"];
+
+/// Reads an options object (or `undefined` / `null` for the defaults); keys outside `allowed` are an error.
+fn options_from_js(v: Option<&JsValue>, allowed: &[&str]) -> Result<Options, JsError> {
+    let mut o = Options::default();
+    let Some(v) = v.filter(|v| !v.is_undefined() && !v.is_null()) else {
+        return Ok(o);
+    };
+    if !v.is_object() || v.is_array() {
+        return Err(JsError::new(&format!(
+            "options must be an object, got {}",
+            type_name(v)
+        )));
+    }
+    for key in Object::keys(v.unchecked_ref::<Object>()).iter() {
+        let key = key.as_string().unwrap_or_default();
+        if !allowed.contains(&key.as_str()) {
+            return Err(JsError::new(&format!(
+                "unknown option `{key}` (expected one of: {})",
+                allowed.join(", ")
+            )));
+        }
+        let value = get(v, &key)?;
+        if value.is_undefined() {
+            continue; // `{ seed: undefined }` means the default, as with JS default parameters
+        }
+        let field = key.as_str();
+        let usize_max = (1u64 << 53) as f64;
+        match field {
+            "mode" => {
+                let s = value.as_string().ok_or_else(|| {
+                    JsError::new(&format!(
+                        "invalid option `mode`: must be one of \"robust\", \"paper\", \"exhaustive\", \"moments\", got {}",
+                        type_name(&value)
+                    ))
+                })?;
+                o.mode = s.parse::<Mode>().map_err(js_err)?;
+            }
+            "seed" => o.seed = option_integer(&value, field, u32::MAX as f64)? as u64,
+            "workingSize" => o.working_size = option_integer(&value, field, usize_max)? as usize,
+            "refineSize" => o.refine_size = option_integer(&value, field, usize_max)? as usize,
+            "populationSize" => {
+                o.population_size = Some(option_integer(&value, field, usize_max)? as usize)
+            }
+            "generations" => {
+                o.generations = Some(option_integer(&value, field, usize_max)? as usize)
+            }
+            "maxPixels" => o.max_pixels = option_integer(&value, field, usize_max)? as u64,
+            "thresholds" => o.thresholds = thresholds_from_js(&value)?,
+            "foldSymmetry" => {
+                o.fold_symmetry = value.as_bool().ok_or_else(|| {
+                    JsError::new(&format!(
+                        "invalid option `foldSymmetry`: must be a boolean, got {}",
+                        type_name(&value)
+                    ))
+                })?;
+            }
+            _ => return Err(JsError::new(&format!("unknown option `{field}`"))),
+        }
+    }
+    o.validate().map_err(js_err)?;
+    Ok(o)
+}
+
+fn estimate_to_js(e: &Estimate) -> Result<JsValue, JsError> {
+    let o = Object::new();
+    set(&o, "angleDeg", e.angle_deg)?;
+    set(&o, "fitness", e.fitness)?;
+    set(&o, "confidence", e.confidence)?;
+    set(&o, "symmetryOrder", e.symmetry_order)?;
+    let equivalent: Array = e
+        .equivalent_angles_deg
+        .iter()
+        .map(|&a| JsValue::from_f64(a))
+        .collect();
+    set(&o, "equivalentAnglesDeg", equivalent)?;
+    set(&o, "ambiguous", e.ambiguous)?;
+    set(&o, "generations", e.generations as f64)?;
+    set(&o, "evaluations", e.evaluations as f64)?;
+    set(&o, "mode", e.mode.as_str())?;
+    set(&o, "scale", e.scale)?;
+    set(&o, "shiftX", e.shift.0)?;
+    set(&o, "shiftY", e.shift.1)?;
+    Ok(o.into())
+}
+
+fn report_to_js(r: &GenerationReport) -> Result<JsValue, JsError> {
+    let o = Object::new();
+    set(&o, "generation", r.generation as f64)?;
+    set(&o, "bestAngleDeg", r.best.angle_deg)?;
+    set(&o, "bestFitness", r.best.fitness)?;
+    set(&o, "meanFitness", r.mean_fitness)?;
+    set(&o, "angles", Float64Array::from(r.angles_deg.as_slice()))?;
+    set(&o, "fitnesses", Float64Array::from(r.fitnesses.as_slice()))?;
+    set(&o, "evaluations", r.evaluations as f64)?;
+    set(&o, "bestScale", r.best.scale)?;
+    set(&o, "bestShiftX", r.best.shift.0)?;
+    set(&o, "bestShiftY", r.best.shift.1)?;
+    Ok(o.into())
+}
+
+fn candidate_to_js(c: &Candidate) -> Result<JsValue, JsError> {
+    let o = Object::new();
+    set(&o, "angleDeg", c.angle_deg)?;
+    set(&o, "fitness", c.fitness)?;
+    set(&o, "scale", c.scale)?;
+    set(&o, "shiftX", c.shift.0)?;
+    set(&o, "shiftY", c.shift.1)?;
+    Ok(o.into())
+}
+
+/// Decodes PNG, JPEG or BMP bytes into RGBA.
+#[wasm_bindgen(js_name = decodeImage, unchecked_return_type = "RgbaImageResult")]
+pub fn decode_image(
+    #[wasm_bindgen(unchecked_param_type = "Uint8Array")] bytes: JsValue,
+) -> Result<JsValue, JsError> {
+    let bytes = if let Some(a) = bytes.dyn_ref::<Uint8Array>() {
+        a.to_vec()
+    } else if let Some(b) = bytes.dyn_ref::<ArrayBuffer>() {
+        Uint8Array::new(b).to_vec()
+    } else {
+        return Err(JsError::new(&format!(
+            "decodeImage: bytes must be a Uint8Array (or ArrayBuffer), got {}",
+            type_name(&bytes)
+        )));
+    };
+    image_to_js(decode(&bytes).map_err(js_err)?)
+}
+
+/// Thresholds each channel (paper §III.A) at the working size and returns the cleaned-up silhouette.
+#[wasm_bindgen(unchecked_return_type = "ThresholdResult")]
+pub fn threshold(
+    #[wasm_bindgen(unchecked_param_type = "ImageLike")] image: JsValue,
+    #[wasm_bindgen(unchecked_optional_param_type = "ThresholdOptions")] options: Option<Object>,
+) -> Result<JsValue, JsError> {
+    let image = image_from_js(&image, "image")?;
+    let options = options_from_js(options.as_deref(), &THRESHOLD_KEYS)?;
+    let s = segment(&image, options.working_size, options.thresholds).map_err(js_err)?;
+    let o = Object::new();
+    set(&o, "width", s.width() as u32)?;
+    set(&o, "height", s.height() as u32)?;
+    let levels: Array = s
+        .levels()
+        .map(|l| l.iter().map(|c| JsValue::from(c.level)).collect())
+        .unwrap_or_else(|| Array::of3(&JsValue::NULL, &JsValue::NULL, &JsValue::NULL));
+    set(&o, "levels", levels)?;
+    let mask: Vec<u8> = s.mask().iter().map(|&m| m as u8).collect();
+    set(&o, "mask", Uint8Array::from(mask.as_slice()))?;
+    set(
+        &o,
+        "edges",
+        Uint8ClampedArray::from(s.edge_map().to_rgba().data()),
+    )?;
+    Ok(o.into())
+}
+
+/// Estimates in one call: the angle of the object in `test` relative to `reference`.
+#[wasm_bindgen(unchecked_return_type = "EstimateResult")]
+pub fn estimate(
+    #[wasm_bindgen(unchecked_param_type = "ImageLike")] reference: JsValue,
+    #[wasm_bindgen(unchecked_param_type = "ImageLike")] test: JsValue,
+    #[wasm_bindgen(unchecked_optional_param_type = "EstimateOptions")] options: Option<Object>,
+) -> Result<JsValue, JsError> {
+    let (reference, test) = (
+        image_from_js(&reference, "reference")?,
+        image_from_js(&test, "test")?,
+    );
+    let options = options_from_js(options.as_deref(), &ESTIMATE_KEYS)?;
+    let e = crate::orientation::estimate(&reference, &test, &options).map_err(js_err)?;
+    estimate_to_js(&e)
+}
+
+/// The paper's test-image protocol (§VI.B): rotate CCW by `angleDeg` about the centre, bilinear, and fill the
+/// exposed corners with `fill` (default: the median colour of the border).
+#[wasm_bindgen(js_name = rotateImage, unchecked_return_type = "RgbaImageResult")]
+pub fn rotate_image_js(
+    #[wasm_bindgen(unchecked_param_type = "ImageLike")] image: JsValue,
+    #[wasm_bindgen(js_name = angleDeg, unchecked_param_type = "number")] angle_deg: JsValue,
+    #[wasm_bindgen(unchecked_optional_param_type = "[number, number, number]")] fill: Option<
+        Object,
+    >,
+) -> Result<JsValue, JsError> {
+    let image = image_from_js(&image, "image")?;
+    let angle = match angle_deg.as_f64() {
+        Some(a) if a.is_finite() => a,
+        _ => {
+            return Err(JsError::new(&format!(
+                "rotateImage: angleDeg must be a finite number, got {}",
+                describe(&angle_deg)
+            )))
+        }
+    };
+    let fill = match fill {
+        None => None,
+        Some(f) => Some(triplet(
+            &f,
+            "rotateImage: fill must be [r, g, b] with integers in 0..=255",
+        )?),
+    };
+    image_to_js(rotate_image(&image, angle, fill))
+}
+
+fn describe(v: &JsValue) -> String {
+    match v.as_f64() {
+        Some(x) => x.to_string(),
+        None => type_name(v),
+    }
+}
+
+/// A steppable estimate: JS owns the loop (e.g. one `step()` per animation frame).
+#[wasm_bindgen(js_name = Estimator)]
+pub struct JsEstimator {
+    /// `None` once `run()` has consumed it.
+    evolution: Option<Evolution>,
+    estimate: Option<Estimate>,
+    best: Option<Candidate>,
+    reference: Silhouette,
+    test: Silhouette,
+}
+
+#[wasm_bindgen(js_class = Estimator)]
+impl JsEstimator {
+    /// Segments both images and prepares the search; nothing runs until `step()`, `stepMany()` or `run()`.
+    #[wasm_bindgen(constructor)]
+    pub fn new(
+        #[wasm_bindgen(unchecked_param_type = "ImageLike")] reference: JsValue,
+        #[wasm_bindgen(unchecked_param_type = "ImageLike")] test: JsValue,
+        #[wasm_bindgen(unchecked_optional_param_type = "EstimateOptions")] options: Option<Object>,
+    ) -> Result<JsEstimator, JsError> {
+        let (reference, test) = (
+            image_from_js(&reference, "reference")?,
+            image_from_js(&test, "test")?,
+        );
+        let options = options_from_js(options.as_deref(), &ESTIMATE_KEYS)?;
+        let evolution = Evolution::new(&reference, &test, &options).map_err(js_err)?;
+        Ok(JsEstimator {
+            reference: evolution.reference().clone(),
+            test: evolution.test().clone(),
+            evolution: Some(evolution),
+            estimate: None,
+            best: None,
+        })
+    }
+
+    /// Runs one generation and returns its report, or `undefined` when the search is done.
+    #[wasm_bindgen(unchecked_return_type = "GenerationReport | undefined")]
+    pub fn step(&mut self) -> Result<JsValue, JsError> {
+        match self.evolution.as_mut().and_then(Evolution::step) {
+            Some(r) => {
+                self.best = Some(r.best);
+                report_to_js(&r)
+            }
+            None => Ok(JsValue::UNDEFINED),
+        }
+    }
+
+    /// Runs up to `n` generations and returns the last report, or `undefined` if none ran.
+    #[wasm_bindgen(js_name = stepMany, unchecked_return_type = "GenerationReport | undefined")]
+    pub fn step_many(
+        &mut self,
+        #[wasm_bindgen(unchecked_param_type = "number")] n: JsValue,
+    ) -> Result<JsValue, JsError> {
+        let n = integer(&n, "stepMany: n", 0.0, u32::MAX as f64)? as u64;
+        let mut last = None;
+        for _ in 0..n {
+            match self.evolution.as_mut().and_then(Evolution::step) {
+                Some(r) => last = Some(r),
+                None => break,
+            }
+        }
+        match last {
+            Some(r) => {
+                self.best = Some(r.best);
+                report_to_js(&r)
+            }
+            None => Ok(JsValue::UNDEFINED),
+        }
+    }
+
+    /// Runs what is left, refines and returns the final estimate. Calling it again returns the same estimate.
+    #[wasm_bindgen(unchecked_return_type = "EstimateResult")]
+    pub fn run(&mut self) -> Result<JsValue, JsError> {
+        if let Some(evolution) = self.evolution.take() {
+            let e = evolution.finish();
+            self.best = Some(Candidate {
+                angle_deg: e.angle_deg,
+                fitness: e.fitness,
+                scale: e.scale,
+                shift: e.shift,
+            });
+            self.estimate = Some(e);
+        }
+        match &self.estimate {
+            Some(e) => estimate_to_js(e),
+            None => Err(JsError::new("Estimator: no estimate (internal state lost)")),
+        }
+    }
+
+    /// True when no further generation will run (`step()` would return `undefined`).
+    #[wasm_bindgen(getter)]
+    pub fn done(&self) -> bool {
+        self.evolution.as_ref().is_none_or(Evolution::is_done)
+    }
+
+    /// Generations run so far.
+    #[wasm_bindgen(getter)]
+    pub fn generation(&self) -> u32 {
+        let g = match (&self.evolution, &self.estimate) {
+            (Some(ev), _) => ev.generation(),
+            (None, Some(e)) => e.generations,
+            (None, None) => 0,
+        };
+        g as u32
+    }
+
+    /// The best candidate so far (the final one after `run()`), or `undefined` before the first step.
+    #[wasm_bindgen(getter, unchecked_return_type = "BestCandidate | undefined")]
+    pub fn best(&self) -> Result<JsValue, JsError> {
+        match &self.best {
+            Some(c) => candidate_to_js(c),
+            None => Ok(JsValue::UNDEFINED),
+        }
+    }
+
+    /// Reference edges (orange; cyan where they meet) placed by the best candidate on the test edges (white), in
+    /// the working frame. Before the first step the reference is only moved centroid onto centroid.
+    #[wasm_bindgen(unchecked_return_type = "RgbaImageResult")]
+    pub fn overlay(&self) -> Result<JsValue, JsError> {
+        let c = self.best.unwrap_or_else(|| {
+            let (r, t) = (self.reference.centroid(), self.test.centroid());
+            Candidate {
+                angle_deg: 0.0,
+                fitness: 0.0,
+                scale: 1.0,
+                shift: (t.0 - r.0, t.1 - r.1),
+            }
+        });
+        image_to_js(overlay(&self.reference, &self.test, &c))
+    }
+
+    /// The reference's edge map in the working frame, white on black.
+    #[wasm_bindgen(getter, js_name = referenceEdges, unchecked_return_type = "RgbaImageResult")]
+    pub fn reference_edges(&self) -> Result<JsValue, JsError> {
+        image_to_js(self.reference.edge_map().to_rgba())
+    }
+
+    /// The test's edge map in the working frame, white on black.
+    #[wasm_bindgen(getter, js_name = testEdges, unchecked_return_type = "RgbaImageResult")]
+    pub fn test_edges(&self) -> Result<JsValue, JsError> {
+        image_to_js(self.test.edge_map().to_rgba())
+    }
+}

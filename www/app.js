@@ -136,6 +136,7 @@ async function loadImage(role, blob, name, { truth } = {}) {
 function showThresholded(role, reply, name) {
   const { image, result } = reply;
   drawImage($(`#${role}-original`), image);
+  drawImage($(`#${role}-source`), image);
   drawImage($(`#${role}-edges`), { width: result.width, height: result.height, data: result.edges });
   renderLevels($(`#${role}-levels`), result.levels);
   state.images[role] = { name, width: image.width, height: image.height, levels: result.levels };
@@ -169,6 +170,7 @@ function renderLevels(el, levels) {
 }
 
 function afterInputChange() {
+  showTruth();
   resetRun();
   for (const b of document.querySelectorAll('.sample')) b.setAttribute('aria-pressed', 'false');
 }
@@ -397,6 +399,10 @@ function applyReports(reply) {
   if (reply.overlay) drawImage($('#overlay'), reply.overlay);
   drawGa();
   if (reply.done) finish(reply);
+}
+
+function showTruth() {
+  $('#test-truth').textContent = state.truth != null ? `turned by ${state.truth}°` : 'turned by ?';
 }
 
 function drawGa() {

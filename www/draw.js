@@ -10,8 +10,8 @@ const COLORS = {
   truth: '#7c3aed',
   mean: '#94a3b8',
 };
-const FONT = '600 22px system-ui, -apple-system, "Segoe UI", Roboto, sans-serif';
-const SMALL = '500 20px system-ui, -apple-system, "Segoe UI", Roboto, sans-serif';
+const FONT = '600 30px system-ui, -apple-system, "Segoe UI", Roboto, sans-serif';
+const SMALL = '500 27px system-ui, -apple-system, "Segoe UI", Roboto, sans-serif';
 
 /** Puts an RGBA image ({width, height, data}) on a canvas at its own size (CSS scales it). */
 export function drawImage(canvas, image) {
@@ -38,7 +38,7 @@ export function drawDial(canvas, report, truthDeg) {
   if (canvas.width !== size) { canvas.width = size; canvas.height = size; }
   const g = canvas.getContext('2d');
   const c = size / 2;
-  const R = size / 2 - 70;
+  const R = size / 2 - 86;
   g.clearRect(0, 0, size, size);
 
   // Rings at fitness 0, 0.5, 1 and ticks every 30°.
@@ -58,21 +58,11 @@ export function drawDial(canvas, report, truthDeg) {
     const [x2, y2] = polar(c, c, R + (a % 90 === 0 ? 16 : 9), a);
     g.strokeStyle = a % 90 === 0 ? COLORS.muted : '#cbd2dc';
     g.beginPath(); g.moveTo(x1, y1); g.lineTo(x2, y2); g.stroke();
-    const [tx, ty] = polar(c, c, R + 40, a);
+    const [tx, ty] = polar(c, c, R + 52, a);
     g.fillStyle = a % 90 === 0 ? COLORS.ink : COLORS.muted;
     g.font = a % 90 === 0 ? FONT : SMALL;
     g.fillText(`${a}°`, tx, ty);
   }
-  // CCW arrow hint.
-  g.strokeStyle = '#cbd2dc';
-  g.lineWidth = 3;
-  g.beginPath();
-  g.arc(c, c, radiusOf(R, 0) - 18, -0.15, -1.2, true);
-  g.stroke();
-  const [ax, ay] = polar(c, c, radiusOf(R, 0) - 18, 1.2 * 180 / Math.PI);
-  g.fillStyle = '#cbd2dc';
-  g.beginPath(); g.arc(ax, ay, 6, 0, Math.PI * 2); g.fill();
-
   if (Number.isFinite(truthDeg)) hand(g, c, R + 6, truthDeg, COLORS.truth, 4, [14, 10]);
 
   if (report) {
@@ -93,10 +83,10 @@ export function drawDial(canvas, report, truthDeg) {
   }
   g.fillStyle = COLORS.ink;
   g.beginPath(); g.arc(c, c, 7, 0, Math.PI * 2); g.fill();
-  g.font = '700 40px system-ui, sans-serif';
+  g.font = '700 52px system-ui, sans-serif';
   g.fillStyle = COLORS.ink;
   g.textAlign = 'center';
-  g.fillText(report ? `${report.bestAngleDeg.toFixed(1)}°` : '', c, c + 48);
+  g.fillText(report ? `${report.bestAngleDeg.toFixed(1)}°` : 'CCW', c, c + 62);
 }
 
 const radiusOf = (R, fitness) => R * (0.3 + 0.7 * Math.min(1, Math.max(0, fitness)));
@@ -114,17 +104,17 @@ function hand(g, c, r, deg, color, width, dash = []) {
 
 /** Best (solid) and mean (dashed) fitness per generation. */
 export function drawChart(canvas, history, limit) {
-  const W = 1120, H = 600;
+  const W = 1000, H = 560;
   if (canvas.width !== W) { canvas.width = W; canvas.height = H; }
   const g = canvas.getContext('2d');
   g.clearRect(0, 0, W, H);
-  const left = 88, right = 28, top = 28, bottom = 80;
+  const left = 112, right = 30, top = 30, bottom = 100;
   const w = W - left - right, h = H - top - bottom;
   const n = Math.max(limit || 0, history.length ? history[history.length - 1].generation : 0, 2);
   let lo = 0;
   if (history.length) {
     const min = Math.min(...history.map((r) => Math.min(r.meanFitness, r.bestFitness)));
-    lo = Math.max(0, Math.floor(min * 10) / 10 - 0.1);
+    lo = Math.max(0, Math.floor(min * 10 - 1e-9) / 10);
   }
   const x = (gen) => left + ((gen - 1) / (n - 1)) * w;
   const y = (f) => top + (1 - (f - lo) / (1 - lo)) * h;
@@ -132,26 +122,26 @@ export function drawChart(canvas, history, limit) {
   g.font = SMALL;
   g.textBaseline = 'middle';
   g.lineWidth = 2;
-  for (let k = 0; k <= 5; k++) {
-    const f = lo + ((1 - lo) * k) / 5;
+  const tick = 1 - lo > 0.6 ? 0.2 : 0.1;
+  for (let f = 1; f >= lo - 1e-9; f -= tick) {
     g.strokeStyle = COLORS.grid;
     g.beginPath(); g.moveTo(left, y(f)); g.lineTo(W - right, y(f)); g.stroke();
     g.fillStyle = COLORS.muted;
     g.textAlign = 'right';
-    g.fillText(f.toFixed(2), left - 12, y(f));
+    g.fillText(f.toFixed(1), left - 14, y(f));
   }
   g.textAlign = 'center';
   g.textBaseline = 'top';
   const stepX = niceStep(n);
   for (let gen = 1; gen <= n; gen += gen === 1 && stepX > 1 ? stepX - 1 : stepX) {
     g.fillStyle = COLORS.muted;
-    g.fillText(String(gen), x(gen), top + h + 10);
+    g.fillText(String(gen), x(gen), top + h + 12);
   }
   g.fillStyle = COLORS.ink;
   g.font = FONT;
-  g.fillText('generation', left + w / 2, H - 34);
+  g.fillText('generation', left + w / 2, H - 42);
   g.save();
-  g.translate(24, top + h / 2);
+  g.translate(28, top + h / 2);
   g.rotate(-Math.PI / 2);
   g.textBaseline = 'middle';
   g.fillText('fitness', 0, 0);

@@ -67,7 +67,7 @@ export async function launchBrowser() {
 
 /** Rows of ../shared/data/cases/cases.csv as objects (the notes column is quoted and may hold commas). */
 export function readCases() {
-  const lines = readFileSync(join(CASES, 'cases.csv'), 'utf8').trim().split('\n');
+  const lines = readFileSync(join(CASES, 'cases.csv'), 'utf8').trim().split(/\r?\n/);
   const head = lines[0].split(',');
   return lines.slice(1).map((line) => {
     const cells = [];

@@ -89,7 +89,11 @@ describe('demo page', () => {
       return n;
     });
     assert.ok(chartInk > 1000, 'the fitness chart was drawn');
+    await page.evaluate(() => window.scrollTo(0, 0));
     await page.screenshot({ path: join(ARTIFACTS, 'page-desktop.png') });
+    await page.locator('#ga').scrollIntoViewIfNeeded();
+    await page.evaluate(() => document.querySelector('#ga').scrollIntoView());
+    await page.screenshot({ path: join(ARTIFACTS, 'page-desktop-ga.png') });
     await page.screenshot({ path: join(ARTIFACTS, 'page-desktop-full.png'), fullPage: true });
     await page.close();
   });
@@ -101,6 +105,9 @@ describe('demo page', () => {
     const angle = await run(page, 'paper');
     assert.ok(Number.isFinite(angle) && angle >= 0 && angle < 360, `paper mode reported ${angle}`);
     assert.equal(await page.textContent('#result-generations'), '100');
+    const width = await page.evaluate(() => document.documentElement.scrollWidth);
+    assert.ok(width <= 390, `no horizontal scrolling at phone width (document is ${width} px wide)`);
+    await page.evaluate(() => window.scrollTo(0, 0));
     await page.screenshot({ path: join(ARTIFACTS, 'page-phone.png') });
     await page.screenshot({ path: join(ARTIFACTS, 'page-phone-full.png'), fullPage: true });
     await page.close();

@@ -13,3 +13,10 @@ cargo clippy --all-targets -- -D warnings
 
 echo; echo "== cargo test (native)"
 cargo test --release
+
+echo; echo "== page tests (Playwright, headless Debian Chromium; tests/page)"
+# The page needs pkg/: build it when missing or older than what it is built from.
+if [ ! -f pkg/ga_orient_bg.wasm ] || [ -n "$(find src Cargo.toml Cargo.lock scripts/build-wasm.sh -newer pkg/ga_orient_bg.wasm -print -quit)" ]; then
+  bash scripts/build-wasm.sh
+fi
+node --test tests/page/page.test.mjs

@@ -195,7 +195,9 @@ describe('demo page', () => {
     await page.click('#camera-reference');
     await page.waitForFunction(() => document.body.dataset.reference === 'camera frame' || document.querySelector('#error').textContent);
     assert.equal(await page.textContent('#error'), '');
-    await page.waitForFunction(() => Number(document.body.dataset.liveCount ?? 0) >= 3, null, { timeout: 60_000 });
+    const before = await page.evaluate(() => Number(document.body.dataset.liveCount ?? 0));
+    await page.waitForFunction((n) => Number(document.body.dataset.liveCount ?? 0) >= n + 3, before, { timeout: 60_000 });
+    assert.match(await page.textContent('#live-status'), /against camera frame/);
     const live = Number(await page.textContent('#live-angle'));
     assert.ok(Number.isFinite(live) && live >= 0 && live < 360, `live angle ${live}`);
     assert.ok(Number.isFinite(Number(await page.textContent('#live-confidence'))));

@@ -1,7 +1,7 @@
 // The page: inputs, controls and drawing. It holds no algorithm: the Worker (www/worker.js) owns the wasm module
 // and every number shown here is one the library reported.
 
-import { drawImage, drawDial, drawChart, clear } from './draw.js';
+import { drawImage, drawDial, drawChart, placeholder } from './draw.js';
 import { WorkerClient } from './client.js';
 
 const $ = (sel) => document.querySelector(sel);
@@ -276,6 +276,8 @@ function readOptions() {
   if (seed) o.seed = int(seed, 'Seed');
   if (pop) o.populationSize = int(pop, 'Population');
   if (gens) o.generations = int(gens, 'Generations');
+  const size = $('#working-size').value.trim();
+  if (size) o.workingSize = int(size, 'Working size');
   return o;
 }
 
@@ -299,6 +301,7 @@ async function startRun() {
   await worker.call({ type: 'start', options });
   if (token !== state.runToken) return null;
   state.active = true;
+  $('#pause').disabled = false;
   return token;
 }
 
@@ -389,7 +392,7 @@ function resetRun() {
   $('#pause').disabled = true;
   clearResult();
   drawGa();
-  clear($('#overlay'));
+  placeholder($('#overlay'), 'Press Run: the overlay follows the best angle');
   if (document.body.dataset.state !== 'error') setState('idle');
 }
 
@@ -408,7 +411,11 @@ function showTruth() {
 function drawGa() {
   const r = state.lastReport;
   drawDial($('#dial'), r, state.truth);
-  drawChart($('#fitness-chart'), state.history, state.limit);
+  let limit = state.limit;
+  if (!limit) {
+    try { limit = defaultLimit(readOptions()); } catch { limit = 0; }
+  }
+  drawChart($('#fitness-chart'), state.history, limit);
   $('#generation').textContent = String(r ? r.generation : 0);
   $('#generation-limit').textContent = state.limit ? ` of at most ${state.limit}` : '';
   $('#live-best').textContent = r ? `${r.bestAngleDeg.toFixed(2)}° (fitness ${r.bestFitness.toFixed(3)})` : '—';
@@ -676,12 +683,14 @@ function setupControls() {
     $('#generations').placeholder = paper ? 'auto (100)' : $('#mode').value === 'robust' ? 'auto (60)' : 'auto';
   });
   $('#mode').dispatchEvent(new Event('change'));
+  for (const id of ['#mode', '#generations']) $(id).addEventListener('change', () => { if (!state.active && !state.history.length) drawGa(); });
 }
 
 async function main() {
   setupInputs();
   setupControls();
   drawGa();
+  placeholder($('#overlay'), 'Press Run: the overlay follows the best angle');
   worker.onCrash = (message) => showError(message);
   try {
     await worker.call({ type: 'init' });

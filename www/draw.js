@@ -26,6 +26,20 @@ export function clear(canvas) {
   canvas.getContext('2d').clearRect(0, 0, canvas.width, canvas.height);
 }
 
+/** A dark canvas with a short note, for views that have nothing to show yet. */
+export function placeholder(canvas, text) {
+  canvas.width = 600;
+  canvas.height = 600;
+  const g = canvas.getContext('2d');
+  g.fillStyle = '#000';
+  g.fillRect(0, 0, 600, 600);
+  g.fillStyle = '#9ca3af';
+  g.font = SMALL;
+  g.textAlign = 'center';
+  g.textBaseline = 'middle';
+  g.fillText(text, 300, 300);
+}
+
 // Screen point of a CCW angle (0° at the right, y down on screen).
 const polar = (cx, cy, r, deg) => [cx + r * Math.cos((deg * Math.PI) / 180), cy - r * Math.sin((deg * Math.PI) / 180)];
 

@@ -3,7 +3,7 @@
 
 import { after, before, describe, test } from 'node:test';
 import assert from 'node:assert/strict';
-import { existsSync } from 'node:fs';
+import { existsSync, readFileSync } from 'node:fs';
 import { basename, join } from 'node:path';
 import { ARTIFACTS, CASES, ROOT, ensureArtifacts, launchBrowser, makeBadFiles, readCases, startServer, turn } from './harness.mjs';
 
@@ -135,7 +135,11 @@ describe('demo page', () => {
 
   test('the Worker keeps the main thread responsive during Evaluate (Fig. 3 table)', { timeout: 300_000 }, async () => {
     const page = await openPage();
+    // Heavier than the default so that a run on the main thread would freeze it for seconds.
+    await upload(page, 'reference', join(ROOT, 'samples/sil_key_a_400.png'));
     await page.selectOption('#mode', 'robust');
+    await page.fill('#working-size', '400');
+    await page.fill('#population', '64');
     await page.evaluate(() => {
       window.__ticks = [];
       window.__timer = setInterval(() => window.__ticks.push(performance.now()), 50);
@@ -151,8 +155,12 @@ describe('demo page', () => {
       for (let i = 1; i < t.length; i++) gap = Math.max(gap, t[i] - t[i - 1]);
       return { ticks: t.length, gap, span: t[t.length - 1] - t[0] };
     });
-    assert.ok(ticks >= 5, `timer fired ${ticks} times over ${span.toFixed(0)} ms`);
-    assert.ok(gap < 400, `longest gap between timer ticks ${gap.toFixed(0)} ms`);
+    const compute = await page.$$eval('#eval-table tbody tr', (trs) => trs.reduce((s, tr) => s + parseFloat(tr.children[6].textContent), 0));
+    console.log(`# evaluate: ${compute.toFixed(0)} ms of estimates; timer fired ${ticks} times over ${span.toFixed(0)} ms, longest gap ${gap.toFixed(0)} ms`);
+    assert.ok(compute > 800, `the evaluation took long enough to tell (${compute.toFixed(0)} ms)`);
+    // A 50 ms timer on a free main thread: most ticks arrive, and no gap comes near one estimate's length.
+    assert.ok(ticks >= (span / 50) * 0.3, `timer fired ${ticks} times over ${span.toFixed(0)} ms`);
+    assert.ok(gap < Math.min(1000, compute / 4), `longest gap between timer ticks ${gap.toFixed(0)} ms`);
     const rows = await page.$$eval('#eval-table tbody tr', (trs) => trs.map((tr) => [...tr.children].map((td) => td.textContent)));
     assert.equal(rows.length, 6);
     assert.deepEqual(rows.map((r) => Number(r[1])), [320, 150, 330, 190, 320, 50]);
@@ -170,10 +178,22 @@ describe('demo page', () => {
 
   test('make a test image: the known truth is shown next to the estimate', { timeout: RUN_TIMEOUT }, async () => {
     const page = await openPage();
-    await page.fill('#make-angle', '123');
-    await page.click('#make-test');
+    // Keyboard only: type the angle, Enter on "Make test", Space on "Run".
+    await page.focus('#make-angle');
+    await page.keyboard.press('Control+A');
+    await page.keyboard.type('123');
+    await page.focus('#make-test');
+    await page.keyboard.press('Enter');
     await page.waitForFunction(() => /made here/.test(document.body.dataset.test ?? ''));
-    const angle = await run(page, 'robust');
+    await page.selectOption('#speed', '60');
+    await page.focus('#run');
+    await page.keyboard.press('Space');
+    await page.waitForFunction(() => document.body.dataset.state === 'running');
+    await page.evaluate(() => document.querySelector('#ga').scrollIntoView());
+    await page.screenshot({ path: join(ARTIFACTS, 'page-running-focus.png') });
+    await page.waitForFunction(() => ['done', 'error'].includes(document.body.dataset.state), null, { timeout: RUN_TIMEOUT });
+    assert.equal(await page.textContent('#error'), '');
+    const angle = Number(await page.textContent('#result-angle'));
     assert.ok(turn(angle, 123) <= 1, `made test 123°, estimated ${angle}°`);
     assert.match(await page.textContent('#result-truth'), /123/);
     const download = page.waitForEvent('download');
@@ -183,6 +203,35 @@ describe('demo page', () => {
     const json = JSON.parse(text);
     assert.equal(json.trueAngleDeg, 123);
     assert.ok(json.generations.length >= 1 && json.estimate.angleDeg === angle || turn(json.estimate.angleDeg, angle) < 0.01);
+    await page.close();
+  });
+
+  test('drag and drop, then Step / Pause / Reset drive the GA one generation at a time', { timeout: RUN_TIMEOUT }, async () => {
+    const page = await openPage();
+    for (const [role, path] of [['reference', ref(caseB)], ['test', tst(caseB)]]) {
+      const bytes = [...readFileSync(path)];
+      const name = basename(path);
+      const dt = await page.evaluateHandle(([b, n]) => {
+        const d = new DataTransfer();
+        d.items.add(new File([new Uint8Array(b)], n, { type: 'image/png' }));
+        return d;
+      }, [bytes, name]);
+      await page.dispatchEvent(`#${role}-drop`, 'drop', { dataTransfer: dt });
+      await page.waitForFunction(([r, n]) => document.body.dataset[r] === n, [role, name]);
+    }
+    await page.selectOption('#mode', 'paper');
+    await page.click('#step');
+    await page.waitForFunction(() => document.querySelector('#generation').textContent === '1');
+    await page.click('#step');
+    await page.waitForFunction(() => document.querySelector('#generation').textContent === '2');
+    assert.equal(await page.evaluate(() => document.body.dataset.state), 'running');
+    await page.click('#pause'); // resume
+    await page.waitForFunction(() => Number(document.querySelector('#generation').textContent) > 2);
+    await page.click('#pause'); // pause again
+    await page.click('#reset');
+    await page.waitForFunction(() => document.querySelector('#generation').textContent === '0');
+    assert.equal(await page.evaluate(() => document.body.dataset.state), 'idle');
+    assert.equal(await page.textContent('#result-angle'), '');
     await page.close();
   });
 

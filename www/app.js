@@ -111,7 +111,7 @@ async function loadImage(role, blob, name, { truth } = {}) {
       const bytes = await blob.arrayBuffer();
       if (token !== state.loadToken[role]) return false;
       reply = await worker.call({ type: 'decode', role, bytes, name }, [bytes]).catch((err) => {
-        throw new Error(`${name} is not an image that can be read (${err.message}).`);
+        throw new Error(`The ${role} image ${name} could not be read: ${err.message}`);
       });
     }
     if (token !== state.loadToken[role]) return false;
@@ -281,9 +281,11 @@ function readOptions() {
   return o;
 }
 
+// Only for the chart's x axis: the library stops the run itself. The exhaustive grid reports 36 angles a step.
 function defaultLimit(o) {
-  if (o.generations) return o.generations;
-  return { robust: 60, paper: 100, exhaustive: 360, moments: 1 }[o.mode] ?? 0;
+  if (o.mode === 'exhaustive') return 10;
+  if (o.mode === 'moments') return 1;
+  return o.generations || (o.mode === 'paper' ? 100 : 60);
 }
 
 async function startRun() {
@@ -525,7 +527,8 @@ async function evaluate() {
   });
   $('#eval-summary').textContent = '…';
   $('#download-csv').disabled = true;
-  $('#evaluate').disabled = true;
+  const busy = ['#evaluate', '#run', '#step', '#make-test'].map((id) => $(id));
+  for (const b of busy) b.disabled = true;
   setState('running', `Evaluating ${angles.length} induced angles…`);
   try {
     await worker.call({ type: 'evaluate', angles, options }, [], (msg) => {
@@ -552,7 +555,7 @@ async function evaluate() {
     $('#eval-summary').textContent = '—';
     showError(err);
   } finally {
-    $('#evaluate').disabled = false;
+    for (const b of busy) b.disabled = false;
   }
 }
 

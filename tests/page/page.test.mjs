@@ -109,6 +109,8 @@ describe('demo page', () => {
     assert.ok(width <= 390, `no horizontal scrolling at phone width (document is ${width} px wide)`);
     await page.evaluate(() => window.scrollTo(0, 0));
     await page.screenshot({ path: join(ARTIFACTS, 'page-phone.png') });
+    await page.evaluate(() => document.querySelector('#result-title').scrollIntoView());
+    await page.screenshot({ path: join(ARTIFACTS, 'page-phone-result.png') });
     await page.screenshot({ path: join(ARTIFACTS, 'page-phone-full.png'), fullPage: true });
     await page.close();
   });

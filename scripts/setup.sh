@@ -33,7 +33,9 @@ fi
 
 step "npm packages"
 if [ -f package.json ]; then
-  if [ ! -d node_modules ] || [ package.json -nt node_modules ]; then
+  # wasm-opt (binaryen) and esbuild are checked by name: a node_modules from before they were added lacks them.
+  if [ ! -d node_modules ] || [ package.json -nt node_modules ] || [ ! -x node_modules/.bin/wasm-opt ] \
+    || [ ! -x node_modules/.bin/esbuild ]; then
     npm install --no-audit --no-fund
   else
     echo "present: node_modules"

@@ -1,0 +1,57 @@
+// The browser consumer: bundled by esbuild from `import … from "ga-orient"` (the package's browser condition),
+// served with the .wasm next to the bundle. Results go to window.__results for run.mjs (Playwright) to check.
+import init, { decodeImage, estimate, threshold, Estimator } from "ga-orient";
+
+async function bytes(url) {
+  const res = await fetch(url);
+  if (!res.ok) throw new Error(`${url}: HTTP ${res.status}`);
+  return new Uint8Array(await res.arrayBuffer());
+}
+
+async function main() {
+  const cases = await (await fetch("./cases.json")).json();
+  const t0 = performance.now();
+  await init({ module_or_path: new URL("./ga_orient_bg.wasm", import.meta.url) });
+  const out = { initMs: performance.now() - t0, estimates: [], errors: [], worker: [] };
+
+  // ImageData in, as a page would get it from a canvas.
+  const load = async (name) => {
+    const img = decodeImage(await bytes(`./samples/${name}`));
+    return new ImageData(img.data, img.width, img.height);
+  };
+  for (const c of cases) {
+    const e = estimate(await load(c.reference), await load(c.test), { mode: c.mode, seed: c.seed });
+    out.estimates.push({ ...c, angleDeg: e.angleDeg });
+  }
+  const ref = await load(cases[0].reference);
+  const th = threshold(ref);
+  out.thresholdEdgesOk = new ImageData(th.edges, th.width, th.height).width === th.width;
+  try {
+    new Estimator(ref, ref, { populationSize: Number.NaN });
+  } catch (e) {
+    out.errors.push({ isError: e instanceof Error, message: e.message });
+  }
+  out.afterError = estimate(ref, await load(cases[0].test), { seed: cases[0].seed, mode: cases[0].mode }).angleDeg;
+
+  // The same estimates inside a module Web Worker.
+  const worker = new Worker("./worker.js", { type: "module" });
+  const pending = new Map();
+  worker.onmessage = ({ data }) => pending.get(data.id)(data);
+  worker.onerror = (e) => {
+    out.workerError = String(e.message || e);
+    window.__results = out;
+  };
+  const ask = (msg) => new Promise((resolve) => pending.set(msg.id, resolve) && worker.postMessage(msg));
+  let id = 0;
+  for (const c of cases) {
+    const [reference, test] = [await bytes(`./samples/${c.reference}`), await bytes(`./samples/${c.test}`)];
+    const r = await ask({ id: id++, reference: reference.buffer, test: test.buffer, options: { mode: c.mode, seed: c.seed } });
+    out.worker.push({ ...c, ...r });
+  }
+  worker.terminate();
+  window.__results = out;
+}
+
+main().catch((e) => {
+  window.__results = { fatal: String(e && e.stack ? e.stack : e) };
+});

@@ -1,0 +1,173 @@
+// Consumer test of the packed npm package, as users get it:
+//   1. a throwaway project `npm install`s the tarball and imports "ga-orient" from Node ESM;
+//   2. a browser consumer bundled with esbuild runs in headless Chromium (Playwright + Debian's Chromium);
+//   3. the package loads and estimates inside a module Web Worker in the same page;
+//   4. every wasm angle equals the native CLI's (target/release/ga-orient estimate … --json --seed N) to 1e-6°.
+// Usage: node tests/consumer/run.mjs PATH/TO/ga-orient-X.Y.Z.tgz      (scripts/test.sh builds and packs it)
+import { execFileSync, spawnSync } from "node:child_process";
+import { copyFileSync, existsSync, mkdirSync, mkdtempSync, readFileSync, rmSync, writeFileSync } from "node:fs";
+import { createServer } from "node:http";
+import { tmpdir } from "node:os";
+import { dirname, extname, join, resolve } from "node:path";
+import { fileURLToPath } from "node:url";
+
+const here = dirname(fileURLToPath(import.meta.url));
+const repo = resolve(here, "../..");
+const tarball = resolve(process.argv[2] ?? "");
+if (!process.argv[2] || !existsSync(tarball)) {
+  console.error("usage: node tests/consumer/run.mjs ga-orient-X.Y.Z.tgz (bash scripts/build-wasm.sh --pack makes it)");
+  process.exit(2);
+}
+const CHROMIUM_FLAGS = [
+  "--headless",
+  "--no-sandbox",
+  "--disable-gpu",
+  "--disable-quic",
+  "--disable-background-networking",
+  "--disable-component-update",
+  "--disable-sync",
+  "--no-first-run",
+];
+// Pairs from samples/ (licensed, bundled) with their induced angle; each runs in every mode with a fixed seed.
+const PAIRS = [
+  ["sil_key_a.png", "sil_key_a_rot320.png", 320],
+  ["ocv_pca_part_b.png", "ocv_pca_part_b_rot330.png", 330],
+];
+const MODES = { robust: 0.5, paper: 1.5, exhaustive: 0.5, moments: 2.0 };
+const CASES = PAIRS.flatMap(([reference, test, truth], i) =>
+  Object.keys(MODES).map((mode) => ({ reference, test, truth, mode, seed: 11 + i })),
+);
+
+let failures = 0;
+const check = (ok, what) => {
+  console.log(`${ok ? "ok  " : "FAIL"} ${what}`);
+  if (!ok) failures++;
+};
+const angleError = (a, b) => {
+  const d = (((a - b) % 360) + 360) % 360;
+  return Math.min(d, 360 - d);
+};
+
+// Native reference angles from the CLI, same seeds.
+const cli = join(repo, "target/release/ga-orient");
+// Always (re)build: a stale binary would compare the wasm with an older algorithm. A no-op when up to date.
+execFileSync("cargo", ["build", "--release", "--quiet", "--bin", "ga-orient"], { cwd: repo, stdio: "inherit" });
+const native = new Map();
+for (const c of CASES) {
+  const args = ["estimate", join(repo, "samples", c.reference), join(repo, "samples", c.test)];
+  const json = execFileSync(cli, [...args, "--json", "--mode", c.mode, "--seed", String(c.seed)], { encoding: "utf8" });
+  native.set(`${c.reference}|${c.mode}|${c.seed}`, JSON.parse(json).angle_deg);
+}
+const checkEstimates = (where, list, key = "angleDeg") => {
+  check(list.length === CASES.length, `${where}: ${list.length}/${CASES.length} estimates`);
+  let worst = 0;
+  for (const e of list) {
+    const n = native.get(`${e.reference}|${e.mode}|${e.seed}`);
+    const a = e[key];
+    check(typeof a === "number" && angleError(a, e.truth) < MODES[e.mode], `${where}: ${e.mode} ${e.test} → ${a?.toFixed(3)}° (induced ${e.truth}°)`);
+    worst = Math.max(worst, Math.abs(a - n));
+  }
+  check(worst <= 1e-6, `${where}: equals native for the same seeds (max |wasm − native| = ${worst.toExponential(2)}°)`);
+};
+
+// 1. A throwaway project installs the tarball.
+const project = mkdtempSync(join(tmpdir(), "ga-orient-consumer-"));
+const cleanup = () => rmSync(project, { recursive: true, force: true });
+try {
+  writeFileSync(join(project, "package.json"), JSON.stringify({ name: "consumer", private: true, type: "module" }));
+  execFileSync("npm", ["install", "--no-audit", "--no-fund", "--silent", tarball], { cwd: project, stdio: "inherit" });
+  const installed = join(project, "node_modules/ga-orient");
+  const manifest = JSON.parse(readFileSync(join(installed, "package.json"), "utf8"));
+  check(manifest.name === "ga-orient" && manifest.type === "module" && manifest.sideEffects === false, "package.json: name, type module, sideEffects false");
+  for (const f of ["ga_orient.js", "ga_orient.d.ts", "ga_orient_bg.wasm", "node.js"]) {
+    check(existsSync(join(installed, f)), `installed package has ${f}`);
+  }
+  const dts = readFileSync(join(installed, "ga_orient.d.ts"), "utf8");
+  for (const t of ["interface EstimateOptions", "interface EstimateResult", "interface GenerationReport", "options?: EstimateOptions", "class Estimator"]) {
+    check(dts.includes(t), `types: ${t}`);
+  }
+
+  // 2. Node ESM: `import … from "ga-orient"` inside the project.
+  copyFileSync(join(here, "node-consumer.mjs"), join(project, "node-consumer.mjs"));
+  const run = spawnSync("node", ["node-consumer.mjs", join(repo, "samples"), JSON.stringify(CASES)], { cwd: project, encoding: "utf8" });
+  if (run.status !== 0) {
+    check(false, `node consumer exited with ${run.status}: ${run.stderr}`);
+  } else {
+    const out = JSON.parse(run.stdout.trim().split("\n").pop());
+    checkEstimates("node", out.estimates);
+    const expect = ["399 bytes", "seed", "decode", "unknown option `wrkingSize`", "null pointer"];
+    out.errors.forEach((e, i) => check(e && e.isError && e.message.includes(expect[i]), `node: thrown Error mentions "${expect[i]}": ${e && e.message}`));
+    check(out.stepped.generation === 3 && typeof out.stepped.best === "number" && !out.stepped.done, "node: Estimator.stepMany(3), .generation, .best, .done");
+    check(angleError(out.afterErrors, 40) < 0.5 && angleError(out.afterFree, 40) < 0.5, `node: usable after errors and free() (${out.afterErrors}°, ${out.afterFree}°)`);
+    console.log(`     node: import + init ${out.initMs.toFixed(2)} ms`);
+  }
+
+  // 3. Browser: esbuild bundles the consumer against the installed package; Chromium runs it and a module worker.
+  const site = join(project, "site");
+  mkdirSync(join(site, "samples"), { recursive: true });
+  const esbuild = await import("esbuild");
+  writeFileSync(join(project, "browser-entry.js"), readFileSync(join(here, "browser-entry.js")));
+  await esbuild.build({
+    entryPoints: [join(project, "browser-entry.js")],
+    absWorkingDir: project,
+    bundle: true,
+    format: "esm",
+    platform: "browser",
+    outfile: join(site, "bundle.js"),
+    logLevel: "warning",
+  });
+  copyFileSync(join(installed, "ga_orient_bg.wasm"), join(site, "ga_orient_bg.wasm"));
+  copyFileSync(join(here, "index.html"), join(site, "index.html"));
+  copyFileSync(join(here, "worker.js"), join(site, "worker.js"));
+  writeFileSync(join(site, "cases.json"), JSON.stringify(CASES));
+  for (const [r, t] of PAIRS) for (const f of [r, t]) copyFileSync(join(repo, "samples", f), join(site, "samples", f));
+  const results = await inChromium(site, installed);
+  if (results.fatal) {
+    check(false, `browser consumer: ${results.fatal}`);
+  } else {
+    checkEstimates("chromium (esbuild bundle, ImageData)", results.estimates);
+    check(results.thresholdEdgesOk, "chromium: threshold edges go straight into new ImageData");
+    check(results.errors.length === 1 && results.errors[0].isError && results.errors[0].message.includes("populationSize"), `chromium: thrown Error names the field: ${results.errors[0]?.message}`);
+    check(angleError(results.afterError, CASES[0].truth) < MODES[CASES[0].mode], "chromium: usable after an error");
+    check(!results.workerError, `chromium: worker loaded ${results.workerError ?? ""}`);
+    const bad = results.worker.filter((w) => w.error);
+    check(bad.length === 0, `module Web Worker: no errors ${bad.map((w) => w.error).join("; ")}`);
+    checkEstimates("module Web Worker", results.worker.filter((w) => !w.error));
+    check(results.worker.every((w) => w.steppedAngleDeg === w.angleDeg && w.reports >= 1), "module Web Worker: Estimator stepping ends at estimate()'s angle");
+    console.log(`     chromium: init ${results.initMs.toFixed(2)} ms (page, fetch + compile), ${results.worker[0]?.initMs?.toFixed(2)} ms (worker)`);
+  }
+} finally {
+  cleanup();
+}
+
+console.log(failures === 0 ? `consumer tests: all passed (${CASES.length} cases × node, chromium, worker)` : `consumer tests: ${failures} FAILED`);
+process.exit(failures === 0 ? 0 : 1);
+
+/** Serves `site` (and the installed package under /node_modules/ga-orient/) on 127.0.0.1 and runs the page. */
+async function inChromium(site, installed) {
+  const types = { ".html": "text/html", ".js": "text/javascript", ".wasm": "application/wasm", ".json": "application/json", ".png": "image/png" };
+  const server = createServer((req, res) => {
+    const path = decodeURIComponent(new URL(req.url, "http://x").pathname);
+    const file = path.startsWith("/node_modules/ga-orient/") ? join(installed, path.slice(24)) : join(site, path === "/" ? "index.html" : path);
+    if (!file.startsWith(site) && !file.startsWith(installed)) return res.writeHead(403).end();
+    if (!existsSync(file)) return res.writeHead(404).end();
+    res.writeHead(200, { "content-type": types[extname(file)] ?? "application/octet-stream" }).end(readFileSync(file));
+  });
+  await new Promise((ok) => server.listen(0, "127.0.0.1", ok));
+  const { chromium } = await import("playwright-core");
+  const browser = await chromium.launch({ executablePath: "/usr/bin/chromium", args: CHROMIUM_FLAGS, headless: true });
+  try {
+    const page = await browser.newPage();
+    const logs = [];
+    page.on("console", (m) => logs.push(m.text()));
+    page.on("pageerror", (e) => logs.push(String(e)));
+    await page.goto(`http://127.0.0.1:${server.address().port}/`);
+    await page.waitForFunction(() => window.__results !== undefined, null, { timeout: 120_000 });
+    const results = await page.evaluate(() => window.__results);
+    if (results.fatal && logs.length) results.fatal += `\n${logs.join("\n")}`;
+    return results;
+  } finally {
+    await browser.close();
+    server.close();
+  }
+}

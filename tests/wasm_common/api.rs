@@ -1,0 +1,542 @@
+// The JS-facing API (src/wasm.rs) exercised on real images inside a real JS engine. Included by
+// tests/wasm_node.rs (Node) and tests/wasm_browser.rs (headless Chromium), so both engines run the same checks.
+
+use ga_orient::wasm::{self, JsEstimator};
+use js_sys::{Array, Float64Array, Object, Reflect, Uint8Array, Uint8ClampedArray};
+use wasm_bindgen::{JsCast, JsError, JsValue};
+use wasm_bindgen_test::wasm_bindgen_test;
+
+const KEY: &[u8] = include_bytes!("../../samples/sil_key_a.png");
+const KEY_320: &[u8] = include_bytes!("../../samples/sil_key_a_rot320.png");
+const CAR: &[u8] = include_bytes!("../../samples/sil_car.png");
+const CAR_190: &[u8] = include_bytes!("../../samples/sil_car_rot190.png");
+
+fn ok<T>(r: Result<T, JsError>) -> T {
+    match r {
+        Ok(v) => v,
+        Err(e) => panic!("unexpected error: {}", message_of(e.into())),
+    }
+}
+
+fn message_of(e: JsValue) -> String {
+    assert!(
+        e.is_instance_of::<js_sys::Error>(),
+        "a thrown value must be a JS Error"
+    );
+    Reflect::get(&e, &"message".into())
+        .ok()
+        .and_then(|m| m.as_string())
+        .unwrap_or_default()
+}
+
+/// The message of the error `r` must be, checked to contain every one of `needles`.
+fn fails<T>(r: Result<T, JsError>, needles: &[&str]) {
+    let Err(e) = r else {
+        panic!("expected an error containing {needles:?}")
+    };
+    let m = message_of(e.into());
+    for n in needles {
+        assert!(m.contains(n), "error `{m}` should mention `{n}`");
+    }
+}
+
+fn get(o: &JsValue, key: &str) -> JsValue {
+    Reflect::get(o, &key.into()).unwrap()
+}
+
+fn num(o: &JsValue, key: &str) -> f64 {
+    get(o, key)
+        .as_f64()
+        .unwrap_or_else(|| panic!("`{key}` must be a number"))
+}
+
+fn bytes(b: &[u8]) -> JsValue {
+    Uint8Array::from(b).into()
+}
+
+fn image(b: &[u8]) -> JsValue {
+    ok(wasm::decode_image(bytes(b)))
+}
+
+fn obj(pairs: &[(&str, JsValue)]) -> Object {
+    let o = Object::new();
+    for (k, v) in pairs {
+        Reflect::set(&o, &(*k).into(), v).unwrap();
+    }
+    o
+}
+
+fn rgba(width: u32, height: u32, data: &[u8]) -> JsValue {
+    obj(&[
+        ("width", width.into()),
+        ("height", height.into()),
+        ("data", Uint8ClampedArray::from(data).into()),
+    ])
+    .into()
+}
+
+fn angle_error(a: f64, b: f64) -> f64 {
+    let d = (a - b).rem_euclid(360.0);
+    d.min(360.0 - d)
+}
+
+#[wasm_bindgen_test]
+fn decode_image_gives_imagedata_ready_rgba() {
+    let img = image(KEY);
+    let (w, h) = (num(&img, "width"), num(&img, "height"));
+    assert!(w >= 8.0 && h >= 8.0);
+    let data = get(&img, "data")
+        .dyn_into::<Uint8ClampedArray>()
+        .expect("data is a Uint8ClampedArray");
+    assert_eq!(data.length() as f64, 4.0 * w * h);
+    // An opaque sample: every alpha byte is 255.
+    assert!(data.to_vec().chunks_exact(4).all(|p| p[3] == 255));
+    // An ArrayBuffer is accepted too.
+    let buffer = Uint8Array::from(KEY).buffer();
+    assert_eq!(num(&ok(wasm::decode_image(buffer.into())), "width"), w);
+}
+
+#[wasm_bindgen_test]
+fn estimate_finds_the_induced_angle_in_every_mode() {
+    let (r, t) = (image(KEY), image(KEY_320));
+    for (mode, tol) in [
+        ("robust", 0.5),
+        ("paper", 1.5),
+        ("exhaustive", 0.5),
+        ("moments", 2.0),
+    ] {
+        let o = obj(&[("mode", mode.into()), ("seed", 3.into())]);
+        let e = ok(wasm::estimate(r.clone(), t.clone(), Some(o)));
+        let a = num(&e, "angleDeg");
+        assert!(angle_error(a, 320.0) < tol, "{mode}: {a}");
+        assert_eq!(get(&e, "mode").as_string().as_deref(), Some(mode));
+        for key in [
+            "fitness",
+            "confidence",
+            "symmetryOrder",
+            "generations",
+            "evaluations",
+            "scale",
+            "shiftX",
+            "shiftY",
+        ] {
+            assert!(num(&e, key).is_finite(), "{mode}: {key}");
+        }
+        assert!(get(&e, "ambiguous").as_bool().is_some());
+        let eq = get(&e, "equivalentAnglesDeg")
+            .dyn_into::<Array>()
+            .expect("an Array");
+        assert!(eq.length() >= 1);
+        assert!(eq.iter().any(|x| (x.as_f64().unwrap() - a).abs() < 1e-9));
+    }
+}
+
+#[wasm_bindgen_test]
+fn estimate_is_reproducible_from_the_seed() {
+    let (r, t) = (image(CAR), image(CAR_190));
+    let run = |seed: u32| {
+        let o = obj(&[("seed", seed.into()), ("mode", "paper".into())]);
+        num(
+            &ok(wasm::estimate(r.clone(), t.clone(), Some(o))),
+            "angleDeg",
+        )
+    };
+    let a = run(11);
+    assert_eq!(a, run(11));
+    assert!(angle_error(a, 190.0) < 1.5, "{a}");
+    // Defaults when options are omitted.
+    let e = ok(wasm::estimate(r.clone(), t.clone(), None));
+    assert!(angle_error(num(&e, "angleDeg"), 190.0) < 0.5);
+    assert_eq!(get(&e, "mode").as_string().as_deref(), Some("robust"));
+}
+
+#[wasm_bindgen_test]
+fn estimator_steps_reports_and_runs_idempotently() {
+    let (r, t) = (image(KEY), image(KEY_320));
+    let o = obj(&[
+        ("mode", "paper".into()),
+        ("seed", 7.into()),
+        ("populationSize", 12.into()),
+    ]);
+    let mut est = ok(JsEstimator::new(r, t, Some(o)));
+    assert!(!est.done());
+    assert_eq!(est.generation(), 0);
+    assert!(ok(est.best()).is_undefined());
+    let before = ok(est.overlay());
+    assert!(num(&before, "width") > 0.0);
+
+    let rep = ok(est.step());
+    assert_eq!(num(&rep, "generation"), 1.0);
+    let angles = get(&rep, "angles")
+        .dyn_into::<Float64Array>()
+        .expect("angles is a Float64Array");
+    let fitnesses = get(&rep, "fitnesses")
+        .dyn_into::<Float64Array>()
+        .expect("fitnesses is a Float64Array");
+    assert_eq!(angles.length(), 12);
+    assert_eq!(fitnesses.length(), 12);
+    assert!(angles.to_vec().iter().all(|a| (0.0..360.0).contains(a)));
+    let best_fitness = num(&rep, "bestFitness");
+    assert!(fitnesses
+        .to_vec()
+        .iter()
+        .all(|&f| f <= best_fitness + 1e-12));
+    assert!(num(&rep, "meanFitness") <= best_fitness);
+    for key in [
+        "bestAngleDeg",
+        "evaluations",
+        "bestScale",
+        "bestShiftX",
+        "bestShiftY",
+    ] {
+        assert!(num(&rep, key).is_finite(), "{key}");
+    }
+    let best = ok(est.best());
+    assert_eq!(num(&best, "angleDeg"), num(&rep, "bestAngleDeg"));
+    assert_eq!(est.generation(), 1);
+
+    let last = ok(est.step_many(9.into()));
+    assert_eq!(num(&last, "generation"), 10.0);
+    assert_eq!(est.generation(), 10);
+    fails(est.step_many((-1).into()), &["stepMany", "-1"]);
+    fails(est.step_many(f64::NAN.into()), &["stepMany", "NaN"]);
+    fails(est.step_many(1.5.into()), &["stepMany"]);
+
+    let e1 = ok(est.run());
+    assert!(est.done());
+    assert_eq!(est.generation(), 100);
+    assert!(ok(est.step()).is_undefined());
+    assert!(ok(est.step_many(5.into())).is_undefined());
+    let e2 = ok(est.run());
+    assert_eq!(num(&e1, "angleDeg"), num(&e2, "angleDeg"));
+    assert_eq!(num(&e1, "generations"), 100.0);
+    assert!(angle_error(num(&e1, "angleDeg"), 320.0) < 1.5);
+    assert_eq!(num(&ok(est.best()), "angleDeg"), num(&e1, "angleDeg"));
+
+    // The pictures: working-frame RGBA, the overlay has both white (test) and coloured (reference) edges.
+    let ov = ok(est.overlay());
+    let (w, h) = (num(&ov, "width"), num(&ov, "height"));
+    let data = get(&ov, "data")
+        .dyn_into::<Uint8ClampedArray>()
+        .unwrap()
+        .to_vec();
+    assert_eq!(data.len() as f64, 4.0 * w * h);
+    assert!(data
+        .chunks_exact(4)
+        .any(|p| p[..3] == [255, 140, 0] || p[..3] == [0, 220, 255]));
+    for edges in [ok(est.reference_edges()), ok(est.test_edges())] {
+        assert_eq!((num(&edges, "width"), num(&edges, "height")), (w, h));
+        let d = get(&edges, "data")
+            .dyn_into::<Uint8ClampedArray>()
+            .unwrap()
+            .to_vec();
+        let white = d
+            .chunks_exact(4)
+            .filter(|p| *p == [255, 255, 255, 255])
+            .count();
+        assert!(
+            white > 20 && white < (w * h / 2.0) as usize,
+            "{white} edge pixels"
+        );
+    }
+}
+
+#[wasm_bindgen_test]
+fn robust_estimator_matches_one_call_estimate() {
+    let (r, t) = (image(CAR), image(CAR_190));
+    let o = || Some(obj(&[("seed", 5.into())]));
+    let mut est = ok(JsEstimator::new(r.clone(), t.clone(), o()));
+    let mut n = 0;
+    while !ok(est.step()).is_undefined() {
+        n += 1;
+    }
+    assert!(est.done() && n >= 1);
+    let stepped = ok(est.run());
+    let direct = ok(wasm::estimate(r, t, o()));
+    assert_eq!(num(&stepped, "angleDeg"), num(&direct, "angleDeg"));
+    assert_eq!(num(&stepped, "generations"), n as f64);
+}
+
+#[wasm_bindgen_test]
+fn threshold_returns_levels_mask_and_edges() {
+    let img = image(KEY);
+    let th = ok(wasm::threshold(img.clone(), None));
+    let (w, h) = (num(&th, "width"), num(&th, "height"));
+    assert!(w.max(h) <= 100.0, "default working size is 100");
+    let levels = get(&th, "levels").dyn_into::<Array>().unwrap();
+    assert_eq!(levels.length(), 3);
+    assert!(levels
+        .iter()
+        .all(|l| (0.0..=255.0).contains(&l.as_f64().unwrap())));
+    let mask = get(&th, "mask")
+        .dyn_into::<Uint8Array>()
+        .expect("mask is a Uint8Array")
+        .to_vec();
+    assert_eq!(mask.len() as f64, w * h);
+    assert!(mask.iter().all(|&m| m <= 1));
+    let area = mask.iter().filter(|&&m| m == 1).count();
+    assert!(area > 50 && (area as f64) < w * h * 0.9, "area {area}");
+    let edges = get(&th, "edges")
+        .dyn_into::<Uint8ClampedArray>()
+        .expect("edges is a Uint8ClampedArray")
+        .to_vec();
+    assert_eq!(edges.len() as f64, 4.0 * w * h);
+    // Every edge pixel is an object pixel.
+    for (i, px) in edges.chunks_exact(4).enumerate() {
+        assert!(px == [255, 255, 255, 255] || px == [0, 0, 0, 255]);
+        if px[0] == 255 {
+            assert_eq!(mask[i], 1);
+        }
+    }
+    let small = ok(wasm::threshold(
+        img.clone(),
+        Some(obj(&[("workingSize", 50.into())])),
+    ));
+    assert_eq!(num(&small, "width").max(num(&small, "height")), 50.0);
+    let fixed = obj(&[(
+        "thresholds",
+        Array::of3(&100.into(), &100.into(), &100.into()).into(),
+    )]);
+    let th = ok(wasm::threshold(img, Some(fixed)));
+    let levels: Vec<f64> = get(&th, "levels")
+        .dyn_into::<Array>()
+        .unwrap()
+        .iter()
+        .map(|l| l.as_f64().unwrap())
+        .collect();
+    assert_eq!(levels, [100.0, 100.0, 100.0]);
+}
+
+#[wasm_bindgen_test]
+fn rotate_image_follows_the_protocol() {
+    let img = image(KEY);
+    let rot = ok(wasm::rotate_image_js(img.clone(), 320.0.into(), None));
+    assert_eq!(num(&rot, "width"), num(&img, "width"));
+    // The exposed corners take the fill colour.
+    let fill = Array::of3(&1.into(), &2.into(), &3.into());
+    let filled = ok(wasm::rotate_image_js(
+        img.clone(),
+        45.0.into(),
+        Some(fill.into()),
+    ));
+    let data = get(&filled, "data")
+        .dyn_into::<Uint8ClampedArray>()
+        .unwrap()
+        .to_vec();
+    assert_eq!(data[..4], [1, 2, 3, 255]);
+    let e = ok(wasm::estimate(
+        img.clone(),
+        rot,
+        Some(obj(&[("seed", 1.into())])),
+    ));
+    assert!(angle_error(num(&e, "angleDeg"), 320.0) < 0.5);
+    // 4 × 90° is the identity, exactly.
+    let mut x = img.clone();
+    for _ in 0..4 {
+        x = ok(wasm::rotate_image_js(x, 90.0.into(), None));
+    }
+    assert_eq!(
+        get(&x, "data")
+            .dyn_into::<Uint8ClampedArray>()
+            .unwrap()
+            .to_vec(),
+        get(&img, "data")
+            .dyn_into::<Uint8ClampedArray>()
+            .unwrap()
+            .to_vec()
+    );
+    fails(
+        wasm::rotate_image_js(img.clone(), f64::NAN.into(), None),
+        &["angleDeg", "NaN"],
+    );
+    fails(
+        wasm::rotate_image_js(img.clone(), "90".into(), None),
+        &["angleDeg", "string"],
+    );
+    fails(
+        wasm::rotate_image_js(
+            img,
+            10.0.into(),
+            Some(Array::of2(&1.into(), &2.into()).into()),
+        ),
+        &["fill"],
+    );
+}
+
+#[wasm_bindgen_test]
+fn bad_images_are_errors_that_name_the_problem() {
+    let good = image(KEY);
+    // RGBA length ≠ 4·w·h.
+    fails(
+        wasm::estimate(good.clone(), rgba(10, 10, &[0; 399]), None),
+        &["test", "399 bytes", "400"],
+    );
+    fails(
+        wasm::threshold(rgba(10, 10, &[0; 401]), None),
+        &["image", "401 bytes"],
+    );
+    // Dimensions that are not positive integers.
+    for bad in [
+        JsValue::from(f64::NAN),
+        (-4).into(),
+        10.5.into(),
+        "10".into(),
+        JsValue::UNDEFINED,
+    ] {
+        let img = obj(&[
+            ("width", bad),
+            ("height", 10.into()),
+            ("data", Uint8ClampedArray::new_with_length(400).into()),
+        ]);
+        fails(wasm::threshold(img.into(), None), &["image.width"]);
+    }
+    // data of the wrong type.
+    let img = obj(&[
+        ("width", 10.into()),
+        ("height", 10.into()),
+        ("data", Array::new_with_length(400).into()),
+    ]);
+    fails(
+        wasm::threshold(img.into(), None),
+        &["image.data", "Uint8ClampedArray"],
+    );
+    // Not an object at all.
+    fails(
+        wasm::estimate(JsValue::NULL, good.clone(), None),
+        &["reference", "null"],
+    );
+    fails(
+        wasm::estimate(good.clone(), 42.into(), None),
+        &["test", "number"],
+    );
+    // Not an image.
+    fails(
+        wasm::decode_image(bytes(b"this is not an image at all")),
+        &["decode"],
+    );
+    fails(
+        wasm::decode_image(bytes(&KEY[..KEY.len() / 2])),
+        &["decode"],
+    );
+    fails(wasm::decode_image(bytes(b"")), &["empty"]);
+    fails(
+        wasm::decode_image("samples/sil_key_a.png".into()),
+        &["Uint8Array", "string"],
+    );
+    // A blank image has no object.
+    let blank = rgba(40, 40, &[200; 40 * 40 * 4]);
+    fails(wasm::threshold(blank.clone(), None), &["no object"]);
+    fails(
+        wasm::estimate(blank.clone(), good.clone(), None),
+        &["no object"],
+    );
+    fails(JsEstimator::new(good, blank, None), &["no object"]);
+}
+
+#[wasm_bindgen_test]
+fn bad_options_are_errors_that_name_the_field() {
+    let (r, t) = (image(KEY), image(KEY_320));
+    let est = |pairs: &[(&str, JsValue)]| wasm::estimate(r.clone(), t.clone(), Some(obj(pairs)));
+    fails(est(&[("seed", (-1).into())]), &["seed", "-1"]);
+    fails(est(&[("seed", f64::NAN.into())]), &["seed", "NaN"]);
+    fails(est(&[("seed", 4294967296.0.into())]), &["seed"]);
+    fails(est(&[("seed", 1.5.into())]), &["seed"]);
+    fails(
+        est(&[("workingSize", f64::NAN.into())]),
+        &["workingSize", "NaN"],
+    );
+    fails(est(&[("workingSize", (-100).into())]), &["workingSize"]);
+    fails(
+        est(&[("workingSize", f64::INFINITY.into())]),
+        &["workingSize", "inf"],
+    );
+    fails(est(&[("workingSize", 5.into())]), &["workingSize"]);
+    fails(est(&[("refineSize", 0.into())]), &["refineSize"]);
+    fails(est(&[("populationSize", (-2).into())]), &["populationSize"]);
+    fails(
+        est(&[("populationSize", 7.into())]),
+        &["populationSize", "even"],
+    );
+    fails(est(&[("generations", 0.into())]), &["generations"]);
+    fails(
+        est(&[("generations", "ten".into())]),
+        &["generations", "string"],
+    );
+    fails(est(&[("maxPixels", 0.into())]), &["maxPixels"]);
+    fails(est(&[("maxPixels", 100.into())]), &["too large"]);
+    fails(est(&[("mode", "fast".into())]), &["mode", "fast"]);
+    fails(est(&[("mode", 1.into())]), &["mode", "number"]);
+    fails(est(&[("thresholds", "mean".into())]), &["thresholds"]);
+    fails(
+        est(&[(
+            "thresholds",
+            Array::of3(&1.into(), &2.into(), &300.into()).into(),
+        )]),
+        &["thresholds"],
+    );
+    fails(
+        est(&[("foldSymmetry", 1.into())]),
+        &["foldSymmetry", "boolean"],
+    );
+    fails(
+        est(&[("sead", 1.into())]),
+        &["unknown option `sead`", "seed"],
+    );
+    fails(
+        wasm::threshold(r.clone(), Some(obj(&[("mode", "paper".into())]))),
+        &["unknown option `mode`"],
+    );
+    fails(
+        wasm::estimate(r.clone(), t.clone(), Some(Array::new().unchecked_into())),
+        &["options", "array"],
+    );
+    fails(
+        JsEstimator::new(
+            r.clone(),
+            t.clone(),
+            Some(obj(&[("generations", (-3).into())])),
+        ),
+        &["generations"],
+    );
+    // `undefined` values mean the default.
+    let e = ok(est(&[
+        ("seed", JsValue::UNDEFINED),
+        ("mode", "robust".into()),
+    ]));
+    assert!(angle_error(num(&e, "angleDeg"), 320.0) < 0.5);
+}
+
+#[wasm_bindgen_test]
+fn the_module_stays_usable_after_errors() {
+    let (r, t) = (image(KEY), image(KEY_320));
+    for _ in 0..3 {
+        fails(
+            wasm::decode_image(bytes(&[0x89, b'P', b'N', b'G', 0, 1, 2])),
+            &["decode"],
+        );
+        fails(
+            wasm::estimate(r.clone(), rgba(10, 10, &[0; 7]), None),
+            &["7 bytes"],
+        );
+        fails(
+            JsEstimator::new(
+                r.clone(),
+                t.clone(),
+                Some(obj(&[("seed", f64::NAN.into())])),
+            ),
+            &["seed"],
+        );
+        let e = ok(wasm::estimate(
+            r.clone(),
+            t.clone(),
+            Some(obj(&[("seed", 2.into())])),
+        ));
+        assert!(angle_error(num(&e, "angleDeg"), 320.0) < 0.5);
+        let mut est = ok(JsEstimator::new(
+            r.clone(),
+            t.clone(),
+            Some(obj(&[("mode", "moments".into())])),
+        ));
+        assert!(angle_error(num(&ok(est.run()), "angleDeg"), 320.0) < 2.0);
+    }
+}

@@ -15,7 +15,7 @@ PACK=0
 
 version=$(sed -n 's/^version = "\(.*\)"/\1/p' Cargo.toml | head -n1)
 cargo build --quiet --lib --target wasm32-unknown-unknown --profile "$PROFILE"
-raw=target/wasm32-unknown-unknown/$PROFILE/ga_orient.wasm
+raw=${CARGO_TARGET_DIR:-target}/wasm32-unknown-unknown/$PROFILE/ga_orient.wasm
 
 rm -rf "$OUT"
 mkdir -p "$OUT"

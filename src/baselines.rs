@@ -23,7 +23,10 @@ impl Exhaustive {
 
     /// A fresh search.
     pub fn new() -> Self {
-        Exhaustive { grid: Vec::with_capacity(Self::len()), next: 0 }
+        Exhaustive {
+            grid: Vec::with_capacity(Self::len()),
+            next: 0,
+        }
     }
 
     /// Evaluates the next `chunk` grid angles at the working level (scale and shift from the moments).

@@ -40,7 +40,10 @@ pub enum Error {
 impl Error {
     /// Shorthand for an [`Error::InvalidOption`].
     pub fn option(field: &'static str, reason: impl Into<String>) -> Self {
-        Error::InvalidOption { field, reason: reason.into() }
+        Error::InvalidOption {
+            field,
+            reason: reason.into(),
+        }
     }
 }
 

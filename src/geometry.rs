@@ -53,7 +53,9 @@ pub fn border_median(img: &RgbaImage) -> [u8; 3] {
     let (w, h) = (img.width() as usize, img.height() as usize);
     let mut out = [0u8; 3];
     for (c, o) in out.iter_mut().enumerate() {
-        let mut v: Vec<u8> = border_indices(w, h).map(|i| img.data()[4 * i + c]).collect();
+        let mut v: Vec<u8> = border_indices(w, h)
+            .map(|i| img.data()[4 * i + c])
+            .collect();
         v.sort_unstable();
         *o = v[v.len() / 2];
     }
@@ -110,7 +112,11 @@ mod tests {
 
     #[test]
     fn ccw_on_screen_moves_right_to_up() {
-        let p = Pose { angle_deg: 90.0, scale: 1.0, shift: (0.0, 0.0) };
+        let p = Pose {
+            angle_deg: 90.0,
+            scale: 1.0,
+            shift: (0.0, 0.0),
+        };
         let (x, y) = p.apply((0.0, 0.0), (1.0, 0.0));
         assert!(x.abs() < 1e-12 && (y + 1.0).abs() < 1e-12);
     }
@@ -118,7 +124,9 @@ mod tests {
     #[test]
     fn rotating_by_90_is_exact() {
         let (w, h) = (10u32, 10u32);
-        let data: Vec<u8> = (0..w * h).flat_map(|i| [(i * 2) as u8, (i * 3) as u8, 7, 255]).collect();
+        let data: Vec<u8> = (0..w * h)
+            .flat_map(|i| [(i * 2) as u8, (i * 3) as u8, 7, 255])
+            .collect();
         let img = RgbaImage::from_rgba(w, h, data).unwrap();
         let r = rotate_image(&img, 90.0, Some([0, 0, 0]));
         // CCW 90°: the pixel at (x, y) goes to (y, w - 1 - x).

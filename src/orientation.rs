@@ -3,13 +3,13 @@
 
 use crate::baselines::{moments_angle, Exhaustive};
 use crate::error::{Error, Result};
+use crate::field::Field;
 use crate::geometry::{angle_error, wrap_deg};
 use crate::imageio::{check_dimensions, ColorPlanes, RgbaImage, DEFAULT_MAX_PIXELS};
 use crate::paper::{OverlapFitness, PaperGa};
 use crate::robust::{Genes, Level, Problem, RobustGa};
 use crate::silhouette::Silhouette;
 use crate::threshold::Thresholds;
-use crate::field::Field;
 use rand_core::SeedableRng;
 use rand_pcg::Pcg64Mcg;
 use std::fmt;
@@ -55,7 +55,12 @@ impl FromStr for Mode {
         Mode::ALL
             .into_iter()
             .find(|m| m.as_str() == s)
-            .ok_or_else(|| Error::option("mode", format!("`{s}` is not one of robust, paper, exhaustive, moments")))
+            .ok_or_else(|| {
+                Error::option(
+                    "mode",
+                    format!("`{s}` is not one of robust, paper, exhaustive, moments"),
+                )
+            })
     }
 }
 
@@ -108,22 +113,44 @@ impl Options {
     /// Checks every field; the error names the field.
     pub fn validate(&self) -> Result<()> {
         if self.working_size != 0 && !(16..=MAX_WORKING).contains(&self.working_size) {
-            return Err(Error::option("workingSize", format!("must be 0 (full size) or 16..={MAX_WORKING}")));
+            return Err(Error::option(
+                "workingSize",
+                format!("must be 0 (full size) or 16..={MAX_WORKING}"),
+            ));
         }
         if !(16..=MAX_WORKING).contains(&self.refine_size) {
-            return Err(Error::option("refineSize", format!("must be in 16..={MAX_WORKING}")));
+            return Err(Error::option(
+                "refineSize",
+                format!("must be in 16..={MAX_WORKING}"),
+            ));
         }
         if let Some(p) = self.population_size {
             if !(2..=MAX_POPULATION).contains(&p) {
-                return Err(Error::option("populationSize", format!("must be in 2..={MAX_POPULATION}, got {p}")));
+                return Err(Error::option(
+                    "populationSize",
+                    format!("must be in 2..={MAX_POPULATION}, got {p}"),
+                ));
+            }
+            if self.mode == Mode::Paper && p < 3 {
+                // The two least fit are replaced every generation: with two, the fittest would be lost too.
+                return Err(Error::option(
+                    "populationSize",
+                    "must be at least 3 in paper mode (two are replaced)",
+                ));
             }
             if self.mode == Mode::Robust && p % 2 != 0 {
-                return Err(Error::option("populationSize", "must be even in robust mode (parents are paired)"));
+                return Err(Error::option(
+                    "populationSize",
+                    "must be even in robust mode (parents are paired)",
+                ));
             }
         }
         if let Some(g) = self.generations {
             if !(1..=MAX_GENERATIONS).contains(&g) {
-                return Err(Error::option("generations", format!("must be in 1..={MAX_GENERATIONS}, got {g}")));
+                return Err(Error::option(
+                    "generations",
+                    format!("must be in 1..={MAX_GENERATIONS}, got {g}"),
+                ));
             }
         }
         if self.max_pixels == 0 {
@@ -133,16 +160,22 @@ impl Options {
     }
 
     fn population(&self) -> usize {
-        self.population_size.unwrap_or(if self.mode == Mode::Paper { 10 } else { 24 })
+        self.population_size
+            .unwrap_or(if self.mode == Mode::Paper { 10 } else { 24 })
     }
 
     fn generation_limit(&self) -> usize {
-        self.generations.unwrap_or(if self.mode == Mode::Paper { 100 } else { 60 })
+        self.generations
+            .unwrap_or(if self.mode == Mode::Paper { 100 } else { 60 })
     }
 }
 
 /// Segments an RGBA image at the working resolution: resize (area averaging), threshold per channel, clean up.
-pub fn segment(image: &RgbaImage, working_size: usize, thresholds: Thresholds) -> Result<Silhouette> {
+pub fn segment(
+    image: &RgbaImage,
+    working_size: usize,
+    thresholds: Thresholds,
+) -> Result<Silhouette> {
     let planes = ColorPlanes::from_rgba(image);
     Silhouette::from_planes(&planes.resized_to_fit(working_size), thresholds)
 }
@@ -152,7 +185,8 @@ pub fn segment(image: &RgbaImage, working_size: usize, thresholds: Thresholds) -
 pub struct Candidate {
     /// CCW angle in [0, 360).
     pub angle_deg: f64,
-    /// Its fitness in [0, 1] (mode-specific: IoU in paper mode, signed-distance agreement otherwise).
+    /// Its fitness in [0, 1] (mode-specific: IoU in paper and moments modes, signed-distance agreement in robust
+    /// and exhaustive modes — two-way in the final estimate).
     pub fitness: f64,
     /// Scale test / reference.
     pub scale: f64,
@@ -220,10 +254,23 @@ pub struct Estimate {
 }
 
 enum Engine {
-    Paper { fitness: OverlapFitness, ga: PaperGa },
-    Robust { problem: Box<Problem>, ga: RobustGa },
-    Exhaustive { problem: Box<Problem>, search: Exhaustive },
-    Moments { angle: f64, fitness: OverlapFitness, done: bool },
+    Paper {
+        fitness: OverlapFitness,
+        ga: PaperGa,
+    },
+    Robust {
+        problem: Box<Problem>,
+        ga: RobustGa,
+    },
+    Exhaustive {
+        problem: Box<Problem>,
+        search: Exhaustive,
+    },
+    Moments {
+        angle: f64,
+        fitness: OverlapFitness,
+        done: bool,
+    },
 }
 
 /// A steppable estimate: each [`Evolution::step`] runs one generation and reports it; [`Evolution::finish`]
@@ -249,19 +296,40 @@ impl Evolution {
         for img in [reference, test] {
             check_dimensions(img.width(), img.height(), options.max_pixels)?;
         }
-        let (rp, tp) = (ColorPlanes::from_rgba(reference), ColorPlanes::from_rgba(test));
-        let r = Silhouette::from_planes(&rp.resized_to_fit(options.working_size), options.thresholds)?;
-        let t = Silhouette::from_planes(&tp.resized_to_fit(options.working_size), options.thresholds)?;
+        let (mut rp, mut tp) = (
+            ColorPlanes::from_rgba(reference),
+            ColorPlanes::from_rgba(test),
+        );
+        if (rp.width as u64) * (tp.height as u64) != (tp.width as u64) * (rp.height as u64) {
+            // Different aspect ratios: stretching the test onto the reference's frame would distort the object, so
+            // both are padded to a square with their background colour (once shrunk to the finest level used).
+            let side = if options.working_size == 0 {
+                0
+            } else {
+                options.working_size.max(options.refine_size)
+            };
+            rp = rp.resized_to_fit(side).padded_to_square();
+            tp = tp.resized_to_fit(side).padded_to_square();
+        }
+        let r =
+            Silhouette::from_planes(&rp.resized_to_fit(options.working_size), options.thresholds)?;
+        let t =
+            Silhouette::from_planes(&tp.resized_to_fit(options.working_size), options.thresholds)?;
         if (r.width(), r.height()) != (t.width(), t.height()) {
             // Different frames: bring the test to the reference's working frame so that pixels are comparable.
-            let t = Silhouette::from_planes(&tp.resized(r.width(), r.height()), options.thresholds)?;
+            let t =
+                Silhouette::from_planes(&tp.resized(r.width(), r.height()), options.thresholds)?;
             return Self::prepare(r, t, Some((&rp, &tp)), options);
         }
         Self::prepare(r, t, Some((&rp, &tp)), options)
     }
 
     /// Prepares the search from silhouettes that are already segmented (same frame size).
-    pub fn from_silhouettes(reference: Silhouette, test: Silhouette, options: &Options) -> Result<Self> {
+    pub fn from_silhouettes(
+        reference: Silhouette,
+        test: Silhouette,
+        options: &Options,
+    ) -> Result<Self> {
         options.validate()?;
         if (reference.width(), reference.height()) != (test.width(), test.height()) {
             return Err(Error::BadPixels(format!(
@@ -292,16 +360,17 @@ impl Evolution {
             let rf = rp.resized_to_fit(options.refine_size);
             let tf = tp.resized(rf.width, rf.height);
             // A finer level that fails to segment is not fatal: refine at the working level instead.
-            match (
-                Silhouette::from_planes(&rf, options.thresholds),
-                Silhouette::from_planes(&tf, options.thresholds),
-            ) {
+            match (Silhouette::from_planes(&rf, options.thresholds), Silhouette::from_planes(&tf, options.thresholds)) {
                 (Ok(a), Ok(b)) => Ok(Some((a, b))),
                 _ => Ok(None),
             }
         };
         let problem = |fine: Option<(Silhouette, Silhouette)>| {
-            Box::new(Problem::new(&reference, &test, fine.as_ref().map(|(a, b)| (a, b))))
+            Box::new(Problem::new(
+                &reference,
+                &test,
+                fine.as_ref().map(|(a, b)| (a, b)),
+            ))
         };
         let engine = match options.mode {
             Mode::Paper => {
@@ -314,7 +383,10 @@ impl Evolution {
                 let ga = RobustGa::new(&problem, options.population(), &mut rng);
                 Engine::Robust { problem, ga }
             }
-            Mode::Exhaustive => Engine::Exhaustive { problem: problem(fine(planes)?), search: Exhaustive::new() },
+            Mode::Exhaustive => Engine::Exhaustive {
+                problem: problem(fine(planes)?),
+                search: Exhaustive::new(),
+            },
             Mode::Moments => Engine::Moments {
                 angle: moments_angle(&reference, &test),
                 fitness: OverlapFitness::new(reference.clone(), test.clone()),
@@ -414,7 +486,11 @@ impl Evolution {
                     search.grid.len(),
                 )
             }
-            Engine::Moments { angle, fitness, done } => {
+            Engine::Moments {
+                angle,
+                fitness,
+                done,
+            } => {
                 *done = true;
                 let f = fitness.evaluate(*angle);
                 let c = Candidate {
@@ -439,7 +515,12 @@ impl Evolution {
     /// Runs the remaining generations, refines (robust and exhaustive modes) and returns the estimate.
     pub fn finish(mut self) -> Estimate {
         while self.step().is_some() {}
-        let symmetry = detect_symmetry(&self.reference);
+        let symmetry = match &self.engine {
+            Engine::Robust { problem, .. } | Engine::Exhaustive { problem, .. } => {
+                symmetry_from_sdf(&problem.reference_sdf, &self.reference)
+            }
+            _ => detect_symmetry(&self.reference),
+        };
         let (best, second, evaluations) = match &self.engine {
             Engine::Paper { ga, fitness } => {
                 let best = ga.best();
@@ -479,7 +560,9 @@ impl Evolution {
                 (c, if symmetry.order == 1 { flipped } else { 0.0 }, 2)
             }
         };
-        let confidence = (best.fitness.clamp(0.0, 1.0) * ((best.fitness - second) / 0.1).clamp(0.0, 1.0)).clamp(0.0, 1.0);
+        let confidence = (best.fitness.clamp(0.0, 1.0)
+            * ((best.fitness - second) / 0.1).clamp(0.0, 1.0))
+        .clamp(0.0, 1.0);
         let equivalent = symmetry.equivalents(best.angle_deg);
         let ambiguous = symmetry.order != 1 || best.fitness - second < 0.02;
         let mut angle = best.angle_deg;
@@ -516,39 +599,71 @@ fn report(
     members: impl Iterator<Item = (f64, f64)>,
     evaluations: usize,
 ) -> GenerationReport {
-    let (angles_deg, fitnesses): (Vec<f64>, Vec<f64>) = members.map(|(a, f)| (wrap_deg(a), f)).unzip();
+    let (angles_deg, fitnesses): (Vec<f64>, Vec<f64>) =
+        members.map(|(a, f)| (wrap_deg(a), f)).unzip();
     let mean_fitness = fitnesses.iter().sum::<f64>() / fitnesses.len().max(1) as f64;
-    GenerationReport { generation, best, mean_fitness, angles_deg, fitnesses, evaluations }
+    GenerationReport {
+        generation,
+        best,
+        mean_fitness,
+        angles_deg,
+        fitnesses,
+        evaluations,
+    }
 }
 
 fn candidate(g: &Genes, fitness: f64) -> Candidate {
-    Candidate { angle_deg: wrap_deg(g[0]), fitness, scale: g[1].exp(), shift: (g[2], g[3]) }
+    Candidate {
+        angle_deg: wrap_deg(g[0]),
+        fitness,
+        scale: g[1].exp(),
+        shift: (g[2], g[3]),
+    }
 }
 
 fn centroid_shift(r: &Silhouette, t: &Silhouette) -> (f64, f64) {
-    (t.centroid().0 - r.centroid().0, t.centroid().1 - r.centroid().1)
+    (
+        t.centroid().0 - r.centroid().0,
+        t.centroid().1 - r.centroid().1,
+    )
 }
 
 /// Polishes each leader on the signed distance at the working level, keeps the best, refines it on the soft
 /// masks at the refinement level. Returns the best candidate, the best non-equivalent rival's score, and the
 /// number of evaluations spent.
-fn refine_leaders(problem: &Problem, leaders: &[Genes], symmetry: &Symmetry) -> (Candidate, f64, usize) {
-    let mut polished: Vec<(Genes, f64)> = leaders.iter().map(|g| problem.polish(g)).collect();
+fn refine_leaders(
+    problem: &Problem,
+    leaders: &[Genes],
+    symmetry: &Symmetry,
+) -> (Candidate, f64, usize) {
+    // Every leader is polished at the GA level, then at the working level, and the winner is the one with the
+    // best two-way agreement, which a partly hidden or near-symmetric object needs to tell its ends apart.
+    let mut polished: Vec<(Genes, f64)> = leaders
+        .iter()
+        .map(|g| {
+            let (g, _) = problem.polish(&problem.polish_coarse(g).0);
+            (g, problem.two_way_score(&g))
+        })
+        .collect();
     polished.sort_by(|a, b| b.1.total_cmp(&a.1));
     let Some(&(g, _)) = polished.first() else {
         return (candidate(&problem.init, 0.0), 0.0, 0);
     };
-    let fine = problem.fine.refine(&g, 10);
-    let (s_fine, s_g) = (problem.work.score(&fine), problem.work.score(&g));
+    let fine = problem.fine.refine(&g, 8);
+    let (s_fine, s_g) = (problem.two_way_score(&fine), problem.two_way_score(&g));
     // The soft refinement is trusted unless it clearly made the working-level agreement worse.
-    let (g, score) = if s_fine >= s_g - 0.02 { (fine, s_fine) } else { (g, s_g) };
+    let (g, score) = if s_fine >= s_g - 0.02 {
+        (fine, s_fine)
+    } else {
+        (g, s_g)
+    };
     let second = polished
         .iter()
         .skip(1)
         .filter(|(o, _)| !symmetry.equivalent(o[0], g[0], 10.0))
         .map(|p| p.1)
         .fold(0.0, f64::max);
-    let evaluations = leaders.len() * 13 + 2 * 11;
+    let evaluations = leaders.len() * (7 + 10) + 9;
     (candidate(&g, score), second, evaluations)
 }
 
@@ -571,7 +686,9 @@ impl Symmetry {
     /// The symmetric copies of `angle`, ascending (just `angle` for order 1 and 0).
     pub fn equivalents(&self, angle: f64) -> Vec<f64> {
         let k = self.order.max(1);
-        let mut v: Vec<f64> = (0..k).map(|j| wrap_deg(angle + 360.0 * j as f64 / k as f64)).collect();
+        let mut v: Vec<f64> = (0..k)
+            .map(|j| wrap_deg(angle + 360.0 * j as f64 / k as f64))
+            .collect();
         v.sort_by(f64::total_cmp);
         v
     }
@@ -583,13 +700,34 @@ const SYMMETRY_SCORE: f64 = 0.80;
 /// Detects k-fold symmetry (k ≤ 12) or circularity: the reference is matched against itself rotated by 360/k
 /// (with a small local search, since real objects are only nearly symmetric) using the robust fitness.
 pub fn detect_symmetry(reference: &Silhouette) -> Symmetry {
-    let soft = Field { width: reference.width(), height: reference.height(), data: reference.soft().to_vec() };
-    let soft = if soft.width.max(soft.height) >= 64 { soft.halved() } else { soft };
-    let factor = soft.width as f64 / reference.width() as f64;
-    let level = Level::new(&soft, &soft, reference.centroid(), factor, 2.0, 240, 2.0);
+    let sdf = crate::robust::sdf_of(reference);
+    let sdf = if sdf.width.max(sdf.height) >= 64 {
+        crate::robust::halved_sdf(&sdf)
+    } else {
+        sdf
+    };
+    symmetry_from_sdf(&sdf, reference)
+}
+
+/// [`detect_symmetry`] from the reference's signed distance field (at any level of the pyramid).
+fn symmetry_from_sdf(sdf: &Field, reference: &Silhouette) -> Symmetry {
+    let factor = sdf.width as f64 / reference.width() as f64;
+    let level = Level::new(
+        &sdf,
+        sdf.clone(),
+        reference.centroid(),
+        factor,
+        2.0,
+        128,
+        2.0,
+    );
     let fits = |angle: f64| {
         let g = [angle, 0.0, 0.0, 0.0];
-        let g = level.refine(&g, 6);
+        // Cheap screen first: a rotation that is far off at the nominal angle is not a symmetry.
+        if level.score(&g) < 0.75 * SYMMETRY_SCORE {
+            return false;
+        }
+        let g = level.refine(&g, 4);
         // Only a rotation close to the nominal one counts.
         angle_error(g[0], angle, 360.0) < 4.0 && level.score(&g) >= SYMMETRY_SCORE
     };

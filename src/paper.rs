@@ -27,7 +27,10 @@ impl Chromosome {
     pub fn crossover(self, other: Chromosome, locus: u32) -> (Chromosome, Chromosome) {
         let low = (1u16 << (GENES - locus)) - 1; // genes at loci >= `locus` are the low bits
         let high = !low & ((1 << GENES) - 1);
-        (Chromosome((self.0 & high) | (other.0 & low)), Chromosome((other.0 & high) | (self.0 & low)))
+        (
+            Chromosome((self.0 & high) | (other.0 & low)),
+            Chromosome((other.0 & high) | (self.0 & low)),
+        )
     }
 
     /// Mutation (§IV.F): flips the gene at `locus`.
@@ -55,12 +58,19 @@ impl OverlapFitness {
             .enumerate()
             .filter(|(_, &m)| m)
             .map(|(i, _)| {
-                let (x, y) = ((i % reference.width()) as f64 + 0.5 - cx, (i / reference.width()) as f64 + 0.5 - cy);
+                let (x, y) = (
+                    (i % reference.width()) as f64 + 0.5 - cx,
+                    (i / reference.width()) as f64 + 0.5 - cy,
+                );
                 (x * x + y * y).sqrt()
             })
             .fold(0.0, f64::max)
             + 1.0;
-        OverlapFitness { reference, test, radius }
+        OverlapFitness {
+            reference,
+            test,
+            radius,
+        }
     }
 
     /// IoU in [0, 1] at `angle_deg` (nearest-neighbour sampling of the binary reference, as a binary image would).
@@ -78,7 +88,10 @@ impl OverlapFitness {
                 // Inverse map: the test offset rotated back by −θ lands on the reference pixel to read.
                 let (u, v) = rotate_offset(c, -s, x as f64 + 0.5 - tc.0, y as f64 + 0.5 - tc.1);
                 // Offsetting before truncation is floor() for every coordinate that can be in the frame.
-                let a = self.reference.get((rc.0 + u + 4096.0) as i64 - 4096, (rc.1 + v + 4096.0) as i64 - 4096);
+                let a = self.reference.get(
+                    (rc.0 + u + 4096.0) as i64 - 4096,
+                    (rc.1 + v + 4096.0) as i64 - 4096,
+                );
                 if a {
                     rotated += 1;
                     if self.test.get(x, y) {
@@ -127,17 +140,25 @@ impl PaperGa {
         let population = (0..size)
             .map(|_| {
                 let chromosome = Chromosome((rng.next_u32() & ((1 << GENES) - 1)) as u16);
-                Individual { chromosome, fitness: fitness.evaluate(chromosome.angle_deg()) }
+                Individual {
+                    chromosome,
+                    fitness: fitness.evaluate(chromosome.angle_deg()),
+                }
             })
             .collect();
-        let mut ga = PaperGa { population, generation: 1, evaluations: size };
+        let mut ga = PaperGa {
+            population,
+            generation: 1,
+            evaluations: size,
+        };
         ga.sort();
         ga
     }
 
     fn sort(&mut self) {
         // Stable sort keeps the order of equal-fitness members deterministic.
-        self.population.sort_by(|a, b| a.fitness.total_cmp(&b.fitness));
+        self.population
+            .sort_by(|a, b| a.fitness.total_cmp(&b.fitness));
     }
 
     /// One generation (§V steps 3.4–3.5, then 3.1–3.2 for the next): selection of the fittest and one random other
@@ -159,8 +180,14 @@ impl PaperGa {
                 b = b.mutate(gene);
             }
         }
-        self.population[0] = Individual { chromosome: a, fitness: fitness.evaluate(a.angle_deg()) };
-        self.population[1] = Individual { chromosome: b, fitness: fitness.evaluate(b.angle_deg()) };
+        self.population[0] = Individual {
+            chromosome: a,
+            fitness: fitness.evaluate(a.angle_deg()),
+        };
+        self.population[1] = Individual {
+            chromosome: b,
+            fitness: fitness.evaluate(b.angle_deg()),
+        };
         self.evaluations += 2;
         self.sort();
     }
@@ -197,14 +224,22 @@ mod tests {
     fn crossover_swaps_tails_and_mutation_flips_one_gene() {
         let a = Chromosome(0b111_111_111);
         let b = Chromosome(0b000_000_000);
-        assert_eq!(a.crossover(b, 3), (Chromosome(0b111_000_000), Chromosome(0b000_111_111)));
+        assert_eq!(
+            a.crossover(b, 3),
+            (Chromosome(0b111_000_000), Chromosome(0b000_111_111))
+        );
         assert_eq!(b.mutate(0), Chromosome(0b100_000_000));
         assert_eq!(b.mutate(8), Chromosome(1));
         assert_eq!(Chromosome(400).angle_deg(), 40.0);
     }
 
     fn bar(w: usize, h: usize) -> Silhouette {
-        let m = (0..w * h).map(|i| (i % w) >= 6 && (i % w) < 34 && (i / w) >= 16 && (i / w) < 24 || (i % w >= 6 && i % w < 10 && (i / w) >= 10 && (i / w) < 30)).collect();
+        let m = (0..w * h)
+            .map(|i| {
+                (i % w) >= 6 && (i % w) < 34 && (i / w) >= 16 && (i / w) < 24
+                    || (i % w >= 6 && i % w < 10 && (i / w) >= 10 && (i / w) < 30)
+            })
+            .collect();
         Silhouette::from_mask(w, h, m).unwrap()
     }
 
@@ -222,7 +257,10 @@ mod tests {
             for ind in &before {
                 assert!(ga.population().contains(ind));
             }
-            assert!(ga.population().windows(2).all(|p| p[0].fitness <= p[1].fitness));
+            assert!(ga
+                .population()
+                .windows(2)
+                .all(|p| p[0].fitness <= p[1].fitness));
         }
         assert_eq!(ga.evaluations(), 10 + 2 * 50);
         assert!((f.evaluate(0.0) - 1.0).abs() < 1e-12);

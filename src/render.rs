@@ -31,7 +31,9 @@ pub fn overlay(reference: &Silhouette, test: &Silhouette, candidate: &Candidate)
                 continue;
             }
             let i = 4 * (ty as usize * w + tx as usize);
-            let colour = if data[i] == 255 && data[i + 1] == 255 && data[i + 2] == 255 || data[i] == 0 && data[i + 1] == 220 {
+            let colour = if data[i] == 255 && data[i + 1] == 255 && data[i + 2] == 255
+                || data[i] == 0 && data[i + 1] == 220
+            {
                 [0, 220, 255]
             } else {
                 [255, 140, 0]

@@ -8,6 +8,18 @@
 //! bounded amount, and the shift is searched rather than taken from centroids).
 
 use crate::field::{signed_distance, Field};
+
+/// Signed distance field of a silhouette's soft mask, capped.
+pub fn sdf_of(s: &Silhouette) -> Field {
+    signed_distance(s.soft(), s.width(), s.height(), SDF_CAP)
+}
+
+/// The signed distance field at half resolution, in that resolution's pixels.
+pub fn halved_sdf(f: &Field) -> Field {
+    let mut h = f.halved();
+    h.data.iter_mut().for_each(|v| *v *= 0.5);
+    h
+}
 use crate::geometry::{angle_error, wrap_deg};
 use crate::paper::below;
 use crate::silhouette::Silhouette;
@@ -31,22 +43,27 @@ pub struct Level {
     tau: f32,
 }
 
+/// Reference points of the GA's (coarse) fitness: the cost of one evaluation is proportional to it.
+const COARSE_POINTS: usize = 128;
+/// Reference points of the working-level polish.
+const WORK_POINTS: usize = 500;
+/// Reference points of the soft-mask refinement.
+const SOFT_POINTS: usize = 700;
+
 /// Cap of the signed distance fields (level pixels): beyond it every mismatch costs the same.
 const SDF_CAP: f32 = 8.0;
 
 impl Level {
-    /// Builds a level from two soft masks of the same resolution.
+    /// Builds a level from the signed distance fields of reference and test (same resolution).
     pub fn new(
-        ref_soft: &Field,
-        test_soft: &Field,
+        ref_sdf: &Field,
+        test_sdf: Field,
         pivot: (f64, f64),
         factor: f64,
         band: f32,
         max_points: usize,
         tau: f32,
     ) -> Self {
-        let ref_sdf = signed_distance(&ref_soft.data, ref_soft.width, ref_soft.height, SDF_CAP);
-        let test_sdf = signed_distance(&test_soft.data, test_soft.width, test_soft.height, SDF_CAP);
         let pivot = ((pivot.0 * factor) as f32, (pivot.1 * factor) as f32);
         let all: Vec<[f32; 3]> = ref_sdf
             .data
@@ -62,7 +79,13 @@ impl Level {
         // An even, deterministic subsample keeps the cost of one evaluation bounded.
         let stride = all.len().div_ceil(max_points.max(1)).max(1);
         let points = all.into_iter().step_by(stride).collect();
-        Level { factor, pivot, test_sdf, points, tau }
+        Level {
+            factor,
+            pivot,
+            test_sdf,
+            points,
+            tau,
+        }
     }
 
     /// The transform coefficients for `g` at this level: (a, b, tx, ty) with x' = tx + a·u + b·v,
@@ -72,7 +95,12 @@ impl Level {
         let (s, c) = g[0].to_radians().sin_cos();
         let k = g[1].exp();
         let f = self.factor;
-        ((c * k) as f32, (s * k) as f32, (self.pivot.0 as f64 + f * g[2]) as f32, (self.pivot.1 as f64 + f * g[3]) as f32)
+        (
+            (c * k) as f32,
+            (s * k) as f32,
+            (self.pivot.0 as f64 + f * g[2]) as f32,
+            (self.pivot.1 as f64 + f * g[3]) as f32,
+        )
     }
 
     /// Number of reference sample points.
@@ -104,7 +132,8 @@ impl Level {
             sum[2] += cost(&c[2]);
             sum[3] += cost(&c[3]);
         }
-        let total = sum[0] + sum[1] + sum[2] + sum[3] + chunks.remainder().iter().map(cost).sum::<f32>();
+        let total =
+            sum[0] + sum[1] + sum[2] + sum[3] + chunks.remainder().iter().map(cost).sum::<f32>();
         1.0 - (total / (self.points.len() as f32 * t2)) as f64
     }
 
@@ -122,11 +151,20 @@ impl Level {
                 let r = (v - p[2]) as f64;
                 // Tukey's biweight: points beyond c (occluded or clutter) do not pull.
                 let u = r / c;
-                let w = if u.abs() < 1.0 { (1.0 - u * u).powi(2) } else { 0.0 };
+                let w = if u.abs() < 1.0 {
+                    (1.0 - u * u).powi(2)
+                } else {
+                    0.0
+                };
                 let (gx, gy) = (gx as f64, gy as f64);
                 let (qx, qy) = (qx as f64, qy as f64);
                 // d q / d θ(rad) = (qy, −qx); d q / d ln s = q; d / d shift = f.
-                let j = [(gx * qy - gy * qx).to_radians_inv(), gx * qx + gy * qy, gx * f, gy * f];
+                let j = [
+                    (gx * qy - gy * qx).to_radians_inv(),
+                    gx * qx + gy * qy,
+                    gx * f,
+                    gy * f,
+                ];
                 acc.add(&j, r, w, (r * r).min(c * c));
             }
             acc
@@ -181,7 +219,9 @@ fn gauss_newton(g: &Genes, iterations: usize, linearise: impl Fn(&Genes) -> Norm
             m[a][a] *= 1.0 + lambda;
             m[a][a] += 1e-9;
         }
-        let Some(delta) = solve4(m, n.jtr.map(|v| -v)) else { break };
+        let Some(delta) = solve4(m, n.jtr.map(|v| -v)) else {
+            break;
+        };
         let mut next = cur;
         for a in 0..4 {
             next[a] += delta[a];
@@ -247,21 +287,31 @@ impl SoftLevel {
         let pivot = ((pivot.0 * factor) as f32, (pivot.1 * factor) as f32);
         let mut test = Vec::new();
         let mut points = Vec::new();
-        for passes in [2usize, 1] {
+        for passes in [1usize] {
             let r = ref_soft.blurred(passes);
             test.push(test_soft.blurred(passes));
-            points.push(
-                r.data
-                    .iter()
-                    .enumerate()
-                    .filter(|(_, &v)| v > 0.01 && v < 0.99)
-                    .map(|(i, &v)| {
-                        [(i % r.width) as f32 + 0.5 - pivot.0, (i / r.width) as f32 + 0.5 - pivot.1, v]
-                    })
-                    .collect(),
-            );
+            let all: Vec<[f32; 3]> = r
+                .data
+                .iter()
+                .enumerate()
+                .filter(|(_, &v)| v > 0.01 && v < 0.99)
+                .map(|(i, &v)| {
+                    [
+                        (i % r.width) as f32 + 0.5 - pivot.0,
+                        (i / r.width) as f32 + 0.5 - pivot.1,
+                        v,
+                    ]
+                })
+                .collect();
+            let stride = all.len().div_ceil(SOFT_POINTS).max(1);
+            points.push(all.into_iter().step_by(stride).collect());
         }
-        SoftLevel { factor, pivot, test, points }
+        SoftLevel {
+            factor,
+            pivot,
+            test,
+            points,
+        }
     }
 
     /// Refines `g` by Gauss–Newton on the blurred soft masks, coarse blur then fine blur.
@@ -273,7 +323,10 @@ impl SoftLevel {
                 let (s, c) = g[0].to_radians().sin_cos();
                 let k = g[1].exp();
                 let (a, b) = (c * k, s * k);
-                let (tx, ty) = (self.pivot.0 as f64 + f * g[2], self.pivot.1 as f64 + f * g[3]);
+                let (tx, ty) = (
+                    self.pivot.0 as f64 + f * g[2],
+                    self.pivot.1 as f64 + f * g[3],
+                );
                 let mut acc = Normal::default();
                 for p in points {
                     let (u, v) = (p[0] as f64, p[1] as f64);
@@ -283,7 +336,12 @@ impl SoftLevel {
                     // Cauchy weights: a hidden (occluded) part disagrees by ~0.5 and is down-weighted.
                     let w = 1.0 / (1.0 + (r / 0.25).powi(2));
                     let (gx, gy) = (gx as f64, gy as f64);
-                    let j = [(gx * qy - gy * qx).to_radians_inv(), gx * qx + gy * qy, gx * f, gy * f];
+                    let j = [
+                        (gx * qy - gy * qx).to_radians_inv(),
+                        gx * qx + gy * qy,
+                        gx * f,
+                        gy * f,
+                    ];
                     acc.add(&j, r, w, 0.0625 * (1.0 + (r / 0.25).powi(2)).ln());
                 }
                 acc
@@ -309,6 +367,12 @@ pub struct Problem {
     pub init: Genes,
     /// Working frame size (longest side), for bounds on the shift.
     pub frame: f64,
+    /// The reference's signed distance at the GA level, kept for the symmetry analysis.
+    pub reference_sdf: Field,
+    /// Test band points matched against the reference's signed distance (the inverse pose).
+    pub reverse: Level,
+    /// Reference and test centroids (pivots of the forward and reverse levels).
+    pub pivots: ((f64, f64), (f64, f64)),
 }
 
 impl Problem {
@@ -318,30 +382,84 @@ impl Problem {
         test: &Silhouette,
         fine: Option<(&Silhouette, &Silhouette)>,
     ) -> Self {
-        let soft = |s: &Silhouette| Field { width: s.width(), height: s.height(), data: s.soft().to_vec() };
+        let soft = |s: &Silhouette| Field {
+            width: s.width(),
+            height: s.height(),
+            data: s.soft().to_vec(),
+        };
         let (rw, tw) = (soft(reference), soft(test));
         let pivot = reference.centroid();
         let frame = reference.width().max(reference.height()) as f64;
-        let work = Level::new(&rw, &tw, pivot, 1.0, 2.5, 1200, 3.0);
-        let coarse = if frame >= 64.0 {
-            let (rc, tc) = (rw.halved(), tw.halved());
-            Level::new(&rc, &tc, pivot, rc.width as f64 / rw.width as f64, 2.0, 240, 2.0)
+        let (rs, ts) = (sdf_of(reference), sdf_of(test));
+        let (coarse, reference_sdf) = if frame >= 64.0 {
+            let (rc, tc) = (halved_sdf(&rs), halved_sdf(&ts));
+            let factor = rc.width as f64 / rs.width as f64;
+            (
+                Level::new(&rc, tc, pivot, factor, 2.0, COARSE_POINTS, 2.0),
+                rc,
+            )
         } else {
-            Level::new(&rw, &tw, pivot, 1.0, 2.5, 240, 3.0)
+            (
+                Level::new(&rs, ts.clone(), pivot, 1.0, 2.5, COARSE_POINTS, 3.0),
+                rs.clone(),
+            )
         };
+        // The reverse direction — test boundary onto the reference — scores what the forward one cannot see,
+        // such as a test boundary that the pose leaves unexplained; it arbitrates between niche leaders.
+        let test_pivot = test.centroid();
+        let reverse = Level::new(&ts, rs.clone(), test_pivot, 1.0, 2.5, WORK_POINTS, 3.0);
+        let work = Level::new(&rs, ts, pivot, 1.0, 2.5, WORK_POINTS, 3.0);
         let fine = match fine {
-            Some((r, t)) => SoftLevel::new(&soft(r), &soft(t), pivot, r.width() as f64 / reference.width() as f64),
+            Some((r, t)) => SoftLevel::new(
+                &soft(r),
+                &soft(t),
+                pivot,
+                r.width() as f64 / reference.width() as f64,
+            ),
             None => SoftLevel::new(&rw, &tw, pivot, 1.0),
         };
         let (rc, tc) = (reference.centroid(), test.centroid());
         let ln_s = (0.5 * (test.area() as f64 / reference.area() as f64).ln()).clamp(-0.2, 0.2);
-        Problem { coarse, work, fine, init: [0.0, ln_s, tc.0 - rc.0, tc.1 - rc.1], frame }
+        Problem {
+            coarse,
+            work,
+            reverse,
+            pivots: (pivot, test_pivot),
+            fine,
+            init: [0.0, ln_s, tc.0 - rc.0, tc.1 - rc.1],
+            frame,
+            reference_sdf,
+        }
+    }
+
+    /// Quick polish of a niche leader at the GA level, so that rivals are compared at their best. Returns the
+    /// genes and their coarse score.
+    pub fn polish_coarse(&self, g: &Genes) -> (Genes, f64) {
+        let r = self.coarse.refine(g, 6);
+        let (s, s0) = (self.coarse.score(&r), self.coarse.score(g));
+        if s >= s0 {
+            (r, s)
+        } else {
+            (*g, s0)
+        }
+    }
+
+    /// Two-way agreement at the working level: the mean of the forward score (reference onto test) and the
+    /// reverse score (test onto reference under the inverse pose).
+    pub fn two_way_score(&self, g: &Genes) -> f64 {
+        let ((prx, pry), (ptx, pty)) = self.pivots;
+        let k = (-g[1]).exp();
+        let (s, c) = g[0].to_radians().sin_cos();
+        // d' = P_r − P_t + (1/s)·R(−θ)(P_t − P_r − d): the inverse similarity about the test pivot.
+        let (ox, oy) = crate::geometry::rotate_offset(c, -s, ptx - prx - g[2], pty - pry - g[3]);
+        let inverse = [-g[0], -g[1], prx - ptx + k * ox, pry - pty + k * oy];
+        0.5 * (self.work.score(g) + self.reverse.score(&inverse))
     }
 
     /// Full refinement of one candidate: signed-distance Gauss–Newton at the working level. Returns genes and the
     /// working-level score.
     pub fn polish(&self, g: &Genes) -> (Genes, f64) {
-        let r = self.work.refine(g, 12);
+        let r = self.work.refine(g, 8);
         let s = self.work.score(&r);
         let g0 = self.work.score(g);
         if s >= g0 {
@@ -370,6 +488,12 @@ pub struct RobustGa {
     best_history: Vec<f64>,
 }
 
+/// Stop when the best coarse fitness gained less than `STALL_GAIN` over `STALL_WINDOW` generations (and at
+/// least `STALL_MIN_GENERATIONS` have run): the refinement, not the GA, supplies the last decimals.
+const STALL_GAIN: f64 = 2e-4;
+const STALL_WINDOW: usize = 5;
+const STALL_MIN_GENERATIONS: usize = 10;
+
 const SIGMA_MIN: Genes = [0.02, 2e-4, 0.01, 0.01];
 const SIGMA_MAX: Genes = [30.0, 0.08, 3.0, 3.0];
 
@@ -385,11 +509,20 @@ impl RobustGa {
                 g[2] += 0.7 * normal(rng);
                 g[3] += 0.7 * normal(rng);
                 clamp_genes(&mut g, problem);
-                Member { genes: g, fitness: problem.coarse.score(&g) }
+                Member {
+                    genes: g,
+                    fitness: problem.coarse.score(&g),
+                }
             })
             .collect();
         let sigma = [180.0 / size as f64, 0.02, 0.8, 0.8];
-        let mut ga = RobustGa { population, sigma, generation: 1, evaluations: size, best_history: Vec::new() };
+        let mut ga = RobustGa {
+            population,
+            sigma,
+            generation: 1,
+            evaluations: size,
+            best_history: Vec::new(),
+        };
         ga.best_history.push(ga.best().fitness);
         ga
     }
@@ -414,7 +547,11 @@ impl RobustGa {
                 if k == 0 && !near {
                     continue;
                 }
-                let d = if k == 0 { signed_diff(p2.genes[0], p1.genes[0]) } else { p2.genes[k] - p1.genes[k] };
+                let d = if k == 0 {
+                    signed_diff(p2.genes[0], p1.genes[0])
+                } else {
+                    p2.genes[k] - p1.genes[k]
+                };
                 c1[k] = p1.genes[k] + u * d;
                 c2[k] = p2.genes[k] - u * d;
             }
@@ -424,15 +561,22 @@ impl RobustGa {
                 }
                 clamp_genes(c, problem);
             }
-            let m1 = Member { genes: c1, fitness: problem.coarse.score(&c1) };
-            let m2 = Member { genes: c2, fitness: problem.coarse.score(&c2) };
+            let m1 = Member {
+                genes: c1,
+                fitness: problem.coarse.score(&c1),
+            };
+            let m2 = Member {
+                genes: c2,
+                fitness: problem.coarse.score(&c2),
+            };
             self.evaluations += 2;
             let d = |a: &Genes, b: &Genes| angle_error(a[0], b[0], 360.0);
-            let (first, second) = if d(&p1.genes, &c1) + d(&p2.genes, &c2) <= d(&p1.genes, &c2) + d(&p2.genes, &c1) {
-                ((pair[0], m1), (pair[1], m2))
-            } else {
-                ((pair[0], m2), (pair[1], m1))
-            };
+            let (first, second) =
+                if d(&p1.genes, &c1) + d(&p2.genes, &c2) <= d(&p1.genes, &c2) + d(&p2.genes, &c1) {
+                    ((pair[0], m1), (pair[1], m2))
+                } else {
+                    ((pair[0], m2), (pair[1], m1))
+                };
             for (slot, child) in [first, second] {
                 if child.fitness > self.population[slot].fitness {
                     self.population[slot] = child;
@@ -453,7 +597,8 @@ impl RobustGa {
     /// True once the best fitness has stalled and the angle step has become small.
     pub fn converged(&self) -> bool {
         let h = &self.best_history;
-        h.len() > 12 && h[h.len() - 1] - h[h.len() - 7] < 1e-4 && self.sigma[0] < 0.5
+        h.len() >= STALL_MIN_GENERATIONS
+            && h[h.len() - 1] - h[h.len() - 1 - STALL_WINDOW] < STALL_GAIN
     }
 
     /// The members.
@@ -462,7 +607,11 @@ impl RobustGa {
     }
     /// The fittest member.
     pub fn best(&self) -> Member {
-        *self.population.iter().max_by(|a, b| a.fitness.total_cmp(&b.fitness)).unwrap_or(&self.population[0])
+        *self
+            .population
+            .iter()
+            .max_by(|a, b| a.fitness.total_cmp(&b.fitness))
+            .unwrap_or(&self.population[0])
     }
     /// Generation number (1 after initialisation).
     pub fn generation(&self) -> usize {
@@ -479,7 +628,10 @@ impl RobustGa {
         sorted.sort_by(|a, b| b.fitness.total_cmp(&a.fitness));
         let mut out: Vec<Member> = Vec::new();
         for m in sorted {
-            if out.iter().all(|o| angle_error(o.genes[0], m.genes[0], 360.0) > apart) {
+            if out
+                .iter()
+                .all(|o| angle_error(o.genes[0], m.genes[0], 360.0) > apart)
+            {
                 out.push(m);
                 if out.len() == k {
                     break;
@@ -526,7 +678,12 @@ mod tests {
 
     #[test]
     fn solve4_solves() {
-        let m = [[4.0, 1.0, 0.0, 0.0], [1.0, 3.0, 0.5, 0.0], [0.0, 0.5, 2.0, 0.1], [0.0, 0.0, 0.1, 1.0]];
+        let m = [
+            [4.0, 1.0, 0.0, 0.0],
+            [1.0, 3.0, 0.5, 0.0],
+            [0.0, 0.5, 2.0, 0.1],
+            [0.0, 0.0, 0.1, 1.0],
+        ];
         let x = [1.0, -2.0, 0.5, 3.0];
         let b = [0, 1, 2, 3].map(|r| (0..4).map(|k| m[r][k] * x[k]).sum::<f64>());
         let got = solve4(m, b).unwrap();

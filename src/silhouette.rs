@@ -41,15 +41,11 @@ impl Silhouette {
         let mask = fill_holes(&main_components(&raw, w, h, FRAGMENT_SHARE), w, h);
         let mut s = Self::build(w, h, mask, Some(levels))?;
         // Anti-aliased edge: in the one-pixel band either side of the boundary, use the channel evidence.
-        for y in 0..h {
-            for x in 0..w {
-                let i = y * w + x;
-                if s.on_band(x, y) {
-                    let v = (0.5 + objectness[i]).clamp(0.0, 1.0);
-                    // Keep the band consistent with the binary decision (clean-up may have flipped a pixel).
-                    s.soft[i] = if s.mask[i] { v.max(0.5) } else { v.min(0.5) };
-                }
-            }
+        let band = boundary_band(&s.mask, w, h);
+        for (i, _) in band.iter().enumerate().filter(|(_, &b)| b) {
+            let v = (0.5 + objectness[i]).clamp(0.0, 1.0);
+            // Keep the band consistent with the binary decision (clean-up may have flipped a pixel).
+            s.soft[i] = if s.mask[i] { v.max(0.5) } else { v.min(0.5) };
         }
         Ok(s)
     }
@@ -57,12 +53,20 @@ impl Silhouette {
     /// A silhouette from a ready-made binary mask (row-major, `true` = object); the soft mask equals the binary one.
     pub fn from_mask(width: usize, height: usize, mask: Vec<bool>) -> Result<Self> {
         if mask.len() != width * height {
-            return Err(Error::BadPixels(format!("mask has {} values for {width} x {height}", mask.len())));
+            return Err(Error::BadPixels(format!(
+                "mask has {} values for {width} x {height}",
+                mask.len()
+            )));
         }
         Self::build(width, height, mask, None)
     }
 
-    fn build(width: usize, height: usize, mask: Vec<bool>, levels: Option<[ChannelLevel; 3]>) -> Result<Self> {
+    fn build(
+        width: usize,
+        height: usize,
+        mask: Vec<bool>,
+        levels: Option<[ChannelLevel; 3]>,
+    ) -> Result<Self> {
         let n = width * height;
         let area = mask.iter().filter(|&&m| m).count();
         if area < MIN_OBJECT_PIXELS {
@@ -71,28 +75,28 @@ impl Silhouette {
             )));
         }
         if area as f64 > 0.97 * n as f64 {
-            return Err(Error::NoObject("the object fills the whole frame: no background left to compare".into()));
+            return Err(Error::NoObject(
+                "the object fills the whole frame: no background left to compare".into(),
+            ));
         }
         let (mut sx, mut sy) = (0f64, 0f64);
-        for (i, _) in mask.iter().enumerate().filter(|(_, &m)| m) {
-            sx += (i % width) as f64 + 0.5;
-            sy += (i / width) as f64 + 0.5;
+        for (y, row) in mask.chunks_exact(width).enumerate() {
+            let mut count = 0usize;
+            for (x, _) in row.iter().enumerate().filter(|(_, &m)| m) {
+                sx += x as f64 + 0.5;
+                count += 1;
+            }
+            sy += count as f64 * (y as f64 + 0.5);
         }
         let soft = mask.iter().map(|&m| if m { 1.0 } else { 0.0 }).collect();
-        let _ = n;
-        Ok(Silhouette { width, height, mask, soft, levels, area, centroid: (sx / area as f64, sy / area as f64) })
-    }
-
-    fn on_band(&self, x: usize, y: usize) -> bool {
-        let m = self.mask[y * self.width + x];
-        let nb = [(0i64, -1i64), (0, 1), (-1, 0), (1, 0)];
-        nb.iter().any(|&(dx, dy)| {
-            let (nx, ny) = (x as i64 + dx, y as i64 + dy);
-            nx >= 0
-                && ny >= 0
-                && (nx as usize) < self.width
-                && (ny as usize) < self.height
-                && self.mask[ny as usize * self.width + nx as usize] != m
+        Ok(Silhouette {
+            width,
+            height,
+            mask,
+            soft,
+            levels,
+            area,
+            centroid: (sx / area as f64, sy / area as f64),
         })
     }
 
@@ -161,10 +165,17 @@ impl Silhouette {
             for x in 0..w {
                 let (xi, yi) = (x as i64, y as i64);
                 edges[y * w + x] = self.mask[y * w + x]
-                    && !(self.get(xi - 1, yi) && self.get(xi + 1, yi) && self.get(xi, yi - 1) && self.get(xi, yi + 1));
+                    && !(self.get(xi - 1, yi)
+                        && self.get(xi + 1, yi)
+                        && self.get(xi, yi - 1)
+                        && self.get(xi, yi + 1));
             }
         }
-        EdgeMap { width: w, height: h, edges }
+        EdgeMap {
+            width: w,
+            height: h,
+            edges,
+        }
     }
 
     /// The mask as an RGBA image, object white on black.
@@ -196,7 +207,11 @@ impl EdgeMap {
     }
     /// Coordinates (x, y) of every edge pixel.
     pub fn points(&self) -> impl Iterator<Item = (usize, usize)> + '_ {
-        self.edges.iter().enumerate().filter(|(_, &e)| e).map(move |(i, _)| (i % self.width, i / self.width))
+        self.edges
+            .iter()
+            .enumerate()
+            .filter(|(_, &e)| e)
+            .map(move |(i, _)| (i % self.width, i / self.width))
     }
     /// White on black RGBA, ready for an `ImageData`.
     pub fn to_rgba(&self) -> RgbaImage {
@@ -205,19 +220,48 @@ impl EdgeMap {
 }
 
 fn bool_to_rgba(w: usize, h: usize, m: &[bool]) -> RgbaImage {
-    let data = m.iter().flat_map(|&b| if b { [255, 255, 255, 255] } else { [0, 0, 0, 255] }).collect();
+    let data = m
+        .iter()
+        .flat_map(|&b| {
+            if b {
+                [255, 255, 255, 255]
+            } else {
+                [0, 0, 0, 255]
+            }
+        })
+        .collect();
     // Sizes come from a validated silhouette, so this cannot fail; fall back to an empty frame regardless.
     RgbaImage::from_rgba(w as u32, h as u32, data).unwrap_or_else(|_| empty_rgba())
 }
 
 fn empty_rgba() -> RgbaImage {
     let side = crate::imageio::MIN_SIDE;
-    RgbaImage::from_rgba(side, side, vec![0; (side * side * 4) as usize]).unwrap_or_else(|_| unreachable!())
+    RgbaImage::from_rgba(side, side, vec![0; (side * side * 4) as usize])
+        .unwrap_or_else(|_| unreachable!())
 }
 
 /// A component at least this share of the largest one is kept as a fragment of the object: an object cut in two
 /// by an occluder, or pliers whose thin metal joint falls below the threshold, stays whole; specks are dropped.
 pub const FRAGMENT_SHARE: f64 = 0.12;
+
+/// Pixels with a 4-neighbour on the other side of the mask boundary (both sides of it).
+fn boundary_band(mask: &[bool], w: usize, h: usize) -> Vec<bool> {
+    let mut band = vec![false; w * h];
+    for y in 0..h {
+        for x in 0..w {
+            let i = y * w + x;
+            if x + 1 < w && mask[i + 1] != mask[i] {
+                band[i] = true;
+                band[i + 1] = true;
+            }
+            if y + 1 < h && mask[i + w] != mask[i] {
+                band[i] = true;
+                band[i + w] = true;
+            }
+        }
+    }
+    band
+}
 
 /// Keeps only the largest 8-connected component of `mask` (drops specks and stray texture).
 pub fn largest_component(mask: &[bool], w: usize, h: usize) -> Vec<bool> {
@@ -227,7 +271,8 @@ pub fn largest_component(mask: &[bool], w: usize, h: usize) -> Vec<bool> {
 /// Keeps the largest 8-connected component and every component at least `share` of its size.
 pub fn main_components(mask: &[bool], w: usize, h: usize, share: f64) -> Vec<bool> {
     let mut label = vec![0u32; w * h];
-    let mut stack = Vec::new();
+    // The stack holds coordinates, not indices: no division per visited pixel.
+    let mut stack: Vec<(i64, i64)> = Vec::new();
     let mut sizes = vec![0usize]; // sizes[label]
     let mut next = 1u32;
     for start in 0..w * h {
@@ -236,10 +281,9 @@ pub fn main_components(mask: &[bool], w: usize, h: usize, share: f64) -> Vec<boo
         }
         let mut size = 0;
         label[start] = next;
-        stack.push(start);
-        while let Some(i) = stack.pop() {
+        stack.push(((start % w) as i64, (start / w) as i64));
+        while let Some((x, y)) = stack.pop() {
             size += 1;
-            let (x, y) = ((i % w) as i64, (i / w) as i64);
             for dy in -1..=1 {
                 for dx in -1..=1 {
                     let (nx, ny) = (x + dx, y + dy);
@@ -249,7 +293,7 @@ pub fn main_components(mask: &[bool], w: usize, h: usize, share: f64) -> Vec<boo
                     let j = ny as usize * w + nx as usize;
                     if mask[j] && label[j] == 0 {
                         label[j] = next;
-                        stack.push(j);
+                        stack.push((nx, ny));
                     }
                 }
             }
@@ -263,7 +307,9 @@ pub fn main_components(mask: &[bool], w: usize, h: usize, share: f64) -> Vec<boo
     let keep: Vec<bool> = sizes
         .iter()
         .enumerate()
-        .map(|(l, &s)| l != 0 && (l == first_largest || (share < 1.0 && s as f64 >= share * largest as f64)))
+        .map(|(l, &s)| {
+            l != 0 && (l == first_largest || (share < 1.0 && s as f64 >= share * largest as f64))
+        })
         .collect();
     label.iter().map(|&l| keep[l as usize]).collect()
 }
@@ -271,29 +317,30 @@ pub fn main_components(mask: &[bool], w: usize, h: usize, share: f64) -> Vec<boo
 /// Fills holes: background pixels not 4-connected to the frame border become object.
 pub fn fill_holes(mask: &[bool], w: usize, h: usize) -> Vec<bool> {
     let mut outside = vec![false; w * h];
-    let mut stack: Vec<usize> = crate::threshold::border_indices(w, h).filter(|&i| !mask[i]).collect();
-    for &i in &stack {
+    let mut stack: Vec<(usize, usize)> = Vec::new();
+    for i in crate::threshold::border_indices(w, h).filter(|&i| !mask[i]) {
         outside[i] = true;
+        stack.push((i % w, i / w));
     }
-    while let Some(i) = stack.pop() {
-        let (x, y) = (i % w, i / w);
-        let mut visit = |j: usize| {
+    while let Some((x, y)) = stack.pop() {
+        let mut visit = |x: usize, y: usize| {
+            let j = y * w + x;
             if !mask[j] && !outside[j] {
                 outside[j] = true;
-                stack.push(j);
+                stack.push((x, y));
             }
         };
         if x > 0 {
-            visit(i - 1);
+            visit(x - 1, y);
         }
         if x + 1 < w {
-            visit(i + 1);
+            visit(x + 1, y);
         }
         if y > 0 {
-            visit(i - w);
+            visit(x, y - 1);
         }
         if y + 1 < h {
-            visit(i + w);
+            visit(x, y + 1);
         }
     }
     outside.iter().map(|&o| !o).collect()
@@ -305,13 +352,23 @@ mod tests {
 
     fn parse(rows: &[&str]) -> (usize, usize, Vec<bool>) {
         let w = rows[0].len();
-        (w, rows.len(), rows.iter().flat_map(|r| r.chars().map(|c| c == '#')).collect())
+        (
+            w,
+            rows.len(),
+            rows.iter()
+                .flat_map(|r| r.chars().map(|c| c == '#'))
+                .collect(),
+        )
     }
 
     #[test]
     fn largest_component_drops_specks() {
-        let (w, h, m) = parse(&["#.......", "........", "..###...", "..###...", "..###...", "......#."]);
-        let (_, _, want) = parse(&["........", "........", "..###...", "..###...", "..###...", "........"]);
+        let (w, h, m) = parse(&[
+            "#.......", "........", "..###...", "..###...", "..###...", "......#.",
+        ]);
+        let (_, _, want) = parse(&[
+            "........", "........", "..###...", "..###...", "..###...", "........",
+        ]);
         assert_eq!(largest_component(&m, w, h), want);
     }
 
@@ -324,9 +381,12 @@ mod tests {
 
     #[test]
     fn holes_are_filled_but_open_bays_are_not() {
-        let (w, h, m) = parse(&["........", ".#####..", ".#...#..", ".#...#..", ".#####..", ".#...#..", "........"]);
-        let (_, _, want) =
-            parse(&["........", ".#####..", ".#####..", ".#####..", ".#####..", ".#...#..", "........"]);
+        let (w, h, m) = parse(&[
+            "........", ".#####..", ".#...#..", ".#...#..", ".#####..", ".#...#..", "........",
+        ]);
+        let (_, _, want) = parse(&[
+            "........", ".#####..", ".#####..", ".#####..", ".#####..", ".#...#..", "........",
+        ]);
         assert_eq!(fill_holes(&m, w, h), want);
     }
 
@@ -345,7 +405,13 @@ mod tests {
     #[test]
     fn tiny_or_frame_filling_objects_are_refused() {
         let (w, h, m) = parse(&["......", "..#...", "......"]);
-        assert!(matches!(Silhouette::from_mask(w, h, m), Err(Error::NoObject(_))));
-        assert!(matches!(Silhouette::from_mask(10, 10, vec![true; 100]), Err(Error::NoObject(_))));
+        assert!(matches!(
+            Silhouette::from_mask(w, h, m),
+            Err(Error::NoObject(_))
+        ));
+        assert!(matches!(
+            Silhouette::from_mask(10, 10, vec![true; 100]),
+            Err(Error::NoObject(_))
+        ));
     }
 }

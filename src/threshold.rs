@@ -47,9 +47,17 @@ pub fn otsu_level(hist: &[u64; 256]) -> (u8, f32) {
     if total == 0 {
         return (127, 0.0);
     }
-    let sum: f64 = hist.iter().enumerate().map(|(i, &h)| i as f64 * h as f64).sum();
+    let sum: f64 = hist
+        .iter()
+        .enumerate()
+        .map(|(i, &h)| i as f64 * h as f64)
+        .sum();
     let mean = sum / total as f64;
-    let var_t: f64 = hist.iter().enumerate().map(|(i, &h)| (i as f64 - mean).powi(2) * h as f64).sum::<f64>()
+    let var_t: f64 = hist
+        .iter()
+        .enumerate()
+        .map(|(i, &h)| (i as f64 - mean).powi(2) * h as f64)
+        .sum::<f64>()
         / total as f64;
     let (mut w0, mut s0) = (0f64, 0f64);
     let (mut best, mut best_k) = (-1f64, 127usize);
@@ -67,15 +75,31 @@ pub fn otsu_level(hist: &[u64; 256]) -> (u8, f32) {
             best_k = k;
         }
     }
-    let sep = if var_t > 0.0 { (best / (total as f64 * total as f64) / var_t) as f32 } else { 0.0 };
+    let sep = if var_t > 0.0 {
+        (best / (total as f64 * total as f64) / var_t) as f32
+    } else {
+        0.0
+    };
     (best_k as u8, sep.clamp(0.0, 1.0))
 }
 
 /// 256-bin histogram of a plane whose values are in 0..=255.
 pub fn histogram(plane: &[f32]) -> [u64; 256] {
+    // Four interleaved sub-histograms: a flat background hits one bin, and a single counter would serialise
+    // every increment on the previous one.
+    let mut sub = [[0u32; 256]; 4];
+    let mut chunks = plane.chunks_exact(4);
+    for c in &mut chunks {
+        for k in 0..4 {
+            sub[k][(c[k] as i32).clamp(0, 255) as usize] += 1;
+        }
+    }
+    for &v in chunks.remainder() {
+        sub[0][(v as i32).clamp(0, 255) as usize] += 1;
+    }
     let mut h = [0u64; 256];
-    for &v in plane {
-        h[v.clamp(0.0, 255.0) as usize] += 1;
+    for (i, o) in h.iter_mut().enumerate() {
+        *o = sub.iter().map(|s| s[i] as u64).sum();
     }
     h
 }
@@ -92,7 +116,13 @@ pub(crate) fn border_indices(w: usize, h: usize) -> impl Iterator<Item = usize> 
 pub fn channel_levels(planes: &ColorPlanes, mode: Thresholds) -> Result<[ChannelLevel; 3]> {
     let (w, h) = (planes.width, planes.height);
     let n_border = 2 * w + 2 * h - 4;
-    let mut out = [ChannelLevel { level: 0, object_above: false, used: false, contrast: 0.0, separability: 0.0 }; 3];
+    let mut out = [ChannelLevel {
+        level: 0,
+        object_above: false,
+        used: false,
+        contrast: 0.0,
+        separability: 0.0,
+    }; 3];
     for (c, plane) in planes.channels.iter().enumerate() {
         let hist = histogram(plane);
         let (level, sep) = match mode {
@@ -104,7 +134,12 @@ pub fn channel_levels(planes: &ColorPlanes, mode: Thresholds) -> Result<[Channel
         let above = border_indices(w, h).filter(|&i| plane[i] > t).count();
         let border_above = above * 2 > n_border;
         let object_above = !border_above;
-        let border_on_bg = if border_above { above } else { n_border - above } as f32 / n_border as f32;
+        let border_on_bg = if border_above {
+            above
+        } else {
+            n_border - above
+        } as f32
+            / n_border as f32;
         // Class means of object and background sides.
         let (mut so, mut no, mut sb, mut nb) = (0f64, 0u64, 0f64, 0u64);
         for (k, &cnt) in hist.iter().enumerate() {
@@ -116,21 +151,34 @@ pub fn channel_levels(planes: &ColorPlanes, mode: Thresholds) -> Result<[Channel
                 nb += cnt;
             }
         }
-        let contrast = if no > 0 && nb > 0 { ((so / no as f64) - (sb / nb as f64)).abs() as f32 } else { 0.0 };
+        let contrast = if no > 0 && nb > 0 {
+            ((so / no as f64) - (sb / nb as f64)).abs() as f32
+        } else {
+            0.0
+        };
         let used = no > 0 && border_on_bg >= 0.8 && contrast >= 12.0;
-        out[c] = ChannelLevel { level, object_above, used, contrast, separability: sep };
+        out[c] = ChannelLevel {
+            level,
+            object_above,
+            used,
+            contrast,
+            separability: sep,
+        };
     }
     if matches!(mode, Thresholds::Otsu) {
         // A channel much less bimodal than the best one adds texture, not object (e.g. wood grain under blue light).
-        let best = out.iter().filter(|l| l.used).map(|l| l.separability).fold(0.0, f32::max);
+        let best = out
+            .iter()
+            .filter(|l| l.used)
+            .map(|l| l.separability)
+            .fold(0.0, f32::max);
         for l in out.iter_mut() {
             l.used &= l.separability >= 0.6 * best;
         }
     }
     if !out.iter().any(|l| l.used) {
         return Err(Error::NoObject(
-            "no colour channel separates an object from the background (is the image blank or all one colour?)"
-                .into(),
+            "no colour channel separates an object from the background (is the image blank or all one colour?)".into(),
         ));
     }
     Ok(out)
@@ -164,12 +212,29 @@ mod tests {
     #[test]
     fn polarity_comes_from_the_border() {
         // Dark square on a bright background: the object is below the level in every channel.
-        let p = planes(20, 20, |x, y| if (5..15).contains(&x) && (5..15).contains(&y) { [30; 3] } else { [220; 3] });
+        let p = planes(20, 20, |x, y| {
+            if (5..15).contains(&x) && (5..15).contains(&y) {
+                [30; 3]
+            } else {
+                [220; 3]
+            }
+        });
         let l = channel_levels(&p, Thresholds::Otsu).unwrap();
-        assert!(l.iter().all(|c| c.used && !c.object_above && (30..220).contains(&c.level)));
+        assert!(l
+            .iter()
+            .all(|c| c.used && !c.object_above && (30..220).contains(&c.level)));
         // Bright object on dark: polarity flips.
-        let p = planes(20, 20, |x, y| if (5..15).contains(&x) && (5..15).contains(&y) { [220; 3] } else { [30; 3] });
-        assert!(channel_levels(&p, Thresholds::Otsu).unwrap().iter().all(|c| c.object_above));
+        let p = planes(20, 20, |x, y| {
+            if (5..15).contains(&x) && (5..15).contains(&y) {
+                [220; 3]
+            } else {
+                [30; 3]
+            }
+        });
+        assert!(channel_levels(&p, Thresholds::Otsu)
+            .unwrap()
+            .iter()
+            .all(|c| c.object_above));
     }
 
     #[test]
@@ -189,6 +254,9 @@ mod tests {
     #[test]
     fn blank_image_has_no_object() {
         let p = planes(20, 20, |_, _| [255; 3]);
-        assert!(matches!(channel_levels(&p, Thresholds::Otsu), Err(Error::NoObject(_))));
+        assert!(matches!(
+            channel_levels(&p, Thresholds::Otsu),
+            Err(Error::NoObject(_))
+        ));
     }
 }

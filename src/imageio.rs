@@ -20,7 +20,8 @@ impl RgbaImage {
     /// Wraps raw RGBA bytes after checking that `data.len() == 4 * width * height` and the pixel limit.
     pub fn from_rgba(width: u32, height: u32, data: Vec<u8>) -> Result<Self> {
         check_dimensions(width, height, DEFAULT_MAX_PIXELS)?;
-        let expected = (width as u64) * (height as u64) * 4;
+        // u64 cannot overflow: both factors are below 2^32 and the area is already bounded by the limit.
+        let expected = u64::from(width).saturating_mul(u64::from(height)).saturating_mul(4);
         if data.len() as u64 != expected {
             return Err(Error::BadPixels(format!(
                 "RGBA data has {} bytes, but {width} x {height} x 4 = {expected} were expected",
@@ -59,7 +60,7 @@ impl RgbaImage {
 
 /// Refuses images outside `[MIN_SIDE, …]` per side or above `max_pixels` in area.
 pub fn check_dimensions(width: u32, height: u32, max_pixels: u64) -> Result<()> {
-    let area = (width as u64) * (height as u64);
+    let area = u64::from(width).saturating_mul(u64::from(height));
     if area > max_pixels {
         return Err(Error::TooLarge { width: width as u64, height: height as u64, limit: max_pixels });
     }
@@ -80,18 +81,26 @@ pub fn decode_with_limit(bytes: &[u8], max_pixels: u64) -> Result<RgbaImage> {
         return Err(Error::Decode("the file is empty".into()));
     }
     let reader = || -> Result<image::ImageReader<Cursor<&[u8]>>> {
-        let r = image::ImageReader::new(Cursor::new(bytes))
-            .with_guessed_format()
-            .map_err(|e| Error::Decode(e.to_string()))?;
+        let r = image::ImageReader::new(Cursor::new(bytes)).with_guessed_format().map_err(decode_error)?;
         match r.format() {
             Some(image::ImageFormat::Png | image::ImageFormat::Jpeg | image::ImageFormat::Bmp) => Ok(r),
             Some(f) => Err(Error::Decode(format!("unsupported format {f:?} (PNG, JPEG or BMP expected)"))),
             None => Err(Error::Decode("not a PNG, JPEG or BMP image (unrecognised signature)".into())),
         }
     };
-    // The header alone tells the size: refuse before the decoder allocates anything.
-    let (w, h) = reader()?.into_dimensions().map_err(|e| Error::Decode(e.to_string()))?;
+    let format = reader()?.format();
+    // The header alone tells the size: refuse before the decoder allocates anything. PNG and BMP headers are read
+    // here first, because the decoders reserve row buffers while reading them (a 2^31-pixel-wide PNG would fail
+    // with an opaque "memory limit exceeded" rather than a clear "too large").
+    if let Some((w, h)) = header_dimensions(bytes) {
+        check_dimensions(w, h, max_pixels)?;
+    }
+    let (w, h) = reader()?.into_dimensions().map_err(decode_error)?;
     check_dimensions(w, h, max_pixels)?;
+    if format == Some(image::ImageFormat::Jpeg) && !jpeg_is_complete(bytes) {
+        // The JPEG decoder pads a truncated scan with gray and succeeds; a half-gray image is not what was sent.
+        return Err(Error::Decode("the JPEG is truncated (no end-of-image marker after the last scan)".into()));
+    }
     let mut r = reader()?;
     let mut limits = image::Limits::default();
     limits.max_image_width = Some(w);
@@ -99,10 +108,75 @@ pub fn decode_with_limit(bytes: &[u8], max_pixels: u64) -> Result<RgbaImage> {
     // Room for the decoded buffer at 16 bits per channel plus the RGBA8 copy.
     limits.max_alloc = Some(max_pixels.saturating_mul(16).max(64 << 20));
     r.limits(limits);
-    let img = r.decode().map_err(|e| Error::Decode(e.to_string()))?;
+    let img = r.decode().map_err(decode_error)?;
     let rgba = img.into_rgba8();
     let (w, h) = rgba.dimensions();
     RgbaImage::from_rgba(w, h, rgba.into_raw())
+}
+
+/// A decoder's error as one line (some decoders end their messages with a newline; the CLI prints one line).
+fn decode_error(e: impl std::fmt::Display) -> Error {
+    Error::Decode(e.to_string().split_whitespace().collect::<Vec<_>>().join(" "))
+}
+
+/// Width and height declared by a PNG (IHDR) or BMP (BITMAPINFOHEADER or later) header, if the bytes start with one.
+/// The values are only used to refuse early; the decoder still validates the header.
+pub fn header_dimensions(bytes: &[u8]) -> Option<(u32, u32)> {
+    let be = |i: usize| bytes.get(i..i + 4).and_then(|b| b.try_into().ok()).map(u32::from_be_bytes);
+    let le = |i: usize| bytes.get(i..i + 4).and_then(|b| b.try_into().ok()).map(i32::from_le_bytes);
+    if bytes.starts_with(b"\x89PNG\r\n\x1a\n") && bytes.get(12..16) == Some(b"IHDR") {
+        return Some((be(16)?, be(20)?));
+    }
+    // BMP: the info header starts at 14 with its own size; 40 and up carry signed 32-bit width and height
+    // (negative height = top-down rows).
+    if bytes.starts_with(b"BM") && le(14).is_some_and(|size| size >= 40) {
+        return Some((le(18)?.unsigned_abs(), le(22)?.unsigned_abs()));
+    }
+    None
+}
+
+/// Whether a JPEG's last scan is followed by an end-of-image marker: walks the marker segments (lengths) and the
+/// entropy-coded data (where 0xFF is always stuffed as 0xFF00 or followed by a restart marker), so a thumbnail's
+/// EOI inside an APP segment does not count.
+pub fn jpeg_is_complete(bytes: &[u8]) -> bool {
+    if !bytes.starts_with(&[0xFF, 0xD8]) {
+        return false;
+    }
+    let mut i = 2;
+    loop {
+        // Skip fill bytes before a marker.
+        while bytes.get(i) == Some(&0xFF) && bytes.get(i + 1) == Some(&0xFF) {
+            i += 1;
+        }
+        let (Some(&0xFF), Some(&marker)) = (bytes.get(i), bytes.get(i + 1)) else {
+            return false;
+        };
+        i += 2;
+        match marker {
+            0xD9 => return true,
+            // Stand-alone markers: TEM and RST0–7 have no length.
+            0x01 | 0xD0..=0xD7 => continue,
+            _ => {}
+        }
+        let Some(len) = bytes.get(i..i + 2).map(|b| usize::from(u16::from_be_bytes([b[0], b[1]]))) else {
+            return false;
+        };
+        if len < 2 {
+            return false;
+        }
+        i += len;
+        if marker == 0xDA {
+            // Entropy-coded data runs until a 0xFF that is neither stuffing (0x00) nor a restart marker.
+            loop {
+                match (bytes.get(i), bytes.get(i + 1)) {
+                    (Some(&0xFF), Some(&(0x00 | 0xD0..=0xD7))) => i += 2,
+                    (Some(&0xFF), Some(_)) => break,
+                    (Some(_), _) => i += 1,
+                    (None, _) => return false,
+                }
+            }
+        }
+    }
 }
 
 /// Encodes an RGBA image as PNG bytes (for the CLI's outputs and the page's downloads).
@@ -117,7 +191,8 @@ pub fn encode_png(img: &RgbaImage) -> Result<Vec<u8>> {
 use image::ImageEncoder as _;
 
 /// Three gray images (R, G, B) as `f32` in 0..=255, the form the paper thresholds (§III.A).
-/// Transparent pixels are composited over white, so a cut-out on a transparent canvas still has a background.
+/// Transparent pixels are composited over a matte (see [`ColorPlanes::from_rgba`]), so a cut-out on a transparent
+/// canvas still has a background.
 #[derive(Clone, Debug)]
 pub struct ColorPlanes {
     /// Width in pixels.
@@ -129,17 +204,44 @@ pub struct ColorPlanes {
 }
 
 impl ColorPlanes {
-    /// Splits RGBA into planes at full size.
+    /// Splits RGBA into planes at full size. Transparent pixels are composited over white — or over black when
+    /// the visible content is light on average, so that a light cut-out on a transparent canvas stays visible.
     pub fn from_rgba(img: &RgbaImage) -> Self {
         let (w, h) = (img.width as usize, img.height as usize);
+        let matte = transparency_matte(&img.data);
         let mut channels = [vec![0f32; w * h], vec![0f32; w * h], vec![0f32; w * h]];
         for (i, px) in img.data.chunks_exact(4).enumerate() {
             let a = px[3] as f32 / 255.0;
-            for c in 0..3 {
-                channels[c][i] = px[c] as f32 * a + 255.0 * (1.0 - a);
+            for (c, plane) in channels.iter_mut().enumerate() {
+                plane[i] = px[c] as f32 * a + matte * (1.0 - a);
             }
         }
         ColorPlanes { width: w, height: h, channels }
+    }
+
+    /// Pads the planes to a square (each channel filled with its own border median), keeping the content centred.
+    /// Used when two images have different aspect ratios: stretching one frame onto the other would distort the
+    /// object, padding does not.
+    pub fn padded_to_square(&self) -> Self {
+        let side = self.width.max(self.height);
+        if self.width == self.height || self.width == 0 || self.height == 0 {
+            return self.clone();
+        }
+        let (x0, y0) = ((side - self.width) / 2, (side - self.height) / 2);
+        let channels = self.channels.each_ref().map(|plane| {
+            let mut border: Vec<f32> = crate::threshold::border_indices(self.width, self.height)
+                .filter_map(|i| plane.get(i).copied())
+                .collect();
+            border.sort_by(f32::total_cmp);
+            let fill = border.get(border.len() / 2).copied().unwrap_or(255.0);
+            let mut out = vec![fill; side * side];
+            for (y, row) in plane.chunks_exact(self.width).enumerate().take(self.height) {
+                let start = (y0 + y) * side + x0;
+                out[start..start + self.width].copy_from_slice(row);
+            }
+            out
+        });
+        ColorPlanes { width: side, height: side, channels }
     }
 
     /// Area-averaging downscale so that the longest side is at most `max_side` (never upscales).
@@ -158,7 +260,8 @@ impl ColorPlanes {
     pub fn resized(&self, nw: usize, nh: usize) -> Self {
         let xs = box_weights(self.width, nw);
         let ys = box_weights(self.height, nh);
-        let channels = self.channels.clone().map(|plane| {
+        // `each_ref`: resizing a 24-megapixel image must not first copy its three full-size planes.
+        let channels = self.channels.each_ref().map(|plane| {
             // Horizontal pass, then vertical pass.
             let mut tmp = vec![0f32; nw * self.height];
             for y in 0..self.height {
@@ -188,6 +291,22 @@ impl ColorPlanes {
             data.push(255);
         }
         RgbaImage { width: self.width as u32, height: self.height as u32, data }
+    }
+}
+
+/// The value transparent pixels are composited over: white, unless the visible (alpha-weighted) content is light.
+fn transparency_matte(rgba: &[u8]) -> f32 {
+    let (mut sum, mut weight, mut transparent) = (0f64, 0f64, false);
+    for px in rgba.chunks_exact(4) {
+        let a = f64::from(px[3]) / 255.0;
+        transparent |= px[3] < 255;
+        sum += a * (f64::from(px[0]) + f64::from(px[1]) + f64::from(px[2])) / 3.0;
+        weight += a;
+    }
+    if transparent && weight > 0.0 && sum / weight > 127.5 {
+        0.0
+    } else {
+        255.0
     }
 }
 

@@ -1,5 +1,7 @@
 //! `ga-orient`: estimate, threshold, rotate and batch-evaluate from the command line.
 //! Bad input exits with status 2 and a one-line `error: …` on stderr.
+// No panic paths on user input: every failure is an exit status 2 with one `error: …` line.
+#![deny(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
 
 use ga_orient::geometry::{angle_error, rotate_image};
 use ga_orient::imageio::{decode_with_limit, encode_png, DEFAULT_MAX_PIXELS};
@@ -170,10 +172,12 @@ fn cmd_estimate(rest: &[String]) -> Result<(), Fail> {
         &["mode", "seed", "size", "population", "generations", "thresholds", "fold", "json", "trace"],
     )?;
     let options = options_from(&args)?;
-    let reference = read_image(Path::new(args.positional(0, "REFERENCE image")?))?;
-    let test = read_image(Path::new(args.positional(1, "TEST image")?))?;
+    let (ref_path, test_path) = (args.positional(0, "REFERENCE image")?, args.positional(1, "TEST image")?);
+    let reference = read_image(Path::new(ref_path))?;
+    let test = read_image(Path::new(test_path))?;
     let start = Instant::now();
-    let mut evolution = Evolution::new(&reference, &test, &options)?;
+    let mut evolution = Evolution::new(&reference, &test, &options)
+        .map_err(|e| blame(e, &reference, ref_path, test_path, &options))?;
     if args.has("trace") {
         // The same stream of reports the page animates.
         for r in evolution.by_ref() {
@@ -193,12 +197,28 @@ fn cmd_estimate(rest: &[String]) -> Result<(), Fail> {
     Ok(())
 }
 
+/// Names the image an estimate failed on: segmentation errors do not say whether the reference or the test had no
+/// object, so the reference is segmented again on its own (only on this error path).
+fn blame(e: Error, reference: &RgbaImage, ref_path: &str, test_path: &str, options: &Options) -> Fail {
+    match e {
+        Error::NoObject(_) | Error::TooSmall { .. } => {
+            let culprit = if segment(reference, options.working_size, options.thresholds).is_err() {
+                ref_path
+            } else {
+                test_path
+            };
+            Fail(format!("{culprit}: {e}"))
+        }
+        e => Fail::from(e),
+    }
+}
+
 fn cmd_threshold(rest: &[String]) -> Result<(), Fail> {
     let args = Args::parse(rest, &["out", "mask", "size", "thresholds"])?;
     let options = options_from(&args)?;
     let img = read_image(Path::new(args.positional(0, "IMAGE")?))?;
     let out = args.get("out").ok_or_else(|| Fail("missing --out EDGES.png".into()))?;
-    let s = segment(&img, options.working_size, options.thresholds)?;
+    let s = segment(&img, options.working_size, options.thresholds).map_err(|e| Fail(format!("{}: {e}", args.positional[0])))?;
     write_png(Path::new(out), &s.edge_map().to_rgba())?;
     if let Some(m) = args.get("mask") {
         write_png(Path::new(m), &s.to_rgba())?;

@@ -31,3 +31,9 @@ if [ ! -f pkg/ga_orient_bg.wasm ] || [ -n "$(find src Cargo.toml Cargo.lock scri
   bash scripts/build-wasm.sh
 fi
 node --test tests/page/page.test.mjs
+
+echo; echo "== bad-input corpus and JS-boundary validation through the wasm build in Node (tests/node)"
+if [ ! -f pkg/ga_orient_bg.wasm ] || [ -n "$(find src Cargo.toml Cargo.lock scripts/build-wasm.sh -newer pkg/ga_orient_bg.wasm -print -quit)" ]; then
+  bash scripts/build-wasm.sh
+fi
+node tests/node/bad_inputs.mjs

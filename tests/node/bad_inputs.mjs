@@ -1,0 +1,178 @@
+// The bad-input corpus (tests/fixtures/bad/manifest.csv) through the wasm build in Node, plus the JS-boundary
+// validation of issue 7: every failure is a thrown Error with a useful message (naming the field for options and
+// image fields), never a trap, and the same module keeps working afterwards.
+//
+//   node tests/node/bad_inputs.mjs          (needs pkg/ from scripts/build-wasm.sh)
+import { readFileSync } from "node:fs";
+import { fileURLToPath } from "node:url";
+import { dirname, join } from "node:path";
+import assert from "node:assert/strict";
+import * as ga from "../../pkg/node.js";
+
+const root = join(dirname(fileURLToPath(import.meta.url)), "..", "..");
+const badDir = join(root, "tests", "fixtures", "bad");
+
+/** Splits one CSV line, honouring double quotes (Python's csv module quotes fields with commas). */
+function csvFields(line) {
+  const out = [];
+  let cur = "";
+  let quoted = false;
+  for (let i = 0; i < line.length; i++) {
+    const c = line[i];
+    if (c === '"' && quoted && line[i + 1] === '"') {
+      cur += '"';
+      i++;
+    } else if (c === '"') quoted = !quoted;
+    else if (c === "," && !quoted) {
+      out.push(cur);
+      cur = "";
+    } else cur += c;
+  }
+  out.push(cur);
+  return out;
+}
+
+function manifest() {
+  const [header, ...lines] = readFileSync(join(badDir, "manifest.csv"), "utf8").split("\n").filter((l) => l);
+  const names = csvFields(header);
+  return lines.map((l, i) => {
+    const f = csvFields(l);
+    const row = Object.fromEntries(names.map((n, k) => [n, f[k]]));
+    row.line = i + 2;
+    return row;
+  });
+}
+
+const angleError = (a, b, period) => {
+  const d = (((a - b) % period) + period) % period;
+  return Math.min(d, period - d);
+};
+
+/** Runs `fn`, which must throw an Error whose message contains every needle. */
+function throwsWith(fn, needles, what) {
+  let thrown;
+  try {
+    fn();
+  } catch (e) {
+    thrown = e;
+  }
+  assert.ok(thrown !== undefined, `${what}: did not throw`);
+  assert.ok(thrown instanceof Error, `${what}: threw a non-Error ${String(thrown)}`);
+  for (const n of needles) assert.ok(thrown.message.includes(n), `${what}: message ${JSON.stringify(thrown.message)} lacks ${JSON.stringify(n)}`);
+  assert.ok(!/unreachable|RuntimeError/.test(thrown.message), `${what}: a trap, not an error: ${thrown.message}`);
+  return thrown;
+}
+
+const read = (p) => new Uint8Array(readFileSync(p));
+const failures = [];
+let checked = 0;
+const rows = manifest();
+for (const row of rows) {
+  const label = `manifest line ${row.line} (${row.file} as ${row.role}, ${row.mode}: ${row.notes})`;
+  try {
+    const fixture = read(join(badDir, row.file));
+    const partner = read(join(root, row.partner));
+    // The fixture on its own decodes to the stated size, or throws.
+    if (row.decoded) {
+      const img = ga.decodeImage(fixture);
+      assert.equal(`${img.width}x${img.height}`, row.decoded, `${label}: decoded size`);
+      assert.equal(img.data.length, 4 * img.width * img.height, `${label}: RGBA length`);
+    } else {
+      throwsWith(() => ga.decodeImage(fixture), [], `${label}: decode`);
+    }
+    const run = () => {
+      const [ref, test] = row.role === "test" ? [partner, fixture] : [fixture, partner];
+      return ga.estimate(ga.decodeImage(ref), ga.decodeImage(test), { mode: row.mode, seed: 1 });
+    };
+    if (row.expected === "ok") {
+      const e = run();
+      assert.ok(e.angleDeg >= 0 && e.angleDeg < 360, `${label}: angle ${e.angleDeg} out of range`);
+      const err = angleError(e.angleDeg, Number(row.angle_deg), Number(row.period_deg));
+      assert.ok(err <= Number(row.tolerance_deg), `${label}: ${e.angleDeg.toFixed(3)}° is ${err.toFixed(3)}° from ${row.angle_deg}°`);
+    } else {
+      throwsWith(run, [row.message], label);
+    }
+    checked++;
+  } catch (e) {
+    failures.push(e.message);
+  }
+}
+
+// --- JS-boundary validation: wrong types, bad sizes, bad options, each naming what is wrong -----------------
+const ref = ga.decodeImage(read(join(root, "samples", "sil_key_a.png")));
+const test = ga.decodeImage(read(join(root, "samples", "sil_key_a_rot320.png")));
+const img = (width, height, data) => ({ width, height, data });
+const boundary = [
+  ["decodeImage(string)", () => ga.decodeImage("not bytes"), ["decodeImage", "Uint8Array"]],
+  ["decodeImage(undefined)", () => ga.decodeImage(undefined), ["decodeImage", "Uint8Array"]],
+  ["decodeImage([1, 2, 3])", () => ga.decodeImage([1, 2, 3]), ["decodeImage", "Uint8Array"]],
+  ["decodeImage(empty)", () => ga.decodeImage(new Uint8Array()), ["the file is empty"]],
+  ["estimate(null, test)", () => ga.estimate(null, test), ["reference"]],
+  ["estimate(ref, 42)", () => ga.estimate(ref, 42), ["test"]],
+  ["estimate(ref, string)", () => ga.estimate(ref, "image.png"), ["test"]],
+  ["data is a plain array", () => ga.estimate(img(100, 100, Array(40000).fill(0)), test), ["reference.data"]],
+  ["data missing", () => ga.estimate(img(100, 100, undefined), test), ["reference.data"]],
+  ["RGBA length 4wh - 1", () => ga.estimate(ref, img(100, 100, new Uint8ClampedArray(39999))), ["test", "39999 bytes", "40000"]],
+  ["RGBA length 4wh + 4", () => ga.estimate(img(100, 100, new Uint8Array(40004)), test), ["reference", "40004 bytes"]],
+  ["width 0", () => ga.estimate(img(0, 100, new Uint8Array(0)), test), ["reference.width"]],
+  ["height -5", () => ga.estimate(ref, img(100, -5, new Uint8Array(0))), ["test.height"]],
+  ["width 2.5", () => ga.estimate(ref, img(2.5, 100, new Uint8Array(1000))), ["test.width"]],
+  ["width NaN", () => ga.estimate(ref, img(NaN, 100, new Uint8Array(0))), ["test.width"]],
+  ["width '100'", () => ga.estimate(ref, img("100", 100, ref.data)), ["test.width"]],
+  ["width 2^32", () => ga.estimate(ref, img(2 ** 32, 1, new Uint8Array(0))), ["test.width"]],
+  ["60000 x 60000 declared", () => ga.estimate(ref, img(60000, 60000, new Uint8Array(16))), ["too large"]],
+  ["threshold(1 x 1)", () => ga.threshold(img(1, 1, new Uint8Array(4))), ["too small"]],
+  ["threshold(all white)", () => ga.threshold(img(20, 20, new Uint8Array(1600).fill(255))), ["no object found"]],
+  ["seed NaN", () => ga.estimate(ref, test, { seed: NaN }), ["seed"]],
+  ["seed -1", () => ga.estimate(ref, test, { seed: -1 }), ["seed"]],
+  ["seed Infinity", () => ga.estimate(ref, test, { seed: Infinity }), ["seed"]],
+  ["seed '7'", () => ga.estimate(ref, test, { seed: "7" }), ["seed"]],
+  ["generations 0", () => ga.estimate(ref, test, { generations: 0 }), ["generations"]],
+  ["generations Infinity", () => ga.estimate(ref, test, { generations: Infinity }), ["generations"]],
+  ["generations -3", () => ga.estimate(ref, test, { generations: -3 }), ["generations"]],
+  ["populationSize 1", () => ga.estimate(ref, test, { populationSize: 1 }), ["populationSize"]],
+  ["populationSize 0", () => ga.estimate(ref, test, { mode: "paper", populationSize: 0 }), ["populationSize"]],
+  ["populationSize NaN", () => ga.estimate(ref, test, { populationSize: NaN }), ["populationSize"]],
+  ["populationSize 1.5", () => ga.estimate(ref, test, { populationSize: 1.5 }), ["populationSize"]],
+  ["workingSize -1", () => ga.estimate(ref, test, { workingSize: -1 }), ["workingSize"]],
+  ["workingSize 3", () => ga.estimate(ref, test, { workingSize: 3 }), ["workingSize"]],
+  ["refineSize NaN", () => ga.estimate(ref, test, { refineSize: NaN }), ["refineSize"]],
+  ["maxPixels 0", () => ga.estimate(ref, test, { maxPixels: 0 }), ["maxPixels"]],
+  ["maxPixels -1", () => ga.estimate(ref, test, { maxPixels: -1 }), ["maxPixels"]],
+  ["mode 'nope'", () => ga.estimate(ref, test, { mode: "nope" }), ["mode", "nope"]],
+  ["mode 3", () => ga.estimate(ref, test, { mode: 3 }), ["mode"]],
+  ["thresholds [1, 2]", () => ga.estimate(ref, test, { thresholds: [1, 2] }), ["thresholds"]],
+  ["thresholds [1, 2, 300]", () => ga.estimate(ref, test, { thresholds: [1, 2, 300] }), ["thresholds"]],
+  ["unknown option", () => ga.estimate(ref, test, { generation: 5 }), ["unknown option `generation`"]],
+  ["options is a number", () => ga.estimate(ref, test, 5), ["options"]],
+  ["Estimator with generations 0", () => new ga.Estimator(ref, test, { generations: 0 }), ["generations"]],
+  ["Estimator with populationSize 1", () => new ga.Estimator(ref, test, { populationSize: 1 }), ["populationSize"]],
+  ["Estimator(ref, undefined)", () => new ga.Estimator(ref, undefined), ["test"]],
+  ["threshold unknown option", () => ga.threshold(ref, { seed: 1 }), ["unknown option `seed`"]],
+  ["rotateImage(ref, NaN)", () => ga.rotateImage(ref, NaN), ["angleDeg"]],
+  ["rotateImage(ref, Infinity)", () => ga.rotateImage(ref, Infinity), ["angleDeg"]],
+  ["rotateImage(ref, '30')", () => ga.rotateImage(ref, "30"), ["angleDeg"]],
+  ["rotateImage fill [1, 2]", () => ga.rotateImage(ref, 30, [1, 2]), ["fill"]],
+];
+for (const [what, fn, needles] of boundary) {
+  try {
+    throwsWith(fn, needles, what);
+    checked++;
+  } catch (e) {
+    failures.push(e.message);
+  }
+}
+
+// After all of that, the same module still works.
+const e = ga.estimate(ref, test, { seed: 1 });
+assert.ok(angleError(e.angleDeg, 320, 360) < 1, `after the errors: ${e.angleDeg}`);
+const est = new ga.Estimator(ref, test, { mode: "paper", seed: 3 });
+let report;
+while ((report = est.step()) !== undefined) assert.equal(report.angles.length, 10);
+est.free();
+
+if (failures.length) {
+  console.error(`${failures.length} failures:\n${failures.join("\n")}`);
+  process.exit(1);
+}
+console.log(`ok: ${rows.length} manifest rows and ${boundary.length} boundary checks through wasm in Node (${checked} passed), module still usable`);

@@ -112,6 +112,10 @@ pub(crate) fn border_indices(w: usize, h: usize) -> impl Iterator<Item = usize> 
     top.chain(bottom).chain(sides)
 }
 
+/// A channel is used only when its Otsu separability is at least this share of the best channel's: a channel
+/// that is much less bimodal than the best one adds background texture (wood grain, highlights), not object.
+pub const SEPARABILITY_SHARE: f32 = 0.85;
+
 /// Chooses each channel's level and polarity. Errors when no channel separates anything from the border.
 pub fn channel_levels(planes: &ColorPlanes, mode: Thresholds) -> Result<[ChannelLevel; 3]> {
     let (w, h) = (planes.width, planes.height);
@@ -173,7 +177,7 @@ pub fn channel_levels(planes: &ColorPlanes, mode: Thresholds) -> Result<[Channel
             .map(|l| l.separability)
             .fold(0.0, f32::max);
         for l in out.iter_mut() {
-            l.used &= l.separability >= 0.6 * best;
+            l.used &= l.separability >= SEPARABILITY_SHARE * best;
         }
     }
     if !out.iter().any(|l| l.used) {

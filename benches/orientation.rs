@@ -1,0 +1,297 @@
+//! Native criterion benchmarks (issue 6, and the speed target of issue 3): thresholding at 100², 400² and 1000²
+//! RGB, silhouette clean-up, one fitness evaluation, and a full estimate per mode at 100 px and 400 px, all on the
+//! shared cases in `../shared/data/cases` (decoded outside the timed region). After the criterion groups, the
+//! binary times robust and exhaustive estimates on a fixed list of 50 different 100-px cases (best of 3 per case)
+//! and prints the median and mean per estimate — the "median over many cases" figure.
+//!
+//!   cargo bench --bench orientation -- --warm-up-time 1 --measurement-time 3 --sample-size 20
+//!
+//! `GA_ORIENT_BENCH_CASES=0` skips the 50-case part; any other number sets how many cases it uses.
+
+#[cfg(not(target_arch = "wasm32"))]
+mod native {
+    use criterion::{BenchmarkId, Criterion, Throughput};
+    use ga_orient::imageio::ColorPlanes;
+    use ga_orient::orientation::segment;
+    use ga_orient::robust::Problem;
+    use ga_orient::silhouette::Silhouette;
+    use ga_orient::threshold::channel_levels;
+    use ga_orient::{decode, estimate, Mode, Options, RgbaImage, Thresholds};
+    use std::hint::black_box;
+    use std::path::PathBuf;
+    use std::time::{Duration, Instant};
+
+    const DATA: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../shared/data");
+
+    fn cases_dir() -> PathBuf {
+        PathBuf::from(DATA).join("cases")
+    }
+
+    fn load(rel: &str) -> RgbaImage {
+        let path = cases_dir().join(rel);
+        let bytes = std::fs::read(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+        decode(&bytes).unwrap_or_else(|e| panic!("{}: {e}", path.display()))
+    }
+
+    /// One row of cases.csv: (case_id, reference_file, test_file, variant, symmetry_order).
+    struct Case {
+        id: String,
+        reference: String,
+        test: String,
+        variant: String,
+        order: u32,
+    }
+
+    /// Splits a CSV line with quoted fields.
+    fn fields(line: &str) -> Vec<String> {
+        let (mut out, mut cur, mut quoted) = (Vec::new(), String::new(), false);
+        let mut chars = line.chars().peekable();
+        while let Some(c) = chars.next() {
+            match c {
+                '"' if quoted && chars.peek() == Some(&'"') => {
+                    cur.push('"');
+                    chars.next();
+                }
+                '"' => quoted = !quoted,
+                ',' if !quoted => out.push(std::mem::take(&mut cur)),
+                _ => cur.push(c),
+            }
+        }
+        out.push(cur);
+        out
+    }
+
+    fn cases() -> Vec<Case> {
+        let path = cases_dir().join("cases.csv");
+        let text =
+            std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+        let mut lines = text.lines().filter(|l| !l.trim().is_empty());
+        let header = fields(lines.next().unwrap_or_default());
+        let col = |name: &str| {
+            header
+                .iter()
+                .position(|h| h == name)
+                .unwrap_or_else(|| panic!("cases.csv has no `{name}` column"))
+        };
+        let (id, r, t, v, k) = (
+            col("case_id"),
+            col("reference_file"),
+            col("test_file"),
+            col("variant"),
+            col("symmetry_order"),
+        );
+        lines
+            .map(|l| {
+                let f = fields(l);
+                Case {
+                    id: f[id].clone(),
+                    reference: f[r].clone(),
+                    test: f[t].clone(),
+                    variant: f[v].clone(),
+                    order: f[k].parse().unwrap_or(0),
+                }
+            })
+            .collect()
+    }
+
+    /// The 100-px and 400-px showcase pairs: the first scored `plain` and `large` case of the hammer.
+    fn pair(cases: &[Case], variant: &str) -> (String, RgbaImage, RgbaImage) {
+        let c = cases
+            .iter()
+            .find(|c| c.variant == variant && c.order != 0 && c.id.starts_with("tool_hammer"))
+            .or_else(|| cases.iter().find(|c| c.variant == variant && c.order != 0))
+            .unwrap_or_else(|| panic!("no `{variant}` case in cases.csv"));
+        (c.id.clone(), load(&c.reference), load(&c.test))
+    }
+
+    /// Nearest-neighbour upscale of an RGBA image (the 1000² thresholding input made from the 400-px case).
+    fn upscale(img: &RgbaImage, side: u32) -> RgbaImage {
+        let (w, h) = (img.width(), img.height());
+        let (nw, nh) = if w >= h {
+            (side, (h * side).div_ceil(w))
+        } else {
+            ((w * side).div_ceil(h), side)
+        };
+        let src = img.data();
+        let mut out = Vec::with_capacity((nw * nh * 4) as usize);
+        for y in 0..nh {
+            let sy = (y * h / nh) as usize;
+            for x in 0..nw {
+                let sx = (x * w / nw) as usize;
+                let i = (sy * w as usize + sx) * 4;
+                out.extend_from_slice(&src[i..i + 4]);
+            }
+        }
+        RgbaImage::from_rgba(nw, nh, out).unwrap_or_else(|e| panic!("upscale: {e}"))
+    }
+
+    fn options(mode: Mode, working_size: usize) -> Options {
+        Options {
+            mode,
+            working_size,
+            ..Options::default()
+        }
+    }
+
+    pub fn thresholding(c: &mut Criterion, cases: &[Case]) {
+        let (_, small, _) = pair(cases, "plain");
+        let (_, large, _) = pair(cases, "large");
+        let huge = upscale(&large, 1000);
+        let mut g = c.benchmark_group("threshold");
+        for img in [&small, &large, &huge] {
+            let label = format!("{}x{}", img.width(), img.height());
+            let planes = ColorPlanes::from_rgba(img);
+            g.throughput(Throughput::Elements(u64::from(img.width() * img.height())));
+            // RGBA → planes → three Otsu levels → clean-up, at full size (what `threshold()` does with workingSize 0).
+            g.bench_with_input(BenchmarkId::new("segment", &label), img, |b, img| {
+                b.iter(|| segment(black_box(img), 0, Thresholds::Otsu).map(|s| s.area()))
+            });
+            // The three per-channel Otsu levels only (histograms + Otsu).
+            g.bench_with_input(
+                BenchmarkId::new("channel_levels", &label),
+                &planes,
+                |b, p| {
+                    b.iter(|| channel_levels(black_box(p), Thresholds::Otsu).map(|l| l[0].level))
+                },
+            );
+            // Levels + clean-up (largest components, hole filling, soft edge band): clean-up = this − channel_levels.
+            g.bench_with_input(
+                BenchmarkId::new("levels_and_cleanup", &label),
+                &planes,
+                |b, p| {
+                    b.iter(|| {
+                        Silhouette::from_planes(black_box(p), Thresholds::Otsu).map(|s| s.area())
+                    })
+                },
+            );
+        }
+        g.finish();
+    }
+
+    pub fn fitness(c: &mut Criterion, cases: &[Case]) {
+        let mut g = c.benchmark_group("fitness");
+        for (variant, size) in [("plain", 100), ("large", 400)] {
+            let (_, r, t) = pair(cases, variant);
+            let rs = segment(&r, size, Thresholds::Otsu).unwrap_or_else(|e| panic!("{e}"));
+            let ts = segment(&t, size, Thresholds::Otsu).unwrap_or_else(|e| panic!("{e}"));
+            g.bench_function(BenchmarkId::new("problem_new", size), |b| {
+                b.iter(|| Problem::new(black_box(&rs), black_box(&ts), None).frame)
+            });
+            let problem = Problem::new(&rs, &ts, None);
+            let genes = [0.3, 0.01, problem.init[2] + 0.5, problem.init[3] - 0.25];
+            g.bench_function(BenchmarkId::new("score_coarse", size), |b| {
+                b.iter(|| problem.coarse.score(black_box(&genes)))
+            });
+            g.bench_function(BenchmarkId::new("score_work", size), |b| {
+                b.iter(|| problem.work.score(black_box(&genes)))
+            });
+        }
+        g.finish();
+    }
+
+    pub fn estimates(c: &mut Criterion, cases: &[Case]) {
+        for (variant, size) in [("plain", 100), ("large", 400)] {
+            let (id, r, t) = pair(cases, variant);
+            let mut g = c.benchmark_group(format!("estimate_{size}px"));
+            for mode in Mode::ALL {
+                let o = options(mode, size);
+                g.bench_function(BenchmarkId::new(mode.as_str(), &id), |b| {
+                    b.iter(|| {
+                        estimate(black_box(&r), black_box(&t), &o)
+                            .map(|e| e.angle_deg)
+                            .unwrap_or(f64::NAN)
+                    })
+                });
+            }
+            g.finish();
+        }
+    }
+
+    fn median(v: &mut [f64]) -> f64 {
+        v.sort_by(f64::total_cmp);
+        let n = v.len();
+        if n % 2 == 1 {
+            v[n / 2]
+        } else {
+            0.5 * (v[n / 2 - 1] + v[n / 2])
+        }
+    }
+
+    /// Median and mean ms per estimate over `n` different 100-px cases (every k-th scored one, so every object and
+    /// variant shows up), modes interleaved case by case, best of 3 per case and mode.
+    pub fn many_cases(cases: &[Case], n: usize) {
+        let scored: Vec<&Case> = cases
+            .iter()
+            .filter(|c| c.order != 0 && c.variant != "large")
+            .collect();
+        if n == 0 || scored.is_empty() {
+            return;
+        }
+        let step = (scored.len() / n).max(1);
+        let chosen: Vec<(&Case, RgbaImage, RgbaImage)> = scored
+            .iter()
+            .step_by(step)
+            .take(n)
+            .map(|c| (*c, load(&c.reference), load(&c.test)))
+            .collect();
+        let modes = [Mode::Robust, Mode::Exhaustive, Mode::Paper, Mode::Moments];
+        let mut times: Vec<Vec<f64>> = vec![Vec::new(); modes.len()];
+        for (_, r, t) in &chosen {
+            for (m, mode) in modes.iter().enumerate() {
+                let o = options(*mode, 100);
+                let mut best = Duration::MAX;
+                for _ in 0..3 {
+                    let s = Instant::now();
+                    black_box(estimate(r, t, &o).map(|e| e.angle_deg).ok());
+                    best = best.min(s.elapsed());
+                }
+                times[m].push(best.as_secs_f64() * 1e3);
+            }
+        }
+        println!(
+            "\nper-case ms per estimate over {} different 100-px cases (every {step}th scored case, best of 3, modes interleaved):",
+            chosen.len()
+        );
+        println!("| mode | median ms | mean ms | max ms |");
+        println!("|---|---:|---:|---:|");
+        for (mode, t) in modes.iter().zip(&mut times) {
+            let mean = t.iter().sum::<f64>() / t.len() as f64;
+            let max = t.iter().copied().fold(0.0, f64::max);
+            println!(
+                "| {} | {:.3} | {:.3} | {:.3} |",
+                mode.as_str(),
+                median(t),
+                mean,
+                max
+            );
+        }
+        let first = chosen.first().map(|c| c.0.id.as_str()).unwrap_or("");
+        println!("(first case {first})");
+    }
+
+    pub fn main() {
+        let cases = cases();
+        let mut c = Criterion::default()
+            .warm_up_time(Duration::from_secs(1))
+            .measurement_time(Duration::from_secs(3))
+            .sample_size(20)
+            .configure_from_args();
+        thresholding(&mut c, &cases);
+        fitness(&mut c, &cases);
+        estimates(&mut c, &cases);
+        c.final_summary();
+        let n = std::env::var("GA_ORIENT_BENCH_CASES")
+            .ok()
+            .and_then(|v| v.parse().ok())
+            .unwrap_or(50);
+        // `cargo test --benches` runs the binary with `--bench` absent: keep that quick.
+        if std::env::args().any(|a| a == "--bench") {
+            many_cases(&cases, n);
+        }
+    }
+}
+
+fn main() {
+    #[cfg(not(target_arch = "wasm32"))]
+    native::main();
+}

@@ -1,14 +1,14 @@
 #!/usr/bin/env bash
-# Builds the npm package in pkg/: the wasm module (profile wasm-release, tuned for size), its JS bindings
+# Builds the npm package in pkg/: the wasm module (profile wasm-release: LTO, one codegen unit, opt-level 3), its JS bindings
 # (wasm-bindgen --target web --weak-refs), wasm-opt from npm binaryen, a Node entry point and package.json.
 #   bash scripts/build-wasm.sh            # → pkg/
 #   bash scripts/build-wasm.sh --pack     # … and `npm pack` → pkg/ga-orient-<version>.tgz (path printed last)
-# Environment: WASM_PROFILE (default wasm-release), WASM_OPT (default -Oz; "none" to skip), OUT (default pkg).
+# Environment: WASM_PROFILE (default wasm-release), WASM_OPT (default -O3; "none" to skip), OUT (default pkg).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
 PROFILE=${WASM_PROFILE:-wasm-release}
-WASM_OPT=${WASM_OPT:--Oz}
+WASM_OPT=${WASM_OPT:--O3}
 OUT=${OUT:-pkg}
 PACK=0
 [ "${1:-}" = "--pack" ] && PACK=1

@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
-# Runs each cargo-fuzz target (fuzz/fuzz_targets/) for SECONDS (default 60) one after the other, one job each
-# (the machine is shared), and prints the executions and time of each run. Not part of scripts/test.sh.
+# Runs each cargo-fuzz target (fuzz/fuzz_targets/) for SECONDS (default 60) one after the other, in one process
+# each (the machine is shared), and prints the executions and time of each run. Not part of scripts/test.sh.
 #
 #   bash scripts/fuzz.sh [SECONDS] [TARGET…]
 #
@@ -32,7 +32,7 @@ for t in "${targets[@]}"; do
   start=$(date +%s)
   status=0
   cargo +nightly fuzz run "$t" "fuzz/corpus/$t" "${extra[@]}" -- \
-    -max_total_time="$seconds" -jobs=1 -workers=1 -max_len=65536 -rss_limit_mb=2048 -timeout=30 \
+    -max_total_time="$seconds" -max_len=65536 -rss_limit_mb=2048 -timeout=30 \
     -print_final_stats=1 >"$log" 2>&1 || status=$?
   end=$(date +%s)
   runs=$(grep -oE 'Done [0-9]+ runs' "$log" | tail -1 | grep -oE '[0-9]+' || echo '?')

@@ -21,14 +21,20 @@ impl RgbaImage {
     pub fn from_rgba(width: u32, height: u32, data: Vec<u8>) -> Result<Self> {
         check_dimensions(width, height, DEFAULT_MAX_PIXELS)?;
         // u64 cannot overflow: both factors are below 2^32 and the area is already bounded by the limit.
-        let expected = u64::from(width).saturating_mul(u64::from(height)).saturating_mul(4);
+        let expected = u64::from(width)
+            .saturating_mul(u64::from(height))
+            .saturating_mul(4);
         if data.len() as u64 != expected {
             return Err(Error::BadPixels(format!(
                 "RGBA data has {} bytes, but {width} x {height} x 4 = {expected} were expected",
                 data.len()
             )));
         }
-        Ok(RgbaImage { width, height, data })
+        Ok(RgbaImage {
+            width,
+            height,
+            data,
+        })
     }
 
     /// Width in pixels.
@@ -54,7 +60,12 @@ impl RgbaImage {
     /// RGBA of pixel (x, y); the caller guarantees bounds.
     pub(crate) fn pixel(&self, x: u32, y: u32) -> [u8; 4] {
         let i = 4 * (y as usize * self.width as usize + x as usize);
-        [self.data[i], self.data[i + 1], self.data[i + 2], self.data[i + 3]]
+        [
+            self.data[i],
+            self.data[i + 1],
+            self.data[i + 2],
+            self.data[i + 3],
+        ]
     }
 }
 
@@ -62,7 +73,11 @@ impl RgbaImage {
 pub fn check_dimensions(width: u32, height: u32, max_pixels: u64) -> Result<()> {
     let area = u64::from(width).saturating_mul(u64::from(height));
     if area > max_pixels {
-        return Err(Error::TooLarge { width: width as u64, height: height as u64, limit: max_pixels });
+        return Err(Error::TooLarge {
+            width: width as u64,
+            height: height as u64,
+            limit: max_pixels,
+        });
     }
     if width < MIN_SIDE || height < MIN_SIDE {
         return Err(Error::TooSmall { width, height });
@@ -81,11 +96,19 @@ pub fn decode_with_limit(bytes: &[u8], max_pixels: u64) -> Result<RgbaImage> {
         return Err(Error::Decode("the file is empty".into()));
     }
     let reader = || -> Result<image::ImageReader<Cursor<&[u8]>>> {
-        let r = image::ImageReader::new(Cursor::new(bytes)).with_guessed_format().map_err(decode_error)?;
+        let r = image::ImageReader::new(Cursor::new(bytes))
+            .with_guessed_format()
+            .map_err(decode_error)?;
         match r.format() {
-            Some(image::ImageFormat::Png | image::ImageFormat::Jpeg | image::ImageFormat::Bmp) => Ok(r),
-            Some(f) => Err(Error::Decode(format!("unsupported format {f:?} (PNG, JPEG or BMP expected)"))),
-            None => Err(Error::Decode("not a PNG, JPEG or BMP image (unrecognised signature)".into())),
+            Some(image::ImageFormat::Png | image::ImageFormat::Jpeg | image::ImageFormat::Bmp) => {
+                Ok(r)
+            }
+            Some(f) => Err(Error::Decode(format!(
+                "unsupported format {f:?} (PNG, JPEG or BMP expected)"
+            ))),
+            None => Err(Error::Decode(
+                "not a PNG, JPEG or BMP image (unrecognised signature)".into(),
+            )),
         }
     };
     let format = reader()?.format();
@@ -99,7 +122,9 @@ pub fn decode_with_limit(bytes: &[u8], max_pixels: u64) -> Result<RgbaImage> {
     check_dimensions(w, h, max_pixels)?;
     if format == Some(image::ImageFormat::Jpeg) && !jpeg_is_complete(bytes) {
         // The JPEG decoder pads a truncated scan with gray and succeeds; a half-gray image is not what was sent.
-        return Err(Error::Decode("the JPEG is truncated (no end-of-image marker after the last scan)".into()));
+        return Err(Error::Decode(
+            "the JPEG is truncated (no end-of-image marker after the last scan)".into(),
+        ));
     }
     let mut r = reader()?;
     let mut limits = image::Limits::default();
@@ -116,14 +141,29 @@ pub fn decode_with_limit(bytes: &[u8], max_pixels: u64) -> Result<RgbaImage> {
 
 /// A decoder's error as one line (some decoders end their messages with a newline; the CLI prints one line).
 fn decode_error(e: impl std::fmt::Display) -> Error {
-    Error::Decode(e.to_string().split_whitespace().collect::<Vec<_>>().join(" "))
+    Error::Decode(
+        e.to_string()
+            .split_whitespace()
+            .collect::<Vec<_>>()
+            .join(" "),
+    )
 }
 
 /// Width and height declared by a PNG (IHDR) or BMP (BITMAPINFOHEADER or later) header, if the bytes start with one.
 /// The values are only used to refuse early; the decoder still validates the header.
 pub fn header_dimensions(bytes: &[u8]) -> Option<(u32, u32)> {
-    let be = |i: usize| bytes.get(i..i + 4).and_then(|b| b.try_into().ok()).map(u32::from_be_bytes);
-    let le = |i: usize| bytes.get(i..i + 4).and_then(|b| b.try_into().ok()).map(i32::from_le_bytes);
+    let be = |i: usize| {
+        bytes
+            .get(i..i + 4)
+            .and_then(|b| b.try_into().ok())
+            .map(u32::from_be_bytes)
+    };
+    let le = |i: usize| {
+        bytes
+            .get(i..i + 4)
+            .and_then(|b| b.try_into().ok())
+            .map(i32::from_le_bytes)
+    };
     if bytes.starts_with(b"\x89PNG\r\n\x1a\n") && bytes.get(12..16) == Some(b"IHDR") {
         return Some((be(16)?, be(20)?));
     }
@@ -158,7 +198,10 @@ pub fn jpeg_is_complete(bytes: &[u8]) -> bool {
             0x01 | 0xD0..=0xD7 => continue,
             _ => {}
         }
-        let Some(len) = bytes.get(i..i + 2).map(|b| usize::from(u16::from_be_bytes([b[0], b[1]]))) else {
+        let Some(len) = bytes
+            .get(i..i + 2)
+            .map(|b| usize::from(u16::from_be_bytes([b[0], b[1]])))
+        else {
             return false;
         };
         if len < 2 {
@@ -183,7 +226,12 @@ pub fn jpeg_is_complete(bytes: &[u8]) -> bool {
 pub fn encode_png(img: &RgbaImage) -> Result<Vec<u8>> {
     let mut out = Vec::new();
     image::codecs::png::PngEncoder::new(&mut out)
-        .write_image(img.data(), img.width(), img.height(), image::ExtendedColorType::Rgba8)
+        .write_image(
+            img.data(),
+            img.width(),
+            img.height(),
+            image::ExtendedColorType::Rgba8,
+        )
         .map_err(|e| Error::Decode(format!("cannot encode PNG: {e}")))?;
     Ok(out)
 }
@@ -216,7 +264,11 @@ impl ColorPlanes {
                 plane[i] = px[c] as f32 * a + matte * (1.0 - a);
             }
         }
-        ColorPlanes { width: w, height: h, channels }
+        ColorPlanes {
+            width: w,
+            height: h,
+            channels,
+        }
     }
 
     /// Pads the planes to a square (each channel filled with its own border median), keeping the content centred.
@@ -241,7 +293,11 @@ impl ColorPlanes {
             }
             out
         });
-        ColorPlanes { width: side, height: side, channels }
+        ColorPlanes {
+            width: side,
+            height: side,
+            channels,
+        }
     }
 
     /// Area-averaging downscale so that the longest side is at most `max_side` (never upscales).
@@ -278,7 +334,11 @@ impl ColorPlanes {
             }
             out
         });
-        ColorPlanes { width: nw, height: nh, channels }
+        ColorPlanes {
+            width: nw,
+            height: nh,
+            channels,
+        }
     }
 
     /// Back to RGBA (rounded), e.g. to show the working image.
@@ -290,7 +350,11 @@ impl ColorPlanes {
             }
             data.push(255);
         }
-        RgbaImage { width: self.width as u32, height: self.height as u32, data }
+        RgbaImage {
+            width: self.width as u32,
+            height: self.height as u32,
+            data,
+        }
     }
 }
 
@@ -337,14 +401,23 @@ mod tests {
 
     #[test]
     fn rgba_length_is_checked() {
-        assert!(matches!(RgbaImage::from_rgba(10, 10, vec![0; 399]), Err(Error::BadPixels(_))));
+        assert!(matches!(
+            RgbaImage::from_rgba(10, 10, vec![0; 399]),
+            Err(Error::BadPixels(_))
+        ));
         assert!(RgbaImage::from_rgba(10, 10, vec![0; 400]).is_ok());
     }
 
     #[test]
     fn too_small_and_too_large_are_refused() {
-        assert!(matches!(check_dimensions(1, 1, DEFAULT_MAX_PIXELS), Err(Error::TooSmall { .. })));
-        assert!(matches!(check_dimensions(60_000, 60_000, DEFAULT_MAX_PIXELS), Err(Error::TooLarge { .. })));
+        assert!(matches!(
+            check_dimensions(1, 1, DEFAULT_MAX_PIXELS),
+            Err(Error::TooSmall { .. })
+        ));
+        assert!(matches!(
+            check_dimensions(60_000, 60_000, DEFAULT_MAX_PIXELS),
+            Err(Error::TooLarge { .. })
+        ));
     }
 
     #[test]
@@ -352,7 +425,15 @@ mod tests {
         let img = RgbaImage::from_rgba(
             8,
             8,
-            (0..64).flat_map(|i| if (i % 8) < 4 { [0, 0, 0, 255] } else { [200, 100, 50, 255] }).collect(),
+            (0..64)
+                .flat_map(|i| {
+                    if (i % 8) < 4 {
+                        [0, 0, 0, 255]
+                    } else {
+                        [200, 100, 50, 255]
+                    }
+                })
+                .collect(),
         )
         .unwrap();
         let p = ColorPlanes::from_rgba(&img).resized(4, 4);
@@ -368,9 +449,15 @@ mod tests {
     #[test]
     fn garbage_bytes_are_a_decode_error() {
         assert!(matches!(decode(b""), Err(Error::Decode(_))));
-        assert!(matches!(decode(b"hello, this is not an image"), Err(Error::Decode(_))));
+        assert!(matches!(
+            decode(b"hello, this is not an image"),
+            Err(Error::Decode(_))
+        ));
         let png = encode_png(&RgbaImage::from_rgba(16, 16, vec![128; 1024]).unwrap()).unwrap();
         assert_eq!(decode(&png).unwrap().width(), 16);
-        assert!(matches!(decode(&png[..png.len() / 2]), Err(Error::Decode(_))));
+        assert!(matches!(
+            decode(&png[..png.len() / 2]),
+            Err(Error::Decode(_))
+        ));
     }
 }

@@ -62,7 +62,9 @@ impl Args {
                 if SWITCHES.contains(&name) {
                     flags.insert(name.to_string(), None);
                 } else {
-                    let v = it.next().ok_or_else(|| Fail(format!("option --{name} needs a value")))?;
+                    let v = it
+                        .next()
+                        .ok_or_else(|| Fail(format!("option --{name} needs a value")))?;
                     flags.insert(name.to_string(), Some(v.clone()));
                 }
             } else {
@@ -79,11 +81,17 @@ impl Args {
     }
     fn num<T: std::str::FromStr>(&self, name: &str) -> Result<Option<T>, Fail> {
         self.get(name)
-            .map(|v| v.parse::<T>().map_err(|_| Fail(format!("option --{name}: `{v}` is not a valid number"))))
+            .map(|v| {
+                v.parse::<T>()
+                    .map_err(|_| Fail(format!("option --{name}: `{v}` is not a valid number")))
+            })
             .transpose()
     }
     fn positional(&self, n: usize, what: &str) -> Result<&str, Fail> {
-        self.positional.get(n).map(String::as_str).ok_or_else(|| Fail(format!("missing {what}\n{USAGE}")))
+        self.positional
+            .get(n)
+            .map(String::as_str)
+            .ok_or_else(|| Fail(format!("missing {what}\n{USAGE}")))
     }
 }
 
@@ -105,8 +113,10 @@ fn run(raw: &[String]) -> Result<(), Fail> {
 }
 
 fn read_image(path: &Path) -> Result<RgbaImage, Fail> {
-    let bytes = std::fs::read(path).map_err(|e| Fail(format!("cannot read {}: {e}", path.display())))?;
-    decode_with_limit(&bytes, DEFAULT_MAX_PIXELS).map_err(|e| Fail(format!("{}: {e}", path.display())))
+    let bytes =
+        std::fs::read(path).map_err(|e| Fail(format!("cannot read {}: {e}", path.display())))?;
+    decode_with_limit(&bytes, DEFAULT_MAX_PIXELS)
+        .map_err(|e| Fail(format!("{}: {e}", path.display())))
 }
 
 fn write_png(path: &Path, img: &RgbaImage) -> Result<(), Fail> {
@@ -116,7 +126,11 @@ fn write_png(path: &Path, img: &RgbaImage) -> Result<(), Fail> {
 
 fn parse_triplet(name: &str, v: &str) -> Result<[u8; 3], Fail> {
     let parts: Vec<&str> = v.split(',').collect();
-    let bad = || Fail(format!("option --{name}: `{v}` is not three integers 0..=255 like 120,130,140"));
+    let bad = || {
+        Fail(format!(
+            "option --{name}: `{v}` is not three integers 0..=255 like 120,130,140"
+        ))
+    };
     if parts.len() != 3 {
         return Err(bad());
     }
@@ -141,7 +155,11 @@ fn options_from(args: &Args) -> Result<Options, Fail> {
     o.population_size = args.num("population")?;
     o.generations = args.num("generations")?;
     if let Some(t) = args.get("thresholds") {
-        o.thresholds = if t == "otsu" { Thresholds::Otsu } else { Thresholds::Fixed(parse_triplet("thresholds", t)?) };
+        o.thresholds = if t == "otsu" {
+            Thresholds::Otsu
+        } else {
+            Thresholds::Fixed(parse_triplet("thresholds", t)?)
+        };
     }
     o.fold_symmetry = args.has("fold");
     o.validate()?;
@@ -169,10 +187,23 @@ fn estimate_json(e: &Estimate, seed: u64, elapsed_ms: f64) -> Value {
 fn cmd_estimate(rest: &[String]) -> Result<(), Fail> {
     let args = Args::parse(
         rest,
-        &["mode", "seed", "size", "population", "generations", "thresholds", "fold", "json", "trace"],
+        &[
+            "mode",
+            "seed",
+            "size",
+            "population",
+            "generations",
+            "thresholds",
+            "fold",
+            "json",
+            "trace",
+        ],
     )?;
     let options = options_from(&args)?;
-    let (ref_path, test_path) = (args.positional(0, "REFERENCE image")?, args.positional(1, "TEST image")?);
+    let (ref_path, test_path) = (
+        args.positional(0, "REFERENCE image")?,
+        args.positional(1, "TEST image")?,
+    );
     let reference = read_image(Path::new(ref_path))?;
     let test = read_image(Path::new(test_path))?;
     let start = Instant::now();
@@ -199,7 +230,13 @@ fn cmd_estimate(rest: &[String]) -> Result<(), Fail> {
 
 /// Names the image an estimate failed on: segmentation errors do not say whether the reference or the test had no
 /// object, so the reference is segmented again on its own (only on this error path).
-fn blame(e: Error, reference: &RgbaImage, ref_path: &str, test_path: &str, options: &Options) -> Fail {
+fn blame(
+    e: Error,
+    reference: &RgbaImage,
+    ref_path: &str,
+    test_path: &str,
+    options: &Options,
+) -> Fail {
     match e {
         Error::NoObject(_) | Error::TooSmall { .. } => {
             let culprit = if segment(reference, options.working_size, options.thresholds).is_err() {
@@ -217,8 +254,11 @@ fn cmd_threshold(rest: &[String]) -> Result<(), Fail> {
     let args = Args::parse(rest, &["out", "mask", "size", "thresholds"])?;
     let options = options_from(&args)?;
     let img = read_image(Path::new(args.positional(0, "IMAGE")?))?;
-    let out = args.get("out").ok_or_else(|| Fail("missing --out EDGES.png".into()))?;
-    let s = segment(&img, options.working_size, options.thresholds).map_err(|e| Fail(format!("{}: {e}", args.positional[0])))?;
+    let out = args
+        .get("out")
+        .ok_or_else(|| Fail("missing --out EDGES.png".into()))?;
+    let s = segment(&img, options.working_size, options.thresholds)
+        .map_err(|e| Fail(format!("{}: {e}", args.positional[0])))?;
     write_png(Path::new(out), &s.edge_map().to_rgba())?;
     if let Some(m) = args.get("mask") {
         write_png(Path::new(m), &s.to_rgba())?;
@@ -231,12 +271,22 @@ fn cmd_threshold(rest: &[String]) -> Result<(), Fail> {
                 format!(
                     "{n}={}{}{}",
                     l.level,
-                    if l.object_above { " (object above)" } else { " (object below)" },
+                    if l.object_above {
+                        " (object above)"
+                    } else {
+                        " (object below)"
+                    },
                     if l.used { "" } else { " unused" }
                 )
             })
             .collect();
-        println!("levels: {}; object area {} px of {} x {}", l.join(", "), s.area(), s.width(), s.height());
+        println!(
+            "levels: {}; object area {} px of {} x {}",
+            l.join(", "),
+            s.area(),
+            s.width(),
+            s.height()
+        );
     }
     Ok(())
 }
@@ -245,12 +295,19 @@ fn cmd_rotate(rest: &[String]) -> Result<(), Fail> {
     let args = Args::parse(rest, &["out", "fill"])?;
     let img = read_image(Path::new(args.positional(0, "IMAGE")?))?;
     let a = args.positional(1, "ANGLE")?;
-    let angle: f64 = a.parse().map_err(|_| Fail(format!("ANGLE `{a}` is not a number")))?;
+    let angle: f64 = a
+        .parse()
+        .map_err(|_| Fail(format!("ANGLE `{a}` is not a number")))?;
     if !angle.is_finite() {
         return Err(Fail(format!("ANGLE `{a}` is not finite")));
     }
-    let fill = args.get("fill").map(|f| parse_triplet("fill", f)).transpose()?;
-    let out = args.get("out").ok_or_else(|| Fail("missing --out TEST.png".into()))?;
+    let fill = args
+        .get("fill")
+        .map(|f| parse_triplet("fill", f))
+        .transpose()?;
+    let out = args
+        .get("out")
+        .ok_or_else(|| Fail("missing --out TEST.png".into()))?;
     write_png(Path::new(out), &rotate_image(&img, angle, fill))
 }
 
@@ -284,10 +341,15 @@ fn csv_fields(line: &str) -> Vec<String> {
 }
 
 fn read_cases(path: &Path) -> Result<Vec<Case>, Fail> {
-    let text = std::fs::read_to_string(path).map_err(|e| Fail(format!("cannot read {}: {e}", path.display())))?;
+    let text = std::fs::read_to_string(path)
+        .map_err(|e| Fail(format!("cannot read {}: {e}", path.display())))?;
     let base = path.parent().unwrap_or(Path::new("."));
     let mut lines = text.lines();
-    let header = csv_fields(lines.next().ok_or_else(|| Fail(format!("{} is empty", path.display())))?);
+    let header = csv_fields(
+        lines
+            .next()
+            .ok_or_else(|| Fail(format!("{} is empty", path.display())))?,
+    );
     let col = |name: &str| {
         header
             .iter()
@@ -306,14 +368,18 @@ fn read_cases(path: &Path) -> Result<Vec<Case>, Fail> {
     for (n, line) in lines.enumerate().filter(|(_, l)| !l.trim().is_empty()) {
         let f = csv_fields(line);
         let get = |i: usize| {
-            f.get(i).map(|s| s.trim().to_string()).ok_or_else(|| Fail(format!("{}: line {} is short", path.display(), n + 2)))
+            f.get(i)
+                .map(|s| s.trim().to_string())
+                .ok_or_else(|| Fail(format!("{}: line {} is short", path.display(), n + 2)))
         };
         let num_err = |what: &str| Fail(format!("{}: line {}: bad {what}", path.display(), n + 2));
         cases.push(Case {
             id: get(ci)?,
             reference: base.join(get(cr)?),
             test: base.join(get(ct)?),
-            truth: get(ca)?.parse().map_err(|_| num_err("true_angle_ccw_deg"))?,
+            truth: get(ca)?
+                .parse()
+                .map_err(|_| num_err("true_angle_ccw_deg"))?,
             variant: get(cv)?,
             order: get(cs)?.parse().map_err(|_| num_err("symmetry_order"))?,
         });
@@ -358,7 +424,17 @@ fn stats(errors: &[f64], ms: &[f64]) -> Value {
 fn cmd_eval(rest: &[String]) -> Result<(), Fail> {
     let args = Args::parse(
         rest,
-        &["mode", "seed", "size", "population", "generations", "thresholds", "json", "predictions", "quiet"],
+        &[
+            "mode",
+            "seed",
+            "size",
+            "population",
+            "generations",
+            "thresholds",
+            "json",
+            "predictions",
+            "quiet",
+        ],
     )?;
     let options = options_from(&args)?;
     let path = PathBuf::from(args.positional(0, "CASES.csv")?);

@@ -539,7 +539,7 @@ impl Evolution {
                 (c, second, ga.evaluations())
             }
             Engine::Robust { problem, ga } => {
-                let leaders: Vec<Genes> = ga.leaders(3, 20.0).iter().map(|m| m.genes).collect();
+                let leaders: Vec<Genes> = ga.leaders(4, 15.0).iter().map(|m| m.genes).collect();
                 let (c, second, ev) = refine_leaders(problem, &leaders, &symmetry);
                 (c, second, ga.evaluations() + ev)
             }

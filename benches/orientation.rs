@@ -133,7 +133,7 @@ mod native {
         }
     }
 
-    pub fn thresholding(c: &mut Criterion, cases: &[Case]) {
+    fn thresholding(c: &mut Criterion, cases: &[Case]) {
         let (_, small, _) = pair(cases, "plain");
         let (_, large, _) = pair(cases, "large");
         let huge = upscale(&large, 1000);
@@ -168,7 +168,7 @@ mod native {
         g.finish();
     }
 
-    pub fn fitness(c: &mut Criterion, cases: &[Case]) {
+    fn fitness(c: &mut Criterion, cases: &[Case]) {
         let mut g = c.benchmark_group("fitness");
         for (variant, size) in [("plain", 100), ("large", 400)] {
             let (_, r, t) = pair(cases, variant);
@@ -189,7 +189,7 @@ mod native {
         g.finish();
     }
 
-    pub fn estimates(c: &mut Criterion, cases: &[Case]) {
+    fn estimates(c: &mut Criterion, cases: &[Case]) {
         for (variant, size) in [("plain", 100), ("large", 400)] {
             let (id, r, t) = pair(cases, variant);
             let mut g = c.benchmark_group(format!("estimate_{size}px"));
@@ -219,7 +219,7 @@ mod native {
 
     /// Median and mean ms per estimate over `n` different 100-px cases (every k-th scored one, so every object and
     /// variant shows up), modes interleaved case by case, best of 3 per case and mode.
-    pub fn many_cases(cases: &[Case], n: usize) {
+    fn many_cases(cases: &[Case], n: usize) {
         let scored: Vec<&Case> = cases
             .iter()
             .filter(|c| c.order != 0 && c.variant != "large")

@@ -33,7 +33,18 @@ if [ -z "${SKIP_NATIVE:-}" ]; then
   echo "== native criterion benchmarks (short runs: warm-up 1 s, measurement 3 s, 20 samples)"
   load before
   cargo bench --bench orientation -- --warm-up-time 1 --measurement-time 3 --sample-size 20 \
-    | tee "$out/criterion.txt" | grep -Ev '^\s*$|Warming up|Collecting|Analyzing|^Found|outlier'
+    >"$out/criterion.txt"
+  # The criterion estimates as a table (median of the [low median high] interval), then the 50-case table.
+  python3 - "$out/criterion.txt" <<'PY'
+import re, sys
+text = open(sys.argv[1]).read()
+print("| benchmark | time (criterion [low, estimate, high]) |\n|---|---|")
+for m in re.finditer(r"^(\S+/\S+)\s*\n?\s*time:\s*\[([^\]]+)\]", text, re.M):
+    print(f"| {m.group(1)} | {m.group(2)} |")
+tail = text.split("per-case ms per estimate", 1)
+if len(tail) == 2:
+    print("\nper-case ms per estimate" + tail[1].rstrip())
+PY
   load after
 fi
 

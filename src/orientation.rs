@@ -713,7 +713,7 @@ pub fn detect_symmetry(reference: &Silhouette) -> Symmetry {
 fn symmetry_from_sdf(sdf: &Field, reference: &Silhouette) -> Symmetry {
     let factor = sdf.width as f64 / reference.width() as f64;
     let level = Level::new(
-        &sdf,
+        sdf,
         sdf.clone(),
         reference.centroid(),
         factor,

@@ -7,6 +7,9 @@
 //! refined from the anti-aliased soft mask), and robust to occlusion (a hidden part of the boundary costs a
 //! bounded amount, and the shift is searched rather than taken from centroids).
 
+// Small fixed-size linear algebra reads best with explicit indices.
+#![allow(clippy::needless_range_loop)]
+
 use crate::field::{signed_distance, Field};
 
 /// Signed distance field of a silhouette's soft mask, capped.
@@ -106,6 +109,11 @@ impl Level {
     /// Number of reference sample points.
     pub fn len(&self) -> usize {
         self.points.len()
+    }
+
+    /// True when the level has no sample points (never, for a validated silhouette).
+    pub fn is_empty(&self) -> bool {
+        self.points.is_empty()
     }
 
     /// Fitness in [0, 1]: 1 − mean truncated squared signed-distance residual / τ².
@@ -275,37 +283,33 @@ fn solve4(mut m: [[f64; 4]; 4], mut b: [f64; 4]) -> Option<[f64; 4]> {
 pub struct SoftLevel {
     factor: f64,
     pivot: (f32, f32),
-    /// Blurred test soft masks, coarse blur first.
-    test: Vec<Field>,
-    /// Per blur: reference band points (offset x, y, reference value).
-    points: Vec<Vec<[f32; 3]>>,
+    /// The test soft mask, blurred once (σ ≈ 1 px) to widen the basin of the intensity match.
+    test: Field,
+    /// Reference band points of the equally blurred reference: offset x, y from the pivot and value.
+    points: Vec<[f32; 3]>,
 }
 
 impl SoftLevel {
     /// Builds the level from the two soft masks at the refinement resolution.
     pub fn new(ref_soft: &Field, test_soft: &Field, pivot: (f64, f64), factor: f64) -> Self {
         let pivot = ((pivot.0 * factor) as f32, (pivot.1 * factor) as f32);
-        let mut test = Vec::new();
-        let mut points = Vec::new();
-        for passes in [1usize] {
-            let r = ref_soft.blurred(passes);
-            test.push(test_soft.blurred(passes));
-            let all: Vec<[f32; 3]> = r
-                .data
-                .iter()
-                .enumerate()
-                .filter(|(_, &v)| v > 0.01 && v < 0.99)
-                .map(|(i, &v)| {
-                    [
-                        (i % r.width) as f32 + 0.5 - pivot.0,
-                        (i / r.width) as f32 + 0.5 - pivot.1,
-                        v,
-                    ]
-                })
-                .collect();
-            let stride = all.len().div_ceil(SOFT_POINTS).max(1);
-            points.push(all.into_iter().step_by(stride).collect());
-        }
+        let r = ref_soft.blurred(1);
+        let test = test_soft.blurred(1);
+        let all: Vec<[f32; 3]> = r
+            .data
+            .iter()
+            .enumerate()
+            .filter(|(_, &v)| v > 0.01 && v < 0.99)
+            .map(|(i, &v)| {
+                [
+                    (i % r.width) as f32 + 0.5 - pivot.0,
+                    (i / r.width) as f32 + 0.5 - pivot.1,
+                    v,
+                ]
+            })
+            .collect();
+        let stride = all.len().div_ceil(SOFT_POINTS).max(1);
+        let points = all.into_iter().step_by(stride).collect();
         SoftLevel {
             factor,
             pivot,
@@ -314,40 +318,37 @@ impl SoftLevel {
         }
     }
 
-    /// Refines `g` by Gauss–Newton on the blurred soft masks, coarse blur then fine blur.
+    /// Refines `g` by Gauss–Newton on the blurred soft masks.
     pub fn refine(&self, g: &Genes, iterations: usize) -> Genes {
         let f = self.factor;
-        let mut cur = *g;
-        for (test, points) in self.test.iter().zip(&self.points) {
-            cur = gauss_newton(&cur, iterations, |g| {
-                let (s, c) = g[0].to_radians().sin_cos();
-                let k = g[1].exp();
-                let (a, b) = (c * k, s * k);
-                let (tx, ty) = (
-                    self.pivot.0 as f64 + f * g[2],
-                    self.pivot.1 as f64 + f * g[3],
-                );
-                let mut acc = Normal::default();
-                for p in points {
-                    let (u, v) = (p[0] as f64, p[1] as f64);
-                    let (qx, qy) = (a * u + b * v, -b * u + a * v);
-                    let (val, gx, gy) = test.sample_grad((tx + qx) as f32, (ty + qy) as f32);
-                    let r = (val - p[2]) as f64;
-                    // Cauchy weights: a hidden (occluded) part disagrees by ~0.5 and is down-weighted.
-                    let w = 1.0 / (1.0 + (r / 0.25).powi(2));
-                    let (gx, gy) = (gx as f64, gy as f64);
-                    let j = [
-                        (gx * qy - gy * qx).to_radians_inv(),
-                        gx * qx + gy * qy,
-                        gx * f,
-                        gy * f,
-                    ];
-                    acc.add(&j, r, w, 0.0625 * (1.0 + (r / 0.25).powi(2)).ln());
-                }
-                acc
-            });
-        }
-        cur
+        let (test, points) = (&self.test, &self.points);
+        gauss_newton(g, iterations, |g| {
+            let (s, c) = g[0].to_radians().sin_cos();
+            let k = g[1].exp();
+            let (a, b) = (c * k, s * k);
+            let (tx, ty) = (
+                self.pivot.0 as f64 + f * g[2],
+                self.pivot.1 as f64 + f * g[3],
+            );
+            let mut acc = Normal::default();
+            for p in points {
+                let (u, v) = (p[0] as f64, p[1] as f64);
+                let (qx, qy) = (a * u + b * v, -b * u + a * v);
+                let (val, gx, gy) = test.sample_grad((tx + qx) as f32, (ty + qy) as f32);
+                let r = (val - p[2]) as f64;
+                // Cauchy weights: a hidden (occluded) part disagrees by ~0.5 and is down-weighted.
+                let w = 1.0 / (1.0 + (r / 0.25).powi(2));
+                let (gx, gy) = (gx as f64, gy as f64);
+                let j = [
+                    (gx * qy - gy * qx).to_radians_inv(),
+                    gx * qx + gy * qy,
+                    gx * f,
+                    gy * f,
+                ];
+                acc.add(&j, r, w, 0.0625 * (1.0 + (r / 0.25).powi(2)).ln());
+            }
+            acc
+        })
     }
 }
 

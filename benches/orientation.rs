@@ -11,6 +11,7 @@
 #[cfg(not(target_arch = "wasm32"))]
 mod native {
     use criterion::{BenchmarkId, Criterion, Throughput};
+    use ga_orient::cases::{parse_cases, Case};
     use ga_orient::imageio::ColorPlanes;
     use ga_orient::orientation::segment;
     use ga_orient::robust::Problem;
@@ -18,7 +19,7 @@ mod native {
     use ga_orient::threshold::channel_levels;
     use ga_orient::{decode, estimate, Mode, Options, RgbaImage, Thresholds};
     use std::hint::black_box;
-    use std::path::PathBuf;
+    use std::path::{Path, PathBuf};
     use std::time::{Duration, Instant};
 
     const DATA: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../shared/data");
@@ -27,79 +28,30 @@ mod native {
         PathBuf::from(DATA).join("cases")
     }
 
-    fn load(rel: &str) -> RgbaImage {
-        let path = cases_dir().join(rel);
-        let bytes = std::fs::read(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    fn load(path: &Path) -> RgbaImage {
+        let bytes = std::fs::read(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
         decode(&bytes).unwrap_or_else(|e| panic!("{}: {e}", path.display()))
-    }
-
-    /// One row of cases.csv: (case_id, reference_file, test_file, variant, symmetry_order).
-    struct Case {
-        id: String,
-        reference: String,
-        test: String,
-        variant: String,
-        order: u32,
-    }
-
-    /// Splits a CSV line with quoted fields.
-    fn fields(line: &str) -> Vec<String> {
-        let (mut out, mut cur, mut quoted) = (Vec::new(), String::new(), false);
-        let mut chars = line.chars().peekable();
-        while let Some(c) = chars.next() {
-            match c {
-                '"' if quoted && chars.peek() == Some(&'"') => {
-                    cur.push('"');
-                    chars.next();
-                }
-                '"' => quoted = !quoted,
-                ',' if !quoted => out.push(std::mem::take(&mut cur)),
-                _ => cur.push(c),
-            }
-        }
-        out.push(cur);
-        out
     }
 
     fn cases() -> Vec<Case> {
         let path = cases_dir().join("cases.csv");
         let text =
             std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
-        let mut lines = text.lines().filter(|l| !l.trim().is_empty());
-        let header = fields(lines.next().unwrap_or_default());
-        let col = |name: &str| {
-            header
-                .iter()
-                .position(|h| h == name)
-                .unwrap_or_else(|| panic!("cases.csv has no `{name}` column"))
-        };
-        let (id, r, t, v, k) = (
-            col("case_id"),
-            col("reference_file"),
-            col("test_file"),
-            col("variant"),
-            col("symmetry_order"),
-        );
-        lines
-            .map(|l| {
-                let f = fields(l);
-                Case {
-                    id: f[id].clone(),
-                    reference: f[r].clone(),
-                    test: f[t].clone(),
-                    variant: f[v].clone(),
-                    order: f[k].parse().unwrap_or(0),
-                }
-            })
-            .collect()
+        parse_cases(&text, &cases_dir()).unwrap_or_else(|e| panic!("{}: {e}", path.display()))
     }
 
     /// The 100-px and 400-px showcase pairs: the first scored `plain` and `large` case of the hammer.
     fn pair(cases: &[Case], variant: &str) -> (String, RgbaImage, RgbaImage) {
         let c = cases
             .iter()
-            .find(|c| c.variant == variant && c.order != 0 && c.id.starts_with("tool_hammer"))
-            .or_else(|| cases.iter().find(|c| c.variant == variant && c.order != 0))
+            .find(|c| {
+                c.variant == variant && c.symmetry_order != 0 && c.id.starts_with("tool_hammer")
+            })
+            .or_else(|| {
+                cases
+                    .iter()
+                    .find(|c| c.variant == variant && c.symmetry_order != 0)
+            })
             .unwrap_or_else(|| panic!("no `{variant}` case in cases.csv"));
         (c.id.clone(), load(&c.reference), load(&c.test))
     }
@@ -222,7 +174,7 @@ mod native {
     fn many_cases(cases: &[Case], n: usize) {
         let scored: Vec<&Case> = cases
             .iter()
-            .filter(|c| c.order != 0 && c.variant != "large")
+            .filter(|c| c.symmetry_order != 0 && c.variant != "large")
             .collect();
         if n == 0 || scored.is_empty() {
             return;

@@ -7,6 +7,7 @@
 )]
 
 pub mod baselines;
+pub mod cases;
 pub mod error;
 pub mod field;
 pub mod geometry;

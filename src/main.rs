@@ -3,6 +3,7 @@
 // No panic paths on user input: every failure is an exit status 2 with one `error: …` line.
 #![deny(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
 
+use ga_orient::cases::{parse_cases, Case};
 use ga_orient::geometry::{angle_error, rotate_image};
 use ga_orient::imageio::{decode_with_limit, encode_png, DEFAULT_MAX_PIXELS};
 use ga_orient::orientation::{segment, Estimate, Evolution, Mode, Options};
@@ -311,80 +312,11 @@ fn cmd_rotate(rest: &[String]) -> Result<(), Fail> {
     write_png(Path::new(out), &rotate_image(&img, angle, fill))
 }
 
-/// One row of a cases CSV.
-struct Case {
-    id: String,
-    reference: PathBuf,
-    test: PathBuf,
-    truth: f64,
-    variant: String,
-    order: u32,
-}
-
-/// Splits one CSV line, honouring double quotes.
-fn csv_fields(line: &str) -> Vec<String> {
-    let (mut out, mut cur, mut quoted) = (Vec::new(), String::new(), false);
-    let mut chars = line.chars().peekable();
-    while let Some(c) = chars.next() {
-        match c {
-            '"' if quoted && chars.peek() == Some(&'"') => {
-                cur.push('"');
-                chars.next();
-            }
-            '"' => quoted = !quoted,
-            ',' if !quoted => out.push(std::mem::take(&mut cur)),
-            _ => cur.push(c),
-        }
-    }
-    out.push(cur);
-    out
-}
-
 fn read_cases(path: &Path) -> Result<Vec<Case>, Fail> {
     let text = std::fs::read_to_string(path)
         .map_err(|e| Fail(format!("cannot read {}: {e}", path.display())))?;
-    let base = path.parent().unwrap_or(Path::new("."));
-    let mut lines = text.lines();
-    let header = csv_fields(
-        lines
-            .next()
-            .ok_or_else(|| Fail(format!("{} is empty", path.display())))?,
-    );
-    let col = |name: &str| {
-        header
-            .iter()
-            .position(|h| h.trim() == name)
-            .ok_or_else(|| Fail(format!("{}: no `{name}` column", path.display())))
-    };
-    let (ci, cr, ct, ca, cv, cs) = (
-        col("case_id")?,
-        col("reference_file")?,
-        col("test_file")?,
-        col("true_angle_ccw_deg")?,
-        col("variant")?,
-        col("symmetry_order")?,
-    );
-    let mut cases = Vec::new();
-    for (n, line) in lines.enumerate().filter(|(_, l)| !l.trim().is_empty()) {
-        let f = csv_fields(line);
-        let get = |i: usize| {
-            f.get(i)
-                .map(|s| s.trim().to_string())
-                .ok_or_else(|| Fail(format!("{}: line {} is short", path.display(), n + 2)))
-        };
-        let num_err = |what: &str| Fail(format!("{}: line {}: bad {what}", path.display(), n + 2));
-        cases.push(Case {
-            id: get(ci)?,
-            reference: base.join(get(cr)?),
-            test: base.join(get(ct)?),
-            truth: get(ca)?
-                .parse()
-                .map_err(|_| num_err("true_angle_ccw_deg"))?,
-            variant: get(cv)?,
-            order: get(cs)?.parse().map_err(|_| num_err("symmetry_order"))?,
-        });
-    }
-    Ok(cases)
+    parse_cases(&text, path.parent().unwrap_or(Path::new(".")))
+        .map_err(|e| Fail(format!("{}: {e}", path.display())))
 }
 
 /// Error statistics of a set of cases.
@@ -444,10 +376,10 @@ fn cmd_eval(rest: &[String]) -> Result<(), Fail> {
     let mut predictions = String::from("case_id,angle_deg\n");
     let mut cache: BTreeMap<PathBuf, RgbaImage> = BTreeMap::new();
     let mut failures = Vec::new();
-    let scored = cases.iter().filter(|c| c.order != 0).count();
+    let scored = cases.iter().filter(|c| c.symmetry_order != 0).count();
     let show_progress = !args.has("quiet");
     for (i, case) in cases.iter().enumerate() {
-        if case.order == 0 {
+        if case.symmetry_order == 0 {
             continue; // circular object: the angle is undefined, so the case is not scored
         }
         if !cache.contains_key(&case.reference) {
@@ -459,11 +391,11 @@ fn cmd_eval(rest: &[String]) -> Result<(), Fail> {
         let start = Instant::now();
         let result = Evolution::new(reference, &test, &options).map(Evolution::finish);
         let ms = start.elapsed().as_secs_f64() * 1e3;
-        let period = 360.0 / case.order as f64;
+        let period = 360.0 / case.symmetry_order as f64;
         let err = match &result {
             Ok(e) => {
                 predictions.push_str(&format!("{},{:.6}\n", case.id, e.angle_deg));
-                angle_error(e.angle_deg, case.truth, period)
+                angle_error(e.angle_deg, case.true_angle_deg, period)
             }
             Err(e) => {
                 failures.push(format!("{}: {e}", case.id));

@@ -695,7 +695,7 @@ impl Symmetry {
 }
 
 /// Self-similarity score above which a rotation of the reference counts as "fits equally well".
-const SYMMETRY_SCORE: f64 = 0.80;
+const SYMMETRY_SCORE: f64 = 0.90;
 
 /// Detects k-fold symmetry (k ≤ 12) or circularity: the reference is matched against itself rotated by 360/k
 /// (with a small local search, since real objects are only nearly symmetric) using the robust fitness.
@@ -728,10 +728,15 @@ fn symmetry_from_sdf(sdf: &Field, reference: &Silhouette) -> Symmetry {
             return false;
         }
         let g = level.refine(&g, 4);
-        // Only a rotation close to the nominal one counts.
-        angle_error(g[0], angle, 360.0) < 4.0 && level.score(&g) >= SYMMETRY_SCORE
+        // Only a rotation close to the nominal one counts: 1° keeps 360/11 from passing for a 10-fold star
+        // (adjacent orders up to 12 are more than 2.7° apart).
+        angle_error(g[0], angle, 360.0) < 1.0 && level.score(&g) >= SYMMETRY_SCORE
     };
-    if [13.0, 47.0, 101.0, 163.0].iter().all(|&a| fits(a)) {
+    // A circular object fits at unrelated angles as they are, without any local search.
+    let circular = [13.0, 47.0, 101.0, 163.0]
+        .iter()
+        .all(|&a| level.score(&[a, 0.0, 0.0, 0.0]) >= SYMMETRY_SCORE);
+    if circular {
         return Symmetry { order: 0 };
     }
     for k in (2..=12u32).rev() {

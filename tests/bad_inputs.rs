@@ -2,6 +2,7 @@
 //! the CLI: every manifest row must give its expected error variant and message, or a valid estimate within its
 //! tolerance; the CLI must exit 2 with one `error: …` line for every error and 0 otherwise.
 
+use ga_orient::cases::split_csv_line;
 use ga_orient::geometry::angle_error;
 use ga_orient::imageio::{decode_with_limit, DEFAULT_MAX_PIXELS};
 use ga_orient::{decode, estimate, Error, Mode, Options, RgbaImage};
@@ -56,30 +57,11 @@ impl Row {
     }
 }
 
-/// Splits one CSV line, honouring double quotes (Python's csv module quotes fields with commas).
-fn csv_fields(line: &str) -> Vec<String> {
-    let (mut out, mut cur, mut quoted) = (Vec::new(), String::new(), false);
-    let mut chars = line.chars().peekable();
-    while let Some(c) = chars.next() {
-        match c {
-            '"' if quoted && chars.peek() == Some(&'"') => {
-                cur.push('"');
-                chars.next();
-            }
-            '"' => quoted = !quoted,
-            ',' if !quoted => out.push(std::mem::take(&mut cur)),
-            _ => cur.push(c),
-        }
-    }
-    out.push(cur);
-    out
-}
-
 fn manifest() -> Vec<Row> {
     let text =
         std::fs::read_to_string(bad_dir().join("manifest.csv")).expect("manifest.csv is readable");
     let mut lines = text.lines();
-    let header = csv_fields(lines.next().expect("manifest has a header"));
+    let header = split_csv_line(lines.next().expect("manifest has a header"));
     let col = |name: &str| {
         header
             .iter()
@@ -112,7 +94,7 @@ fn manifest() -> Vec<Row> {
     lines
         .enumerate()
         .map(|(i, line)| {
-            let f = csv_fields(line);
+            let f = split_csv_line(line);
             assert_eq!(f.len(), header.len(), "manifest line {}: {line}", i + 2);
             let decoded = (!f[c[9]].is_empty()).then(|| {
                 let (w, h) = f[c[9]].split_once('x').expect("decoded is WxH");

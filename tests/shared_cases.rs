@@ -1,0 +1,169 @@
+//! Integration tests on real shared cases (`../shared/data/cases`, beside the checkout): the full pipeline from
+//! PNG bytes to an angle, in every mode, and the CLI's `eval` on a small case list.
+
+use ga_orient::cases::{parse_cases, Case};
+use ga_orient::geometry::angle_error;
+use ga_orient::{decode, estimate, Mode, Options, RgbaImage};
+use std::path::{Path, PathBuf};
+
+fn cases_dir() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/data/cases")
+}
+
+fn all_cases() -> Vec<Case> {
+    let path = cases_dir().join("cases.csv");
+    let text = std::fs::read_to_string(&path).expect("../shared/data/cases/cases.csv is readable");
+    parse_cases(&text, &cases_dir()).expect("cases.csv parses")
+}
+
+fn case(id: &str) -> Case {
+    all_cases()
+        .into_iter()
+        .find(|c| c.id == id)
+        .unwrap_or_else(|| panic!("no case {id}"))
+}
+
+fn load(p: &Path) -> RgbaImage {
+    decode(&std::fs::read(p).expect("case image is readable")).expect("case image decodes")
+}
+
+fn error_of(c: &Case, options: &Options) -> f64 {
+    let e = estimate(&load(&c.reference), &load(&c.test), options).expect("estimate succeeds");
+    assert!((0.0..360.0).contains(&e.angle_deg));
+    angle_error(
+        e.angle_deg,
+        c.true_angle_deg,
+        360.0 / c.symmetry_order.max(1) as f64,
+    )
+}
+
+#[test]
+fn robust_mode_is_sub_degree_on_hard_variants() {
+    // Plain, blue-lit scissors on wood (where grey-level peers fail), a cross-light test, noise, scale, 400 px.
+    for id in [
+        "tool_spanner_adjustable_100_011",
+        "tool_scissors_100_037",
+        "tool_pliers_100_063",
+        "tool_pliers_100_070",
+        "tool_hammer_100_080",
+        "tool_screwdriver_large400_002",
+    ] {
+        let c = case(id);
+        let err = error_of(&c, &Options::default());
+        assert!(err < 0.5, "{id} ({}): error {err}°", c.variant);
+    }
+}
+
+#[test]
+fn robust_mode_survives_occlusion() {
+    let c = case("tool_hammer_100_090");
+    assert_eq!(c.variant, "occlude");
+    assert!(error_of(&c, &Options::default()) < 5.0);
+}
+
+#[test]
+fn every_mode_runs_and_the_baselines_are_close_on_a_plain_case() {
+    let c = case("tool_pliers_100_011");
+    for mode in Mode::ALL {
+        let err = error_of(
+            &c,
+            &Options {
+                mode,
+                ..Options::default()
+            },
+        );
+        let bound = match mode {
+            Mode::Robust | Mode::Exhaustive => 0.5,
+            Mode::Moments => 10.0,
+            Mode::Paper => 180.0, // the paper's GA may settle on a flip; it must still finish and report
+        };
+        assert!(err <= bound, "{mode}: error {err}°");
+    }
+}
+
+#[test]
+fn symmetry_is_detected_from_the_reference() {
+    let star = case("sil_star_a_100_001");
+    let e = estimate(
+        &load(&star.reference),
+        &load(&star.test),
+        &Options::default(),
+    )
+    .unwrap();
+    assert_eq!(e.symmetry_order, 10);
+    assert_eq!(e.equivalent_angles_deg.len(), 10);
+    assert!(e.ambiguous);
+    let key = case("sil_key_a_100_001");
+    let e = estimate(&load(&key.reference), &load(&key.test), &Options::default()).unwrap();
+    assert_eq!(e.symmetry_order, 1);
+    assert!(e.confidence > 0.5, "confidence {}", e.confidence);
+}
+
+#[test]
+fn cli_eval_reports_per_variant_statistics() {
+    let cases: Vec<String> = std::fs::read_to_string(cases_dir().join("cases.csv"))
+        .unwrap()
+        .lines()
+        .enumerate()
+        .filter(|(i, l)| {
+            *i == 0 || l.starts_with("sil_key_a_100_00") || l.starts_with("tool_cleaver_100_09")
+        })
+        .map(|(_, l)| l.to_string())
+        .collect();
+    let dir = std::env::temp_dir().join(format!("ga-orient-eval-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let csv = dir.join("cases.csv");
+    // Paths in the list are relative to it: point them at the shared folders.
+    let base = cases_dir();
+    let text = cases
+        .iter()
+        .map(|l| {
+            l.replace("refs/", &format!("{}/refs/", base.display()))
+                .replace("tests/", &format!("{}/tests/", base.display()))
+        })
+        .collect::<Vec<_>>()
+        .join("\n");
+    std::fs::write(&csv, text).unwrap();
+    let preds = dir.join("pred.csv");
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_ga-orient"))
+        .args([
+            "eval",
+            csv.to_str().unwrap(),
+            "--json",
+            "--quiet",
+            "--predictions",
+            preds.to_str().unwrap(),
+        ])
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let n = v["n"].as_u64().unwrap();
+    assert_eq!(n as usize, cases.len() - 1);
+    for key in [
+        "mae_deg",
+        "median_deg",
+        "p95_deg",
+        "max_deg",
+        "within_1deg",
+        "within_2deg",
+        "within_5deg",
+        "mean_ms",
+    ] {
+        assert!(v[key].is_number(), "{key} missing");
+        assert!(
+            v["by_variant"]["plain"][key].is_number(),
+            "by_variant.plain.{key} missing"
+        );
+    }
+    assert!(v["by_variant"]["occlude"]["n"].as_u64().unwrap() > 0);
+    assert!(v["within_5deg"].as_f64().unwrap() > 0.8);
+    let written = std::fs::read_to_string(&preds).unwrap();
+    assert!(written.starts_with("case_id,angle_deg\n"));
+    assert_eq!(written.lines().count() as u64, n + 1);
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -137,11 +137,13 @@ describe('demo page', () => {
 
   test('the Worker keeps the main thread responsive during Evaluate (Fig. 3 table)', { timeout: 300_000 }, async () => {
     const page = await openPage();
-    // Heavier than the default so that a run on the main thread would freeze it for seconds.
+    // Heavier than the default so that a run on the main thread would freeze it for seconds, on a quiet machine
+    // too: the paper's GA at 400 px for 200 generations (each generation is two IoU evaluations over the frame;
+    // robust mode stops early and is too quick to tell).
     await upload(page, 'reference', join(ROOT, 'samples/sil_key_a_400.png'));
-    await page.selectOption('#mode', 'robust');
+    await page.selectOption('#mode', 'paper');
     await page.fill('#working-size', '400');
-    await page.fill('#population', '64');
+    await page.fill('#generations', '200');
     await page.evaluate(() => {
       window.__ticks = [];
       window.__timer = setInterval(() => window.__ticks.push(performance.now()), 50);

@@ -185,20 +185,20 @@ fn estimate_json(e: &Estimate, seed: u64, elapsed_ms: f64) -> Value {
     })
 }
 
+/// The flags that set estimation [`Options`] (read by `options_from`), shared by `estimate` and `eval`.
+const ESTIMATION_FLAGS: &[&str] = &[
+    "mode",
+    "seed",
+    "size",
+    "population",
+    "generations",
+    "thresholds",
+];
+
 fn cmd_estimate(rest: &[String]) -> Result<(), Fail> {
     let args = Args::parse(
         rest,
-        &[
-            "mode",
-            "seed",
-            "size",
-            "population",
-            "generations",
-            "thresholds",
-            "fold",
-            "json",
-            "trace",
-        ],
+        &[ESTIMATION_FLAGS, &["fold", "json", "trace"]].concat(),
     )?;
     let options = options_from(&args)?;
     let (ref_path, test_path) = (
@@ -356,17 +356,7 @@ fn stats(errors: &[f64], ms: &[f64]) -> Value {
 fn cmd_eval(rest: &[String]) -> Result<(), Fail> {
     let args = Args::parse(
         rest,
-        &[
-            "mode",
-            "seed",
-            "size",
-            "population",
-            "generations",
-            "thresholds",
-            "json",
-            "predictions",
-            "quiet",
-        ],
+        &[ESTIMATION_FLAGS, &["json", "predictions", "quiet"]].concat(),
     )?;
     let options = options_from(&args)?;
     let path = PathBuf::from(args.positional(0, "CASES.csv")?);

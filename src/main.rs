@@ -58,7 +58,9 @@ impl Args {
         while let Some(a) = it.next() {
             if let Some(name) = a.strip_prefix("--") {
                 if !allowed.contains(&name) {
-                    return Err(Fail(format!("unknown option --{name}\n{USAGE}")));
+                    return Err(Fail(format!(
+                        "unknown option --{name} (see `ga-orient help`)"
+                    )));
                 }
                 if SWITCHES.contains(&name) {
                     flags.insert(name.to_string(), None);
@@ -92,13 +94,13 @@ impl Args {
         self.positional
             .get(n)
             .map(String::as_str)
-            .ok_or_else(|| Fail(format!("missing {what}\n{USAGE}")))
+            .ok_or_else(|| Fail(format!("missing {what} (see `ga-orient help`)")))
     }
 }
 
 fn run(raw: &[String]) -> Result<(), Fail> {
     let Some((cmd, rest)) = raw.split_first() else {
-        return Err(Fail(format!("no command given\n{USAGE}")));
+        return Err(Fail("no command given (see `ga-orient help`)".into()));
     };
     match cmd.as_str() {
         "estimate" => cmd_estimate(rest),
@@ -109,7 +111,9 @@ fn run(raw: &[String]) -> Result<(), Fail> {
             println!("{USAGE}");
             Ok(())
         }
-        other => Err(Fail(format!("unknown command `{other}`\n{USAGE}"))),
+        other => Err(Fail(format!(
+            "unknown command `{other}` (see `ga-orient help`)"
+        ))),
     }
 }
 

@@ -23,6 +23,7 @@ import { createRequire } from "node:module";
 import { cpus, loadavg } from "node:os";
 import { dirname, join, resolve } from "node:path";
 import { fileURLToPath, pathToFileURL } from "node:url";
+import { readCases } from "./cases.mjs";
 
 const here = dirname(fileURLToPath(import.meta.url));
 const repo = resolve(here, "..");
@@ -47,24 +48,7 @@ for (const [p, how] of [[join(pkg, "node.js"), "bash scripts/build-wasm.sh"], [c
   }
 }
 
-// ---------- cases (CSV with quoted fields; same parser as bench/wasm-speed.mjs) ----------
-function fields(line) {
-  const out = [];
-  let cur = "";
-  let quoted = false;
-  for (let i = 0; i < line.length; i++) {
-    const c = line[i];
-    if (c === '"' && quoted && line[i + 1] === '"') (cur += '"'), i++;
-    else if (c === '"') quoted = !quoted;
-    else if (c === "," && !quoted) out.push(cur), (cur = "");
-    else cur += c;
-  }
-  out.push(cur);
-  return out;
-}
-const [header, ...rows] = readFileSync(csvPath, "utf8").split(/\r?\n/).filter((l) => l.trim());
-const cols = fields(header);
-const all = rows.map((l) => Object.fromEntries(fields(l).map((v, i) => [cols[i], v])));
+const all = readCases(csvPath);
 const scored = all.filter((c) => c.symmetry_order !== "0");
 const cases = scored.filter((_, i) => i % EVERY === 0);
 const base = dirname(csvPath);

@@ -11,6 +11,7 @@ import { createServer } from "node:http";
 import { cpus } from "node:os";
 import { dirname, extname, join, resolve } from "node:path";
 import { fileURLToPath, pathToFileURL } from "node:url";
+import { readCases } from "./cases.mjs";
 
 const repo = resolve(dirname(fileURLToPath(import.meta.url)), "..");
 const arg = (name, fallback) => {
@@ -30,24 +31,7 @@ for (const [p, how] of [[join(pkg, "node.js"), "bash scripts/build-wasm.sh"], [c
   }
 }
 
-// CSV with quoted fields.
-function fields(line) {
-  const out = [];
-  let cur = "";
-  let quoted = false;
-  for (let i = 0; i < line.length; i++) {
-    const c = line[i];
-    if (c === '"' && quoted && line[i + 1] === '"') (cur += '"'), i++;
-    else if (c === '"') quoted = !quoted;
-    else if (c === "," && !quoted) out.push(cur), (cur = "");
-    else cur += c;
-  }
-  out.push(cur);
-  return out;
-}
-const [header, ...rows] = readFileSync(csvPath, "utf8").split(/\r?\n/).filter((l) => l.trim());
-const cols = fields(header);
-const all = rows.map((l) => Object.fromEntries(fields(l).map((v, i) => [cols[i], v])));
+const all = readCases(csvPath);
 const scored = all.filter((c) => c.symmetry_order !== "0");
 // Every k-th case, so that every object and variant is represented.
 const step = Math.max(1, Math.floor(scored.length / N));

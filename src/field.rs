@@ -241,56 +241,140 @@ pub fn distance_to_fast(seed: &[bool], w: usize, h: usize) -> Vec<f32> {
     out
 }
 
-/// Signed distance (pixels; negative inside) to the 0.5 level of a soft mask, capped at ±`cap`. Away from the
-/// boundary it is the distance between pixel centres, minus half a pixel; on the one-pixel band it is refined by
-/// the soft value, which carries the sub-pixel position of the edge.
-pub fn signed_distance(soft: &[f32], w: usize, h: usize, cap: f32) -> Field {
-    let inside: Vec<bool> = soft.iter().map(|&s| s >= 0.5).collect();
-    // Only a box around the object can be closer than `cap` to it: transform that box, cap the rest.
-    let (mut x0, mut y0, mut x1, mut y1) = (w, h, 0, 0);
+/// Chamfer steps (5-7-11) saturate at 255 in [`chamfer_saturated`]: distances up to 51 px are exact.
+const CHAMFER_SATURATION: u8 = u8::MAX;
+
+/// Largest cap of [`signed_distance`]: below the chamfer's saturation (51 px) minus the half-pixel offset.
+pub const MAX_SDF_CAP: f32 = 50.0;
+
+/// [`distance_to_fast`] in chamfer steps (5 per pixel), saturated at 255 (51 px): the same two sweeps, but on
+/// bytes, so the causal rows of the mask are taken sixteen pixels at a time. Values below the saturation equal
+/// the unsaturated transform's exactly (every step only adds), the rest are 255.
+fn chamfer_saturated(seed: impl Fn(usize) -> bool, w: usize, h: usize) -> Vec<u8> {
+    const PAD: usize = 2;
+    let pw = w + 2 * PAD;
+    let mut d = vec![CHAMFER_SATURATION; pw * (h + 2 * PAD)];
     for y in 0..h {
-        for x in 0..w {
-            if inside[y * w + x] {
-                (x0, y0, x1, y1) = (x0.min(x), y0.min(y), x1.max(x), y1.max(y));
+        let row = &mut d[(y + PAD) * pw + PAD..(y + PAD) * pw + PAD + w];
+        for (x, o) in row.iter_mut().enumerate() {
+            if seed(y * w + x) {
+                *o = 0;
             }
         }
     }
-    if x0 > x1 {
+    let step = |v: u8, k: u8| v.saturating_add(k);
+    let mut vertical = vec![0u8; w];
+    // One sweep: `far` is the row two away and `near` the adjacent one in the sweep direction; first the terms from
+    // those rows (independent across x, so they vectorise), then the serial term along the row.
+    let sweep = |row: &mut [u8], near: &[u8], far: &[u8], vertical: &mut [u8], forward: bool| {
+        let n = vertical.len();
+        let (c, l1, r1, l2, r2) = (
+            &near[2..2 + n],
+            &near[1..1 + n],
+            &near[3..3 + n],
+            &near[..n],
+            &near[4..4 + n],
+        );
+        let (fl, fr) = (&far[1..1 + n], &far[3..3 + n]);
+        let own = &row[2..2 + n];
+        for i in 0..n {
+            vertical[i] = own[i]
+                .min(step(c[i], 5))
+                .min(step(l1[i], 7).min(step(r1[i], 7)))
+                .min(step(l2[i], 11).min(step(r2[i], 11)))
+                .min(step(fl[i], 11).min(step(fr[i], 11)));
+        }
+        if forward {
+            let mut left = row[1];
+            for (o, &v) in row[2..2 + n].iter_mut().zip(vertical.iter()) {
+                left = v.min(step(left, 5));
+                *o = left;
+            }
+        } else {
+            let mut right = row[n + 2];
+            for (o, &v) in row[2..2 + n].iter_mut().zip(vertical.iter()).rev() {
+                right = v.min(step(right, 5));
+                *o = right;
+            }
+        }
+    };
+    // Forward sweep: the causal half of the 5×5 mask (rows above, and the left neighbour).
+    for y in PAD..PAD + h {
+        let (above, rest) = d.split_at_mut(y * pw);
+        let far = &above[(y - 2) * pw..(y - 1) * pw];
+        let near = &above[(y - 1) * pw..y * pw];
+        sweep(&mut rest[..pw], near, far, &mut vertical, true);
+    }
+    // Backward sweep: the mirrored half.
+    for y in (PAD..PAD + h).rev() {
+        let (head, below) = d.split_at_mut((y + 1) * pw);
+        sweep(
+            &mut head[y * pw..],
+            &below[..pw],
+            &below[pw..2 * pw],
+            &mut vertical,
+            false,
+        );
+    }
+    let mut out = Vec::with_capacity(w * h);
+    for y in PAD..PAD + h {
+        out.extend_from_slice(&d[y * pw + PAD..y * pw + PAD + w]);
+    }
+    out
+}
+
+/// Signed distance (pixels; negative inside) to the 0.5 level of a soft mask, capped at ±`cap` (at most
+/// [`MAX_SDF_CAP`]). Away from the boundary it is the distance between pixel centres, minus half a pixel; on the
+/// one-pixel band it is refined by the soft value, which carries the sub-pixel position of the edge.
+pub fn signed_distance(soft: &[f32], w: usize, h: usize, cap: f32) -> Field {
+    let cap = cap.min(MAX_SDF_CAP);
+    // Only a box around the object can be closer than `cap` to it: transform that box; the rest is `cap`.
+    let mut bbox: Option<(usize, usize, usize, usize)> = None;
+    for (y, row) in soft.chunks_exact(w).enumerate() {
+        let (Some(first), Some(last)) = (
+            row.iter().position(|&s| s >= 0.5),
+            row.iter().rposition(|&s| s >= 0.5),
+        ) else {
+            continue;
+        };
+        bbox = Some(match bbox {
+            None => (first, y, last, y),
+            Some((x0, y0, x1, _)) => (x0.min(first), y0, x1.max(last), y),
+        });
+    }
+    let mut data = vec![cap; w * h];
+    let Some((x0, y0, x1, y1)) = bbox else {
         return Field {
             width: w,
             height: h,
-            data: vec![cap; w * h],
+            data,
         };
-    }
+    };
     let m = cap.ceil() as usize + 2;
     let (bx0, by0) = (x0.saturating_sub(m), y0.saturating_sub(m));
     let (bx1, by1) = ((x1 + m).min(w - 1), (y1 + m).min(h - 1));
     let (bw, bh) = (bx1 - bx0 + 1, by1 - by0 + 1);
-    let sub: Vec<bool> = (0..bw * bh)
-        .map(|i| inside[(by0 + i / bw) * w + bx0 + i % bw])
-        .collect();
-    let sub_out: Vec<bool> = sub.iter().map(|&b| !b).collect();
-    let d_in_sub = distance_to_fast(&sub, bw, bh);
-    let d_out_sub = distance_to_fast(&sub_out, bw, bh);
-    let mut d_in = vec![cap + 1.0; w * h];
-    let mut d_out = vec![0f32; w * h];
+    let mut inside = Vec::with_capacity(bw * bh);
+    for y in by0..=by1 {
+        inside.extend(soft[y * w + bx0..=y * w + bx1].iter().map(|&s| s >= 0.5));
+    }
+    let d_in = chamfer_saturated(|i| inside[i], bw, bh);
+    let d_out = chamfer_saturated(|i| !inside[i], bw, bh);
     for y in 0..bh {
+        let start = (by0 + y) * w + bx0;
+        let (out, sv) = (&mut data[start..start + bw], &soft[start..start + bw]);
+        let (din, dout) = (&d_in[y * bw..(y + 1) * bw], &d_out[y * bw..(y + 1) * bw]);
         for x in 0..bw {
-            d_in[(by0 + y) * w + bx0 + x] = d_in_sub[y * bw + x];
-            d_out[(by0 + y) * w + bx0 + x] = d_out_sub[y * bw + x];
+            let s = sv[x];
+            let d = if s >= 0.5 {
+                -(dout[x] as f32 / 5.0 - 0.5)
+            } else {
+                din[x] as f32 / 5.0 - 0.5
+            };
+            let d = if d.abs() <= 0.5 { 0.5 - s } else { d };
+            out[x] = d.clamp(-cap, cap);
         }
     }
-    let data = (0..w * h)
-        .map(|i| {
-            let d = if inside[i] {
-                -(d_out[i] - 0.5)
-            } else {
-                d_in[i] - 0.5
-            };
-            let d = if d.abs() <= 0.5 { 0.5 - soft[i] } else { d };
-            d.clamp(-cap, cap)
-        })
-        .collect();
     Field {
         width: w,
         height: h,
@@ -341,6 +425,31 @@ mod tests {
         for (p, q) in a.iter().zip(&b).filter(|(p, _)| **p <= 1.0) {
             assert!((p - q).abs() < 1e-6);
         }
+    }
+
+    #[test]
+    fn saturated_chamfer_equals_the_plain_one_below_saturation() {
+        let (w, h) = (150, 90);
+        let seed: Vec<bool> = (0..w * h)
+            .map(|i| {
+                let (x, y) = ((i % w) as f32, (i / w) as f32);
+                (x - 30.0).hypot(y - 40.0) < 9.0
+                    || i == 7 * w + 140
+                    || (x > 80.0 && x < 84.0 && y > 60.0)
+            })
+            .collect();
+        let plain = distance_to_fast(&seed, w, h);
+        let fast = chamfer_saturated(|i| seed[i], w, h);
+        let mut saturated = 0;
+        for (p, &q) in plain.iter().zip(&fast) {
+            if *p < 51.0 {
+                assert_eq!(*p, q as f32 / 5.0);
+            } else {
+                assert_eq!(q, 255);
+                saturated += 1;
+            }
+        }
+        assert!(saturated > 100, "the test must reach the saturation");
     }
 
     #[test]

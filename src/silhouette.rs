@@ -27,26 +27,35 @@ impl Silhouette {
     pub fn from_planes(planes: &ColorPlanes, thresholds: Thresholds) -> Result<Self> {
         let levels = channel_levels(planes, thresholds)?;
         let (w, h) = (planes.width, planes.height);
-        let n = w * h;
-        // Objectness = the strongest vote of any usable channel ("any channel puts it on the object side").
-        let mut objectness = vec![f32::NEG_INFINITY; n];
-        for (l, plane) in levels.iter().zip(&planes.channels) {
-            if l.used {
-                for (o, &v) in objectness.iter_mut().zip(plane) {
-                    *o = o.max(l.objectness(v));
-                }
+        let used: Vec<(&ChannelLevel, &[f32])> = levels
+            .iter()
+            .zip(&planes.channels)
+            .filter(|(l, _)| l.used)
+            .map(|(l, p)| (l, p.as_slice()))
+            .collect();
+        // "Any channel puts it on the object side": a pixel is object when some used channel's objectness is
+        // positive, which is a plain comparison with the level (the contrast only scales it).
+        let mut raw = vec![false; w * h];
+        for &(l, plane) in &used {
+            let t = l.level as f32 + 0.5;
+            if l.object_above {
+                raw.iter_mut().zip(plane).for_each(|(r, &v)| *r |= v > t);
+            } else {
+                raw.iter_mut().zip(plane).for_each(|(r, &v)| *r |= v < t);
             }
         }
-        let raw: Vec<bool> = objectness.iter().map(|&o| o > 0.0).collect();
         let mask = fill_holes(&main_components(&raw, w, h, FRAGMENT_SHARE), w, h);
         let mut s = Self::build(w, h, mask, Some(levels))?;
-        // Anti-aliased edge: in the one-pixel band either side of the boundary, use the channel evidence.
-        let band = boundary_band(&s.mask, w, h);
-        for (i, _) in band.iter().enumerate().filter(|(_, &b)| b) {
-            let v = (0.5 + objectness[i]).clamp(0.0, 1.0);
+        // Anti-aliased edge: in the one-pixel band either side of the boundary, the strongest channel vote.
+        for_each_band_pixel(&s.mask, w, h, |i| {
+            let objectness = used
+                .iter()
+                .map(|&(l, plane)| l.objectness(plane[i]))
+                .fold(f32::NEG_INFINITY, f32::max);
+            let v = (0.5 + objectness).clamp(0.0, 1.0);
             // Keep the band consistent with the binary decision (clean-up may have flipped a pixel).
             s.soft[i] = if s.mask[i] { v.max(0.5) } else { v.min(0.5) };
-        }
+        });
         Ok(s)
     }
 
@@ -244,23 +253,53 @@ fn empty_rgba() -> RgbaImage {
 /// by an occluder, or pliers whose thin metal joint falls below the threshold, stays whole; specks are dropped.
 pub const FRAGMENT_SHARE: f64 = 0.12;
 
-/// Pixels with a 4-neighbour on the other side of the mask boundary (both sides of it).
-fn boundary_band(mask: &[bool], w: usize, h: usize) -> Vec<bool> {
-    let mut band = vec![false; w * h];
-    for y in 0..h {
-        for x in 0..w {
+/// Bounding box (x0, y0, x1, y1), inclusive, of the true pixels of a row-major mask; None when there are none.
+fn bounding_box(mask: &[bool], w: usize) -> Option<(usize, usize, usize, usize)> {
+    let mut b: Option<(usize, usize, usize, usize)> = None;
+    for (y, row) in mask.chunks_exact(w).enumerate() {
+        let (Some(first), Some(last)) = (row.iter().position(|&m| m), row.iter().rposition(|&m| m))
+        else {
+            continue;
+        };
+        b = Some(match b {
+            None => (first, y, last, y),
+            Some((x0, y0, x1, _)) => (x0.min(first), y0, x1.max(last), y),
+        });
+    }
+    b
+}
+
+/// The bounding box of the true pixels grown by one pixel on every side, clipped to the frame.
+fn grown_box(mask: &[bool], w: usize, h: usize) -> Option<(usize, usize, usize, usize)> {
+    bounding_box(mask, w).map(|(x0, y0, x1, y1)| {
+        (
+            x0.saturating_sub(1),
+            y0.saturating_sub(1),
+            (x1 + 1).min(w - 1),
+            (y1 + 1).min(h - 1),
+        )
+    })
+}
+
+/// Calls `f` with every pixel that has a 4-neighbour on the other side of the mask boundary (both sides of it).
+/// Such pixels lie within one pixel of the object, so only its grown bounding box is visited.
+fn for_each_band_pixel(mask: &[bool], w: usize, h: usize, mut f: impl FnMut(usize)) {
+    let Some((x0, y0, x1, y1)) = grown_box(mask, w, h) else {
+        return;
+    };
+    for y in y0..=y1 {
+        for x in x0..=x1 {
             let i = y * w + x;
-            if x + 1 < w && mask[i + 1] != mask[i] {
-                band[i] = true;
-                band[i + 1] = true;
-            }
-            if y + 1 < h && mask[i + w] != mask[i] {
-                band[i] = true;
-                band[i + w] = true;
+            let m = mask[i];
+            let differs = (x > 0 && mask[i - 1] != m)
+                || (x + 1 < w && mask[i + 1] != m)
+                || (y > 0 && mask[i - w] != m)
+                || (y + 1 < h && mask[i + w] != m);
+            if differs {
+                f(i);
             }
         }
     }
-    band
 }
 
 /// Keeps only the largest 8-connected component of `mask` (drops specks and stray texture).
@@ -270,31 +309,45 @@ pub fn largest_component(mask: &[bool], w: usize, h: usize) -> Vec<bool> {
 
 /// Keeps the largest 8-connected component and every component at least `share` of its size.
 pub fn main_components(mask: &[bool], w: usize, h: usize, share: f64) -> Vec<bool> {
-    let mut label = vec![0u32; w * h];
-    // The stack holds coordinates, not indices: no division per visited pixel.
-    let mut stack: Vec<(i64, i64)> = Vec::new();
+    // Labels live on a grid padded by one pixel, so the flood fill needs no bounds checks: an object pixel not yet
+    // labelled holds UNSEEN, background and padding hold 0.
+    const UNSEEN: u32 = u32::MAX;
+    let pw = w + 2;
+    let mut label = vec![0u32; pw * (h + 2)];
+    for (y, row) in mask.chunks_exact(w).enumerate() {
+        let out = &mut label[(y + 1) * pw + 1..(y + 1) * pw + 1 + w];
+        for (o, &m) in out.iter_mut().zip(row) {
+            *o = if m { UNSEEN } else { 0 };
+        }
+    }
+    let neighbours = [
+        -(pw as isize) - 1,
+        -(pw as isize),
+        -(pw as isize) + 1,
+        -1,
+        1,
+        pw as isize - 1,
+        pw as isize,
+        pw as isize + 1,
+    ];
+    let mut stack: Vec<usize> = Vec::new();
     let mut sizes = vec![0usize]; // sizes[label]
     let mut next = 1u32;
-    for start in 0..w * h {
-        if !mask[start] || label[start] != 0 {
+    for start in 0..label.len() {
+        if label[start] != UNSEEN {
             continue;
         }
         let mut size = 0;
         label[start] = next;
-        stack.push(((start % w) as i64, (start / w) as i64));
-        while let Some((x, y)) = stack.pop() {
+        stack.push(start);
+        while let Some(p) = stack.pop() {
             size += 1;
-            for dy in -1..=1 {
-                for dx in -1..=1 {
-                    let (nx, ny) = (x + dx, y + dy);
-                    if nx < 0 || ny < 0 || nx >= w as i64 || ny >= h as i64 {
-                        continue;
-                    }
-                    let j = ny as usize * w + nx as usize;
-                    if mask[j] && label[j] == 0 {
-                        label[j] = next;
-                        stack.push((nx, ny));
-                    }
+            for &d in &neighbours {
+                // In range: p is an interior cell of the padded grid, so p + d is a cell of it.
+                let j = p.wrapping_add_signed(d);
+                if label[j] == UNSEEN {
+                    label[j] = next;
+                    stack.push(j);
                 }
             }
         }
@@ -311,21 +364,42 @@ pub fn main_components(mask: &[bool], w: usize, h: usize, share: f64) -> Vec<boo
             l != 0 && (l == first_largest || (share < 1.0 && s as f64 >= share * largest as f64))
         })
         .collect();
-    label.iter().map(|&l| keep[l as usize]).collect()
+    let mut out = Vec::with_capacity(w * h);
+    for y in 0..h {
+        out.extend(
+            label[(y + 1) * pw + 1..(y + 1) * pw + 1 + w]
+                .iter()
+                .map(|&l| keep[l as usize]),
+        );
+    }
+    out
 }
 
 /// Fills holes: background pixels not 4-connected to the frame border become object.
 pub fn fill_holes(mask: &[bool], w: usize, h: usize) -> Vec<bool> {
-    let mut outside = vec![false; w * h];
+    // Every pixel outside the object's bounding box reaches the frame border in a straight line, so the flood
+    // only has to run inside the box grown by one pixel, from that box's border.
+    let Some((x0, y0, x1, y1)) = grown_box(mask, w, h) else {
+        return mask.to_vec();
+    };
+    let bw = x1 - x0 + 1;
+    let bh = y1 - y0 + 1;
+    let mut outside = vec![false; bw * bh];
     let mut stack: Vec<(usize, usize)> = Vec::new();
-    for i in crate::threshold::border_indices(w, h).filter(|&i| !mask[i]) {
-        outside[i] = true;
-        stack.push((i % w, i / w));
+    let is_bg = |x: usize, y: usize| !mask[(y0 + y) * w + x0 + x];
+    let box_border = (0..bw)
+        .flat_map(|x| [(x, 0), (x, bh - 1)])
+        .chain((1..bh.saturating_sub(1)).flat_map(|y| [(0, y), (bw - 1, y)]));
+    for (x, y) in box_border {
+        if is_bg(x, y) && !outside[y * bw + x] {
+            outside[y * bw + x] = true;
+            stack.push((x, y));
+        }
     }
     while let Some((x, y)) = stack.pop() {
         let mut visit = |x: usize, y: usize| {
-            let j = y * w + x;
-            if !mask[j] && !outside[j] {
+            let j = y * bw + x;
+            if !outside[j] && is_bg(x, y) {
                 outside[j] = true;
                 stack.push((x, y));
             }
@@ -333,17 +407,24 @@ pub fn fill_holes(mask: &[bool], w: usize, h: usize) -> Vec<bool> {
         if x > 0 {
             visit(x - 1, y);
         }
-        if x + 1 < w {
+        if x + 1 < bw {
             visit(x + 1, y);
         }
         if y > 0 {
             visit(x, y - 1);
         }
-        if y + 1 < h {
+        if y + 1 < bh {
             visit(x, y + 1);
         }
     }
-    outside.iter().map(|&o| !o).collect()
+    let mut filled = vec![false; w * h];
+    for y in 0..bh {
+        let row = &mut filled[(y0 + y) * w + x0..(y0 + y) * w + x0 + bw];
+        for (x, o) in row.iter_mut().enumerate() {
+            *o = !outside[y * bw + x];
+        }
+    }
+    filled
 }
 
 #[cfg(test)]

@@ -25,6 +25,36 @@ impl Field {
         top + ay * (bot - top)
     }
 
+    /// [`Field::sample`] at four positions at once (the same arithmetic, laid out so that it vectorises).
+    #[inline(always)]
+    pub fn sample4(&self, x: &[f32; 4], y: &[f32; 4]) -> [f32; 4] {
+        let xmax = (self.width - 1) as f32 - 1e-3;
+        let ymax = (self.height - 1) as f32 - 1e-3;
+        let mut fx = [0f32; 4];
+        let mut fy = [0f32; 4];
+        for k in 0..4 {
+            let (mut a, mut b) = (x[k] - 0.5, y[k] - 0.5);
+            a = if a > 0.0 { a } else { 0.0 };
+            a = if a < xmax { a } else { xmax };
+            b = if b > 0.0 { b } else { 0.0 };
+            b = if b < ymax { b } else { ymax };
+            fx[k] = a;
+            fy[k] = b;
+        }
+        let i: [i32; 4] = fx.map(|v| v as i32);
+        let j: [i32; 4] = fy.map(|v| v as i32);
+        let w = self.width;
+        let d = &self.data;
+        std::array::from_fn(|k| {
+            let idx = j[k] as usize * w + i[k] as usize;
+            let (ax, ay) = (fx[k] - i[k] as f32, fy[k] - j[k] as f32);
+            let (v00, v10, v01, v11) = (d[idx], d[idx + 1], d[idx + w], d[idx + w + 1]);
+            let top = v00 + ax * (v10 - v00);
+            let bot = v01 + ax * (v11 - v01);
+            top + ay * (bot - top)
+        })
+    }
+
     /// Value and gradient (d/dx, d/dy) of the bilinear interpolant at (x, y).
     #[inline(always)]
     pub fn sample_grad(&self, x: f32, y: f32) -> (f32, f32, f32) {
@@ -61,6 +91,56 @@ impl Field {
     /// Separable blur with the binomial kernel [1 4 6 4 1] / 16 (σ ≈ 1 px), applied `passes` times; the border
     /// is extended by replication.
     pub fn blurred(&self, passes: usize) -> Field {
+        // Each pass spreads a value by two samples, so only the box around the non-zero samples, grown by more than
+        // that, can change; zeros beyond it stay exactly zero. Blur that box alone (where the box meets the frame,
+        // the replication is the frame's own).
+        let nonzero = |v: &f32| v.to_bits() != 0;
+        let mut bbox: Option<(usize, usize, usize, usize)> = None;
+        for (y, row) in self.data.chunks_exact(self.width.max(1)).enumerate() {
+            let (Some(first), Some(last)) =
+                (row.iter().position(nonzero), row.iter().rposition(nonzero))
+            else {
+                continue;
+            };
+            bbox = Some(match bbox {
+                None => (first, y, last, y),
+                Some((x0, y0, x1, _)) => (x0.min(first), y0, x1.max(last), y),
+            });
+        }
+        let Some((x0, y0, x1, y1)) = bbox else {
+            return self.clone();
+        };
+        let m = 2 * passes + 2;
+        let (bx0, by0) = (x0.saturating_sub(m), y0.saturating_sub(m));
+        let (bx1, by1) = ((x1 + m).min(self.width - 1), (y1 + m).min(self.height - 1));
+        if (bx0, by0, bx1, by1) == (0, 0, self.width - 1, self.height - 1) {
+            return self.blurred_whole(passes);
+        }
+        let bw = bx1 - bx0 + 1;
+        let mut sub = Vec::with_capacity(bw * (by1 - by0 + 1));
+        for y in by0..=by1 {
+            sub.extend_from_slice(&self.data[y * self.width + bx0..=y * self.width + bx1]);
+        }
+        let sub = Field {
+            width: bw,
+            height: by1 - by0 + 1,
+            data: sub,
+        }
+        .blurred_whole(passes);
+        let mut data = vec![0f32; self.width * self.height];
+        for (y, row) in sub.data.chunks_exact(bw).enumerate() {
+            let start = (by0 + y) * self.width + bx0;
+            data[start..start + bw].copy_from_slice(row);
+        }
+        Field {
+            width: self.width,
+            height: self.height,
+            data,
+        }
+    }
+
+    /// [`Field::blurred`] over the whole frame.
+    fn blurred_whole(&self, passes: usize) -> Field {
         let (w, h) = (self.width, self.height);
         let mut cur = self.data.clone();
         let mut padded = vec![0f32; w.max(h) + 4];

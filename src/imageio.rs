@@ -256,6 +256,20 @@ impl ColorPlanes {
     /// the visible content is light on average, so that a light cut-out on a transparent canvas stays visible.
     pub fn from_rgba(img: &RgbaImage) -> Self {
         let (w, h) = (img.width as usize, img.height as usize);
+        if img.data.chunks_exact(4).all(|px| px[3] == 255) {
+            // Opaque (the common case): the composite below reduces to the channel value itself.
+            let channels = [0, 1, 2].map(|c| {
+                img.data
+                    .chunks_exact(4)
+                    .map(|px| f32::from(px[c]))
+                    .collect()
+            });
+            return ColorPlanes {
+                width: w,
+                height: h,
+                channels,
+            };
+        }
         let matte = transparency_matte(&img.data);
         let mut channels = [vec![0f32; w * h], vec![0f32; w * h], vec![0f32; w * h]];
         for (i, px) in img.data.chunks_exact(4).enumerate() {

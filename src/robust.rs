@@ -120,10 +120,11 @@ impl Level {
     pub fn score(&self, g: &Genes) -> f64 {
         let (a, b, tx, ty) = self.coefficients(g);
         let t2 = self.tau * self.tau;
+        let field = &self.test_sdf;
         let cost = |p: &[f32; 3]| {
             let x = tx + a * p[0] + b * p[1];
             let y = ty - b * p[0] + a * p[1];
-            let d = self.test_sdf.sample(x, y) - p[2];
+            let d = field.sample(x, y) - p[2];
             let d2 = d * d;
             if d2 < t2 {
                 d2
@@ -131,14 +132,19 @@ impl Level {
                 t2
             }
         };
-        // Four partial sums break the dependency chain of one long accumulation.
+        // Four points in lock-step (four partial sums): the transforms and cell lookups of the four are independent
+        // and vectorise; only the sixteen field reads are scalar. Same arithmetic per point as `cost`.
         let mut sum = [0f32; 4];
         let mut chunks = self.points.chunks_exact(4);
         for c in &mut chunks {
-            sum[0] += cost(&c[0]);
-            sum[1] += cost(&c[1]);
-            sum[2] += cost(&c[2]);
-            sum[3] += cost(&c[3]);
+            let x: [f32; 4] = std::array::from_fn(|k| tx + a * c[k][0] + b * c[k][1]);
+            let y: [f32; 4] = std::array::from_fn(|k| ty - b * c[k][0] + a * c[k][1]);
+            let v = field.sample4(&x, &y);
+            for k in 0..4 {
+                let d = v[k] - c[k][2];
+                let d2 = d * d;
+                sum[k] += if d2 < t2 { d2 } else { t2 };
+            }
         }
         let total =
             sum[0] + sum[1] + sum[2] + sum[3] + chunks.remainder().iter().map(cost).sum::<f32>();

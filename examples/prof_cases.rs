@@ -20,7 +20,11 @@ fn main() {
     let o = Options::default();
     let start = std::time::Instant::now();
     let mut times = Vec::new();
-    for (r, t) in &pairs {
+    let rounds: usize = std::env::var("ROUNDS")
+        .ok()
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(1);
+    for (r, t) in pairs.iter().cycle().take(rounds * pairs.len()) {
         let s = std::time::Instant::now();
         std::hint::black_box(estimate(r, t, &o).unwrap());
         times.push(s.elapsed().as_secs_f64() * 1e3);

@@ -28,6 +28,21 @@ impl Field {
     /// [`Field::sample`] at four positions at once (the same arithmetic, laid out so that it vectorises).
     #[inline(always)]
     pub fn sample4(&self, x: &[f32; 4], y: &[f32; 4]) -> [f32; 4] {
+        let (idx, ax, ay) = self.cells4(x, y);
+        let w = self.width;
+        let d = &self.data;
+        std::array::from_fn(|k| {
+            let i = idx[k];
+            let (v00, v10, v01, v11) = (d[i], d[i + 1], d[i + w], d[i + w + 1]);
+            let top = v00 + ax[k] * (v10 - v00);
+            let bot = v01 + ax[k] * (v11 - v01);
+            top + ay[k] * (bot - top)
+        })
+    }
+
+    /// [`Field::cell`] for four positions.
+    #[inline(always)]
+    fn cells4(&self, x: &[f32; 4], y: &[f32; 4]) -> ([usize; 4], [f32; 4], [f32; 4]) {
         let xmax = (self.width - 1) as f32 - 1e-3;
         let ymax = (self.height - 1) as f32 - 1e-3;
         let mut fx = [0f32; 4];
@@ -43,16 +58,11 @@ impl Field {
         }
         let i: [i32; 4] = fx.map(|v| v as i32);
         let j: [i32; 4] = fy.map(|v| v as i32);
-        let w = self.width;
-        let d = &self.data;
-        std::array::from_fn(|k| {
-            let idx = j[k] as usize * w + i[k] as usize;
-            let (ax, ay) = (fx[k] - i[k] as f32, fy[k] - j[k] as f32);
-            let (v00, v10, v01, v11) = (d[idx], d[idx + 1], d[idx + w], d[idx + w + 1]);
-            let top = v00 + ax * (v10 - v00);
-            let bot = v01 + ax * (v11 - v01);
-            top + ay * (bot - top)
-        })
+        (
+            std::array::from_fn(|k| j[k] as usize * self.width + i[k] as usize),
+            std::array::from_fn(|k| fx[k] - i[k] as f32),
+            std::array::from_fn(|k| fy[k] - j[k] as f32),
+        )
     }
 
     /// Value and gradient (d/dx, d/dy) of the bilinear interpolant at (x, y).

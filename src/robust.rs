@@ -209,13 +209,17 @@ struct Normal {
 impl Normal {
     #[inline]
     fn add(&mut self, j: &[f64; 4], r: f64, w: f64, cost: f64) {
+        self.cost += cost;
+        // A zero weight adds exact zeros (accumulators never hold −0): skip them.
+        if w == 0.0 {
+            return;
+        }
         for a in 0..4 {
             self.jtr[a] += w * j[a] * r;
             for b in a..4 {
                 self.jtj[a][b] += w * j[a] * j[b];
             }
         }
-        self.cost += cost;
     }
 }
 

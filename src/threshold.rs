@@ -83,23 +83,45 @@ pub fn otsu_level(hist: &[u64; 256]) -> (u8, f32) {
     (best_k as u8, sep.clamp(0.0, 1.0))
 }
 
+/// Bin of a plane value: values are in 0..=255 by construction; anything else is clamped into range.
+#[inline(always)]
+fn bin(v: f32) -> usize {
+    (v as i32).clamp(0, 255) as usize
+}
+
 /// 256-bin histogram of a plane whose values are in 0..=255.
 pub fn histogram(plane: &[f32]) -> [u64; 256] {
-    // Four interleaved sub-histograms: a flat background hits one bin, and a single counter would serialise
-    // every increment on the previous one.
-    let mut sub = [[0u32; 256]; 4];
-    let mut chunks = plane.chunks_exact(4);
-    for c in &mut chunks {
-        for k in 0..4 {
-            sub[k][(c[k] as i32).clamp(0, 255) as usize] += 1;
+    let [h, _, _] = histograms([plane, plane, plane]);
+    h
+}
+
+/// The three channels' histograms in one pass: three independent counters per pixel, and two sub-histograms per
+/// channel (even and odd pixels), because a flat background hits one bin and a single counter would serialise
+/// every increment on the previous one.
+pub fn histograms(planes: [&[f32]; 3]) -> [[u64; 256]; 3] {
+    let n = planes.iter().map(|p| p.len()).min().unwrap_or(0);
+    let [r, g, b] = planes.map(|p| &p[..n]);
+    let mut sub = [[0u32; 256]; 6];
+    let pairs = n / 2;
+    for k in 0..pairs {
+        let (i, j) = (2 * k, 2 * k + 1);
+        sub[0][bin(r[i])] += 1;
+        sub[1][bin(g[i])] += 1;
+        sub[2][bin(b[i])] += 1;
+        sub[3][bin(r[j])] += 1;
+        sub[4][bin(g[j])] += 1;
+        sub[5][bin(b[j])] += 1;
+    }
+    if n % 2 == 1 {
+        sub[0][bin(r[n - 1])] += 1;
+        sub[1][bin(g[n - 1])] += 1;
+        sub[2][bin(b[n - 1])] += 1;
+    }
+    let mut h = [[0u64; 256]; 3];
+    for (c, hc) in h.iter_mut().enumerate() {
+        for (i, o) in hc.iter_mut().enumerate() {
+            *o = sub[c][i] as u64 + sub[c + 3][i] as u64;
         }
-    }
-    for &v in chunks.remainder() {
-        sub[0][(v as i32).clamp(0, 255) as usize] += 1;
-    }
-    let mut h = [0u64; 256];
-    for (i, o) in h.iter_mut().enumerate() {
-        *o = sub.iter().map(|s| s[i] as u64).sum();
     }
     h
 }
@@ -127,8 +149,8 @@ pub fn channel_levels(planes: &ColorPlanes, mode: Thresholds) -> Result<[Channel
         contrast: 0.0,
         separability: 0.0,
     }; 3];
-    for (c, plane) in planes.channels.iter().enumerate() {
-        let hist = histogram(plane);
+    let hists = histograms(planes.channels.each_ref().map(|p| p.as_slice()));
+    for (c, (plane, hist)) in planes.channels.iter().zip(&hists).enumerate() {
         let (level, sep) = match mode {
             Thresholds::Otsu => otsu_level(&hist),
             Thresholds::Fixed(l) => (l[c], 1.0),

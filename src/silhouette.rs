@@ -44,10 +44,19 @@ impl Silhouette {
                 raw.iter_mut().zip(plane).for_each(|(r, &v)| *r |= v < t);
             }
         }
-        let mask = fill_holes(&main_components(&raw, w, h, FRAGMENT_SHARE), w, h);
-        let mut s = Self::build(w, h, mask, Some(levels))?;
+        // Every stage after labelling works inside the object's box, grown by one pixel.
+        let (kept, bbox) = kept_components(&raw, w, h, FRAGMENT_SHARE);
+        let grown = bbox.map(|b| grow(b, w, h));
+        let mask = match grown {
+            Some(g) => fill_holes_in(&kept, w, g),
+            None => kept,
+        };
+        let mut s = Self::build_in(w, h, mask, Some(levels), bbox)?;
+        let Some(grown) = grown else {
+            return Ok(s); // unreachable: `build_in` refuses an empty mask
+        };
         // Anti-aliased edge: in the one-pixel band either side of the boundary, the strongest channel vote.
-        for_each_band_pixel(&s.mask, w, h, |i| {
+        for_each_band_pixel(&s.mask, w, h, grown, |i| {
             let objectness = used
                 .iter()
                 .map(|&(l, plane)| l.objectness(plane[i]))
@@ -76,8 +85,44 @@ impl Silhouette {
         mask: Vec<bool>,
         levels: Option<[ChannelLevel; 3]>,
     ) -> Result<Self> {
+        let bbox = if mask.len() == width * height && width > 0 {
+            bounding_box(&mask, width)
+        } else {
+            None
+        };
+        Self::build_in(width, height, mask, levels, bbox)
+    }
+
+    /// [`Silhouette::build`] for a mask whose object pixels all lie in `bbox` (None: there are none).
+    fn build_in(
+        width: usize,
+        height: usize,
+        mask: Vec<bool>,
+        levels: Option<[ChannelLevel; 3]>,
+        bbox: Option<BBox>,
+    ) -> Result<Self> {
         let n = width * height;
-        let area = mask.iter().filter(|&&m| m).count();
+        // Area and centroid over the box: the same object pixels, summed in the same (row-major) order.
+        let (mut area, mut sx, mut sy) = (0usize, 0f64, 0f64);
+        let mut soft = vec![0f32; n];
+        if let Some((x0, y0, x1, y1)) = bbox {
+            for y in y0..=y1 {
+                let row = &mask[y * width + x0..=y * width + x1];
+                let out = &mut soft[y * width + x0..=y * width + x1];
+                let mut count = 0usize;
+                for (x, (&m, o)) in row.iter().zip(out.iter_mut()).enumerate() {
+                    if m {
+                        sx += (x0 + x) as f64 + 0.5;
+                        count += 1;
+                        *o = 1.0;
+                    }
+                }
+                area += count;
+                if count > 0 {
+                    sy += count as f64 * (y as f64 + 0.5);
+                }
+            }
+        }
         if area < MIN_OBJECT_PIXELS {
             return Err(Error::NoObject(format!(
                 "the largest object has {area} pixels (at least {MIN_OBJECT_PIXELS} are needed at {width} x {height})"
@@ -88,16 +133,6 @@ impl Silhouette {
                 "the object fills the whole frame: no background left to compare".into(),
             ));
         }
-        let (mut sx, mut sy) = (0f64, 0f64);
-        for (y, row) in mask.chunks_exact(width).enumerate() {
-            let mut count = 0usize;
-            for (x, _) in row.iter().enumerate().filter(|(_, &m)| m) {
-                sx += x as f64 + 0.5;
-                count += 1;
-            }
-            sy += count as f64 * (y as f64 + 0.5);
-        }
-        let soft = mask.iter().map(|&m| if m { 1.0 } else { 0.0 }).collect();
         Ok(Silhouette {
             width,
             height,
@@ -253,14 +288,17 @@ fn empty_rgba() -> RgbaImage {
 /// by an occluder, or pliers whose thin metal joint falls below the threshold, stays whole; specks are dropped.
 pub const FRAGMENT_SHARE: f64 = 0.12;
 
-/// Bounding box (x0, y0, x1, y1), inclusive, of the true pixels of a row-major mask; None when there are none.
-fn bounding_box(mask: &[bool], w: usize) -> Option<(usize, usize, usize, usize)> {
-    let mut b: Option<(usize, usize, usize, usize)> = None;
+/// An inclusive pixel box (x0, y0, x1, y1).
+type BBox = (usize, usize, usize, usize);
+
+/// Bounding box of the true pixels of a row-major mask; None when there are none.
+fn bounding_box(mask: &[bool], w: usize) -> Option<BBox> {
+    let mut b: Option<BBox> = None;
     for (y, row) in mask.chunks_exact(w).enumerate() {
-        let (Some(first), Some(last)) = (row.iter().position(|&m| m), row.iter().rposition(|&m| m))
-        else {
+        let Some(first) = row.iter().position(|&m| m) else {
             continue;
         };
+        let last = row.iter().rposition(|&m| m).unwrap_or(first);
         b = Some(match b {
             None => (first, y, last, y),
             Some((x0, y0, x1, _)) => (x0.min(first), y0, x1.max(last), y),
@@ -269,24 +307,20 @@ fn bounding_box(mask: &[bool], w: usize) -> Option<(usize, usize, usize, usize)>
     b
 }
 
-/// The bounding box of the true pixels grown by one pixel on every side, clipped to the frame.
-fn grown_box(mask: &[bool], w: usize, h: usize) -> Option<(usize, usize, usize, usize)> {
-    bounding_box(mask, w).map(|(x0, y0, x1, y1)| {
-        (
-            x0.saturating_sub(1),
-            y0.saturating_sub(1),
-            (x1 + 1).min(w - 1),
-            (y1 + 1).min(h - 1),
-        )
-    })
+/// The box grown by one pixel on every side, clipped to the frame.
+fn grow((x0, y0, x1, y1): BBox, w: usize, h: usize) -> BBox {
+    (
+        x0.saturating_sub(1),
+        y0.saturating_sub(1),
+        (x1 + 1).min(w - 1),
+        (y1 + 1).min(h - 1),
+    )
 }
 
 /// Calls `f` with every pixel that has a 4-neighbour on the other side of the mask boundary (both sides of it).
-/// Such pixels lie within one pixel of the object, so only its grown bounding box is visited.
-fn for_each_band_pixel(mask: &[bool], w: usize, h: usize, mut f: impl FnMut(usize)) {
-    let Some((x0, y0, x1, y1)) = grown_box(mask, w, h) else {
-        return;
-    };
+/// Such pixels lie within one pixel of the object, so only `grown` (its box grown by one) is visited.
+fn for_each_band_pixel(mask: &[bool], w: usize, h: usize, grown: BBox, mut f: impl FnMut(usize)) {
+    let (x0, y0, x1, y1) = grown;
     for y in y0..=y1 {
         for x in x0..=x1 {
             let i = y * w + x;
@@ -309,6 +343,11 @@ pub fn largest_component(mask: &[bool], w: usize, h: usize) -> Vec<bool> {
 
 /// Keeps the largest 8-connected component and every component at least `share` of its size.
 pub fn main_components(mask: &[bool], w: usize, h: usize, share: f64) -> Vec<bool> {
+    kept_components(mask, w, h, share).0
+}
+
+/// [`main_components`], and the bounding box of what it keeps.
+fn kept_components(mask: &[bool], w: usize, h: usize, share: f64) -> (Vec<bool>, Option<BBox>) {
     // Labels live on a grid padded by one pixel, so the flood fill needs no bounds checks: an object pixel not yet
     // labelled holds UNSEEN, background and padding hold 0.
     const UNSEEN: u32 = u32::MAX;
@@ -320,39 +359,49 @@ pub fn main_components(mask: &[bool], w: usize, h: usize, share: f64) -> Vec<boo
             *o = if m { UNSEEN } else { 0 };
         }
     }
+    // (offset in the padded grid, dx, dy) of the eight neighbours.
+    let pwi = pw as isize;
     let neighbours = [
-        -(pw as isize) - 1,
-        -(pw as isize),
-        -(pw as isize) + 1,
-        -1,
-        1,
-        pw as isize - 1,
-        pw as isize,
-        pw as isize + 1,
+        (-pwi - 1, -1, -1),
+        (-pwi, 0, -1),
+        (-pwi + 1, 1, -1),
+        (-1, -1, 0),
+        (1, 1, 0),
+        (pwi - 1, -1, 1),
+        (pwi, 0, 1),
+        (pwi + 1, 1, 1),
     ];
-    let mut stack: Vec<usize> = Vec::new();
+    // The stack holds the padded index and the padded coordinates (no division per visited pixel).
+    let mut stack: Vec<(usize, usize, usize)> = Vec::new();
     let mut sizes = vec![0usize]; // sizes[label]
+    let mut boxes: Vec<BBox> = vec![(0, 0, 0, 0)]; // boxes[label], in frame coordinates
     let mut next = 1u32;
-    for start in 0..label.len() {
-        if label[start] != UNSEEN {
-            continue;
-        }
-        let mut size = 0;
-        label[start] = next;
-        stack.push(start);
-        while let Some(p) = stack.pop() {
-            size += 1;
-            for &d in &neighbours {
-                // In range: p is an interior cell of the padded grid, so p + d is a cell of it.
-                let j = p.wrapping_add_signed(d);
-                if label[j] == UNSEEN {
-                    label[j] = next;
-                    stack.push(j);
+    for py in 1..=h {
+        for px in 1..=w {
+            let start = py * pw + px;
+            if label[start] != UNSEEN {
+                continue;
+            }
+            let mut size = 0;
+            let mut b = (px, py, px, py);
+            label[start] = next;
+            stack.push((start, px, py));
+            while let Some((p, x, y)) = stack.pop() {
+                size += 1;
+                b = (b.0.min(x), b.1.min(y), b.2.max(x), b.3.max(y));
+                for &(d, dx, dy) in &neighbours {
+                    // In range: p is an interior cell of the padded grid, so p + d is a cell of it.
+                    let j = p.wrapping_add_signed(d);
+                    if label[j] == UNSEEN {
+                        label[j] = next;
+                        stack.push((j, x.wrapping_add_signed(dx), y.wrapping_add_signed(dy)));
+                    }
                 }
             }
+            sizes.push(size);
+            boxes.push((b.0 - 1, b.1 - 1, b.2 - 1, b.3 - 1));
+            next += 1;
         }
-        sizes.push(size);
-        next += 1;
     }
     let largest = sizes.iter().copied().max().unwrap_or(0);
     // Ties in size keep the first-found component only when share = 1, as "the single largest".
@@ -364,24 +413,37 @@ pub fn main_components(mask: &[bool], w: usize, h: usize, share: f64) -> Vec<boo
             l != 0 && (l == first_largest || (share < 1.0 && s as f64 >= share * largest as f64))
         })
         .collect();
-    let mut out = Vec::with_capacity(w * h);
-    for y in 0..h {
-        out.extend(
-            label[(y + 1) * pw + 1..(y + 1) * pw + 1 + w]
-                .iter()
-                .map(|&l| keep[l as usize]),
-        );
+    let bbox = boxes
+        .iter()
+        .zip(&keep)
+        .filter(|(_, &k)| k)
+        .map(|(b, _)| *b)
+        .reduce(|a, b| (a.0.min(b.0), a.1.min(b.1), a.2.max(b.2), a.3.max(b.3)));
+    let mut out = vec![false; w * h];
+    if let Some((x0, y0, x1, y1)) = bbox {
+        for y in y0..=y1 {
+            let labels = &label[(y + 1) * pw + 1 + x0..=(y + 1) * pw + 1 + x1];
+            for (o, &l) in out[y * w + x0..=y * w + x1].iter_mut().zip(labels) {
+                *o = keep[l as usize];
+            }
+        }
     }
-    out
+    (out, bbox)
 }
 
 /// Fills holes: background pixels not 4-connected to the frame border become object.
 pub fn fill_holes(mask: &[bool], w: usize, h: usize) -> Vec<bool> {
-    // Every pixel outside the object's bounding box reaches the frame border in a straight line, so the flood
-    // only has to run inside the box grown by one pixel, from that box's border.
-    let Some((x0, y0, x1, y1)) = grown_box(mask, w, h) else {
-        return mask.to_vec();
-    };
+    match bounding_box(mask, w) {
+        Some(b) => fill_holes_in(mask, w, grow(b, w, h)),
+        None => mask.to_vec(),
+    }
+}
+
+/// [`fill_holes`] given the object's bounding box grown by one pixel (clipped to the frame). Every pixel outside
+/// the object's box reaches the frame border in a straight line, so the flood only has to run inside `grown`,
+/// from its border.
+fn fill_holes_in(mask: &[bool], w: usize, grown: BBox) -> Vec<bool> {
+    let (x0, y0, x1, y1) = grown;
     let bw = x1 - x0 + 1;
     let bh = y1 - y0 + 1;
     let mut outside = vec![false; bw * bh];
@@ -417,7 +479,7 @@ pub fn fill_holes(mask: &[bool], w: usize, h: usize) -> Vec<bool> {
             visit(x, y + 1);
         }
     }
-    let mut filled = vec![false; w * h];
+    let mut filled = vec![false; mask.len()];
     for y in 0..bh {
         let row = &mut filled[(y0 + y) * w + x0..(y0 + y) * w + x0 + bw];
         for (x, o) in row.iter_mut().enumerate() {

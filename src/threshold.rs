@@ -83,10 +83,10 @@ pub fn otsu_level(hist: &[u64; 256]) -> (u8, f32) {
     (best_k as u8, sep.clamp(0.0, 1.0))
 }
 
-/// Bin of a plane value: values are in 0..=255 by construction; anything else is clamped into range.
+/// Bin of a plane value: values are in 0..=255 by construction; anything else saturates into range (NaN → 0).
 #[inline(always)]
 fn bin(v: f32) -> usize {
-    (v as i32).clamp(0, 255) as usize
+    v as u8 as usize
 }
 
 /// 256-bin histogram of a plane whose values are in 0..=255.

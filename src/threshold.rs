@@ -152,7 +152,7 @@ pub fn channel_levels(planes: &ColorPlanes, mode: Thresholds) -> Result<[Channel
     let hists = histograms(planes.channels.each_ref().map(|p| p.as_slice()));
     for (c, (plane, hist)) in planes.channels.iter().zip(&hists).enumerate() {
         let (level, sep) = match mode {
-            Thresholds::Otsu => otsu_level(&hist),
+            Thresholds::Otsu => otsu_level(hist),
             Thresholds::Fixed(l) => (l[c], 1.0),
         };
         let t = level as f32 + 0.5;

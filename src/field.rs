@@ -191,8 +191,22 @@ impl Field {
     pub fn halved(&self) -> Field {
         let (w, h) = (self.width.div_ceil(2), self.height.div_ceil(2));
         let mut data = vec![0f32; w * h];
+        // Rows and columns with both neighbours present: the same sums in the same order, without the checks.
+        let (fw, fh) = (self.width / 2, self.height / 2);
+        for y in 0..fh {
+            let (r0, r1) = (
+                &self.data[2 * y * self.width..(2 * y + 1) * self.width],
+                &self.data[(2 * y + 1) * self.width..(2 * y + 2) * self.width],
+            );
+            for (x, o) in data[y * w..y * w + fw].iter_mut().enumerate() {
+                *o = (0.0 + r0[2 * x] + r0[2 * x + 1] + r1[2 * x] + r1[2 * x + 1]) / 4.0;
+            }
+        }
         for y in 0..h {
             for x in 0..w {
+                if y < fh && x < fw {
+                    continue;
+                }
                 let (mut s, mut n) = (0.0, 0.0);
                 for (dx, dy) in [(0, 0), (1, 0), (0, 1), (1, 1)] {
                     let (sx, sy) = (2 * x + dx, 2 * y + dy);

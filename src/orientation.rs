@@ -641,16 +641,16 @@ fn refine_leaders(
     let mut polished: Vec<(Genes, f64)> = leaders
         .iter()
         .map(|g| {
-            let (g, _) = problem.polish(&problem.polish_coarse(g).0);
-            (g, problem.two_way_score(&g))
+            let (g, forward) = problem.polish(&problem.polish_coarse(g).0);
+            (g, problem.two_way_score_with(&g, forward))
         })
         .collect();
     polished.sort_by(|a, b| b.1.total_cmp(&a.1));
-    let Some(&(g, _)) = polished.first() else {
+    let Some(&(g, s_g)) = polished.first() else {
         return (candidate(&problem.init, 0.0), 0.0, 0);
     };
     let fine = problem.fine.refine(&g, 8);
-    let (s_fine, s_g) = (problem.two_way_score(&fine), problem.two_way_score(&g));
+    let s_fine = problem.two_way_score(&fine);
     // The soft refinement is trusted unless it clearly made the working-level agreement worse.
     let (g, score) = if s_fine >= s_g - 0.02 {
         (fine, s_fine)

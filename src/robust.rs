@@ -446,7 +446,7 @@ impl Problem {
     /// Quick polish of a niche leader at the GA level, so that rivals are compared at their best. Returns the
     /// genes and their coarse score.
     pub fn polish_coarse(&self, g: &Genes) -> (Genes, f64) {
-        let r = self.coarse.refine(g, 6);
+        let r = self.coarse.refine(g, 4);
         let (s, s0) = (self.coarse.score(&r), self.coarse.score(g));
         if s >= s0 {
             (r, s)
@@ -458,19 +458,24 @@ impl Problem {
     /// Two-way agreement at the working level: the mean of the forward score (reference onto test) and the
     /// reverse score (test onto reference under the inverse pose).
     pub fn two_way_score(&self, g: &Genes) -> f64 {
+        self.two_way_score_with(g, self.work.score(g))
+    }
+
+    /// [`Problem::two_way_score`] when the forward score `self.work.score(g)` is already known.
+    pub fn two_way_score_with(&self, g: &Genes, forward: f64) -> f64 {
         let ((prx, pry), (ptx, pty)) = self.pivots;
         let k = (-g[1]).exp();
         let (s, c) = g[0].to_radians().sin_cos();
         // d' = P_r − P_t + (1/s)·R(−θ)(P_t − P_r − d): the inverse similarity about the test pivot.
         let (ox, oy) = crate::geometry::rotate_offset(c, -s, ptx - prx - g[2], pty - pry - g[3]);
         let inverse = [-g[0], -g[1], prx - ptx + k * ox, pry - pty + k * oy];
-        0.5 * (self.work.score(g) + self.reverse.score(&inverse))
+        0.5 * (forward + self.reverse.score(&inverse))
     }
 
     /// Full refinement of one candidate: signed-distance Gauss–Newton at the working level. Returns genes and the
     /// working-level score.
     pub fn polish(&self, g: &Genes) -> (Genes, f64) {
-        let r = self.work.refine(g, 8);
+        let r = self.work.refine(g, 5);
         let s = self.work.score(&r);
         let g0 = self.work.score(g);
         if s >= g0 {

@@ -156,6 +156,8 @@ impl Level {
     pub fn refine(&self, g: &Genes, iterations: usize) -> Genes {
         let f = self.factor;
         let c = self.tau as f64;
+        // Multiplying by the reciprocal: a division per point was the refinement's bottleneck.
+        let inv_c = 1.0 / c;
         gauss_newton(g, iterations, |g| {
             let (a, b, tx, ty) = self.coefficients(g);
             let mut acc = Normal::default();
@@ -164,7 +166,7 @@ impl Level {
                 let (v, gx, gy) = self.test_sdf.sample_grad(tx + qx, ty + qy);
                 let r = (v - p[2]) as f64;
                 // Tukey's biweight: points beyond c (occluded or clutter) do not pull.
-                let u = r / c;
+                let u = r * inv_c;
                 let w = if u.abs() < 1.0 {
                     (1.0 - u * u).powi(2)
                 } else {
@@ -194,7 +196,7 @@ impl DegJacobian for f64 {
     /// d/dθ° = d/dθrad · π/180.
     #[inline]
     fn to_radians_inv(self) -> f64 {
-        self * std::f64::consts::PI / 180.0
+        self * (std::f64::consts::PI / 180.0)
     }
 }
 

@@ -256,6 +256,10 @@ fn gauss_newton(g: &Genes, iterations: usize, linearise: impl Fn(&Genes) -> Norm
                 break;
             }
         } else {
+            // A rejected step that small means the pose has converged: more damping would only shrink it.
+            if delta[0].abs() < 1e-5 && delta[2].abs() < 1e-5 && delta[3].abs() < 1e-5 {
+                break;
+            }
             lambda *= 10.0;
             if lambda > 1e4 {
                 break;

@@ -593,6 +593,75 @@ mod tests {
     }
 
     #[test]
+    fn four_samples_at_once_equal_four_single_samples() {
+        let f = Field {
+            width: 13,
+            height: 9,
+            data: (0..117).map(|i| ((i * 29) % 17) as f32 - 8.0).collect(),
+        };
+        // Inside, on the border and far outside (clamped).
+        let xs = [[0.7f32, 5.25, 12.9, -3.0], [6.5, 20.0, 0.5, 3.3]];
+        let ys = [[0.2f32, 4.75, 8.9, 11.0], [-7.0, 3.5, 8.5, 1.1]];
+        for (x, y) in xs.iter().zip(&ys) {
+            let v = f.sample4(x, y);
+            for k in 0..4 {
+                assert_eq!(v[k].to_bits(), f.sample(x[k], y[k]).to_bits());
+            }
+        }
+    }
+
+    #[test]
+    fn blurring_the_box_equals_blurring_the_frame() {
+        // A soft blob away from the border, and one touching the right edge: both must match the whole-frame blur
+        // bit for bit, for one and two passes.
+        for (cx, w, h) in [(20.0f32, 60, 45), (57.0, 60, 45), (20.0, 31, 64)] {
+            let data = (0..w * h)
+                .map(|i| {
+                    let (x, y) = ((i % w) as f32, (i / w) as f32);
+                    (6.0 - (x - cx).hypot(y - 22.0)).clamp(0.0, 1.0) * 0.9
+                })
+                .collect();
+            let f = Field {
+                width: w,
+                height: h,
+                data,
+            };
+            for passes in [1, 2] {
+                let (a, b) = (f.blurred(passes), f.blurred_whole(passes));
+                assert!(a
+                    .data
+                    .iter()
+                    .zip(&b.data)
+                    .all(|(p, q)| p.to_bits() == q.to_bits()));
+            }
+        }
+    }
+
+    #[test]
+    fn halving_averages_each_two_by_two_block() {
+        for (w, h) in [(6, 4), (7, 5), (9, 8)] {
+            let f = Field {
+                width: w,
+                height: h,
+                data: (0..w * h).map(|i| ((i * 37) % 11) as f32 * 0.25).collect(),
+            };
+            let g = f.halved();
+            for y in 0..g.height {
+                for x in 0..g.width {
+                    let (mut s, mut n) = (0.0, 0.0);
+                    for (dx, dy) in [(0, 0), (1, 0), (0, 1), (1, 1)] {
+                        if 2 * x + dx < w && 2 * y + dy < h {
+                            s += f.data[(2 * y + dy) * w + 2 * x + dx];
+                            n += 1.0;
+                        }
+                    }
+                    assert_eq!(g.data[y * g.width + x], s / n);
+                }
+            }
+        }
+    }
+
+    #[test]
     fn blur_and_halving_preserve_constants() {
         let f = Field {
             width: 7,

@@ -204,15 +204,16 @@ impl Silhouette {
     /// The boundary of the object: object pixels with a 4-neighbour outside it (paper Fig. 1b).
     pub fn edge_map(&self) -> EdgeMap {
         let (w, h) = (self.width, self.height);
-        let mut edges = vec![false; w * h];
-        for y in 0..h {
-            for x in 0..w {
-                let (xi, yi) = (x as i64, y as i64);
-                edges[y * w + x] = self.mask[y * w + x]
-                    && !(self.get(xi - 1, yi)
-                        && self.get(xi + 1, yi)
-                        && self.get(xi, yi - 1)
-                        && self.get(xi, yi + 1));
+        let m = &self.mask;
+        // Outside the frame is background, so object pixels on the frame border are edges.
+        let mut edges = m.clone();
+        for y in 1..h.saturating_sub(1) {
+            let row = y * w;
+            let (up, mid, down) = (&m[row - w..row], &m[row..row + w], &m[row + w..row + 2 * w]);
+            let out = &mut edges[row + 1..row + w - 1];
+            for (x, e) in out.iter_mut().enumerate() {
+                let interior = mid[x] & mid[x + 2] & up[x + 1] & down[x + 1];
+                *e = mid[x + 1] & !interior;
             }
         }
         EdgeMap {
@@ -264,16 +265,11 @@ impl EdgeMap {
 }
 
 fn bool_to_rgba(w: usize, h: usize, m: &[bool]) -> RgbaImage {
-    let data = m
-        .iter()
-        .flat_map(|&b| {
-            if b {
-                [255, 255, 255, 255]
-            } else {
-                [0, 0, 0, 255]
-            }
-        })
-        .collect();
+    let mut data = vec![255u8; 4 * m.len()];
+    for (px, &b) in data.chunks_exact_mut(4).zip(m) {
+        let v = if b { 255 } else { 0 };
+        px[..3].copy_from_slice(&[v, v, v]);
+    }
     // Sizes come from a validated silhouette, so this cannot fail; fall back to an empty frame regardless.
     RgbaImage::from_rgba(w as u32, h as u32, data).unwrap_or_else(|_| empty_rgba())
 }
@@ -543,6 +539,29 @@ mod tests {
         let (m2, m3) = s.central_moments();
         assert!((m2[0] - 1.25).abs() < 1e-12 && m2[1].abs() < 1e-12);
         assert!(m3.iter().all(|v| v.abs() < 1e-12));
+    }
+
+    #[test]
+    fn edge_map_matches_its_definition_on_a_ragged_object() {
+        // Touches the left and top borders, has a hole and a one-pixel spur.
+        let (w, h, m) = parse(&[
+            "####....", "#..##...", "#..###..", "######.#", "..####.#", "...#####", "........",
+            "........",
+        ]);
+        let s = Silhouette::from_mask(w, h, m.clone()).unwrap();
+        let at = |x: i64, y: i64| {
+            x >= 0 && y >= 0 && x < w as i64 && y < h as i64 && m[y as usize * w + x as usize]
+        };
+        let want: Vec<bool> = (0..w * h)
+            .map(|i| {
+                let (x, y) = ((i % w) as i64, (i / w) as i64);
+                m[i] && !(at(x - 1, y) && at(x + 1, y) && at(x, y - 1) && at(x, y + 1))
+            })
+            .collect();
+        assert_eq!(s.edge_map().edges(), want.as_slice());
+        let rgba = s.edge_map().to_rgba();
+        assert_eq!(&rgba.data()[..8], &[255, 255, 255, 255, 255, 255, 255, 255]);
+        assert_eq!(&rgba.data()[4 * 9..4 * 10], &[0, 0, 0, 255]);
     }
 
     #[test]

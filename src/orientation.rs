@@ -663,7 +663,8 @@ fn refine_leaders(
         .filter(|(o, _)| !symmetry.equivalent(o[0], g[0], 10.0))
         .map(|p| p.1)
         .fold(0.0, f64::max);
-    let evaluations = leaders.len() * (7 + 10) + 9;
+    // Per leader: 4 + 1 linearisations at the GA level, 5 + 2 at the working level; then the soft refinement.
+    let evaluations = leaders.len() * (5 + 7) + 9;
     (candidate(&g, score), second, evaluations)
 }
 

@@ -323,8 +323,8 @@ fn read_cases(path: &Path) -> Result<Vec<Case>, Fail> {
         .map_err(|e| Fail(format!("{}: {e}", path.display())))
 }
 
-/// Error statistics of a set of cases.
-fn stats(errors: &[f64], ms: &[f64]) -> Value {
+/// Error statistics of a set of cases (and the mean number of fitness evaluations per estimate).
+fn stats(errors: &[f64], ms: &[f64], evaluations: &[usize]) -> Value {
     let mut e = errors.to_vec();
     e.sort_by(f64::total_cmp);
     let n = e.len();
@@ -354,6 +354,7 @@ fn stats(errors: &[f64], ms: &[f64]) -> Value {
         "within_5deg": within(5.0),
         "mean_ms": ms.iter().sum::<f64>() / ms.len().max(1) as f64,
         "median_ms": median_ms,
+        "mean_evaluations": evaluations.iter().sum::<usize>() as f64 / evaluations.len().max(1) as f64,
     })
 }
 
@@ -365,8 +366,8 @@ fn cmd_eval(rest: &[String]) -> Result<(), Fail> {
     let options = options_from(&args)?;
     let path = PathBuf::from(args.positional(0, "CASES.csv")?);
     let cases = read_cases(&path)?;
-    let mut by_variant: BTreeMap<String, (Vec<f64>, Vec<f64>)> = BTreeMap::new();
-    let (mut all_e, mut all_ms) = (Vec::new(), Vec::new());
+    let mut by_variant: BTreeMap<String, (Vec<f64>, Vec<f64>, Vec<usize>)> = BTreeMap::new();
+    let (mut all_e, mut all_ms, mut all_ev) = (Vec::new(), Vec::new(), Vec::new());
     let mut predictions = String::from("case_id,angle_deg\n");
     let mut cache: BTreeMap<PathBuf, RgbaImage> = BTreeMap::new();
     let mut failures = Vec::new();
@@ -386,6 +387,7 @@ fn cmd_eval(rest: &[String]) -> Result<(), Fail> {
         let result = Evolution::new(reference, &test, &options).map(Evolution::finish);
         let ms = start.elapsed().as_secs_f64() * 1e3;
         let period = 360.0 / case.symmetry_order as f64;
+        let evaluations = result.as_ref().map_or(0, |e| e.evaluations);
         let err = match &result {
             Ok(e) => {
                 predictions.push_str(&format!("{},{:.6}\n", case.id, e.angle_deg));
@@ -399,8 +401,10 @@ fn cmd_eval(rest: &[String]) -> Result<(), Fail> {
         let v = by_variant.entry(case.variant.clone()).or_default();
         v.0.push(err);
         v.1.push(ms);
+        v.2.push(evaluations);
         all_e.push(err);
         all_ms.push(ms);
+        all_ev.push(evaluations);
         if show_progress && (i % 16 == 0 || all_e.len() == scored) {
             let done = all_e.len();
             let bar = "#".repeat(done * 30 / scored.max(1));
@@ -418,10 +422,10 @@ fn cmd_eval(rest: &[String]) -> Result<(), Fail> {
         std::fs::write(p, &predictions).map_err(|e| Fail(format!("cannot write {p}: {e}")))?;
     }
     let mut variants = Map::new();
-    for (name, (e, ms)) in &by_variant {
-        variants.insert(name.clone(), stats(e, ms));
+    for (name, (e, ms, ev)) in &by_variant {
+        variants.insert(name.clone(), stats(e, ms, ev));
     }
-    let mut overall = stats(&all_e, &all_ms);
+    let mut overall = stats(&all_e, &all_ms, &all_ev);
     if let Value::Object(o) = &mut overall {
         o.insert("mode".into(), json!(options.mode.as_str()));
         o.insert("seed".into(), json!(options.seed));

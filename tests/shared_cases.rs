@@ -153,6 +153,8 @@ fn cli_eval_reports_per_variant_statistics() {
         "within_2deg",
         "within_5deg",
         "mean_ms",
+        "median_ms",
+        "mean_evaluations",
     ] {
         assert!(v[key].is_number(), "{key} missing");
         assert!(
@@ -162,6 +164,8 @@ fn cli_eval_reports_per_variant_statistics() {
     }
     assert!(v["by_variant"]["occlude"]["n"].as_u64().unwrap() > 0);
     assert!(v["within_5deg"].as_f64().unwrap() > 0.8);
+    // Robust mode: a GA population of 24 over at least 10 generations, plus the leaders' refinement.
+    assert!(v["mean_evaluations"].as_f64().unwrap() >= 240.0);
     let written = std::fs::read_to_string(&preds).unwrap();
     assert!(written.starts_with("case_id,angle_deg\n"));
     assert_eq!(written.lines().count() as u64, n + 1);

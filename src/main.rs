@@ -366,7 +366,9 @@ fn cmd_eval(rest: &[String]) -> Result<(), Fail> {
     let options = options_from(&args)?;
     let path = PathBuf::from(args.positional(0, "CASES.csv")?);
     let cases = read_cases(&path)?;
-    let mut by_variant: BTreeMap<String, (Vec<f64>, Vec<f64>, Vec<usize>)> = BTreeMap::new();
+    // Per variant: errors, milliseconds and fitness evaluations of each case.
+    type Samples = (Vec<f64>, Vec<f64>, Vec<usize>);
+    let mut by_variant: BTreeMap<String, Samples> = BTreeMap::new();
     let (mut all_e, mut all_ms, mut all_ev) = (Vec::new(), Vec::new(), Vec::new());
     let mut predictions = String::from("case_id,angle_deg\n");
     let mut cache: BTreeMap<PathBuf, RgbaImage> = BTreeMap::new();

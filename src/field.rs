@@ -464,6 +464,8 @@ pub fn signed_distance(soft: &[f32], w: usize, h: usize, cap: f32) -> Field {
     }
     let d_in = chamfer_saturated(|i| inside[i], bw, bh);
     let d_out = chamfer_saturated(|i| !inside[i], bw, bh);
+    // Chamfer steps to pixels: a table of the same quotients the division would give.
+    let steps: [f32; 256] = std::array::from_fn(|v| v as f32 / 5.0);
     for y in 0..bh {
         let start = (by0 + y) * w + bx0;
         let (out, sv) = (&mut data[start..start + bw], &soft[start..start + bw]);
@@ -471,9 +473,9 @@ pub fn signed_distance(soft: &[f32], w: usize, h: usize, cap: f32) -> Field {
         for x in 0..bw {
             let s = sv[x];
             let d = if s >= 0.5 {
-                -(dout[x] as f32 / 5.0 - 0.5)
+                -(steps[dout[x] as usize] - 0.5)
             } else {
-                din[x] as f32 / 5.0 - 0.5
+                steps[din[x] as usize] - 0.5
             };
             let d = if d.abs() <= 0.5 { 0.5 - s } else { d };
             out[x] = d.clamp(-cap, cap);

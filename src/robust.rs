@@ -68,17 +68,15 @@ impl Level {
         tau: f32,
     ) -> Self {
         let pivot = ((pivot.0 * factor) as f32, (pivot.1 * factor) as f32);
-        let all: Vec<[f32; 3]> = ref_sdf
-            .data
-            .iter()
-            .enumerate()
-            .filter(|(_, &d)| d.abs() <= band)
-            .map(|(i, &d)| {
-                let x = (i % ref_sdf.width) as f32 + 0.5 - pivot.0;
-                let y = (i / ref_sdf.width) as f32 + 0.5 - pivot.1;
-                [x, y, d]
-            })
-            .collect();
+        let mut all: Vec<[f32; 3]> = Vec::new();
+        for (y, row) in ref_sdf.data.chunks_exact(ref_sdf.width).enumerate() {
+            let fy = y as f32 + 0.5 - pivot.1;
+            for (x, &d) in row.iter().enumerate() {
+                if d.abs() <= band {
+                    all.push([x as f32 + 0.5 - pivot.0, fy, d]);
+                }
+            }
+        }
         // An even, deterministic subsample keeps the cost of one evaluation bounded.
         let stride = all.len().div_ceil(max_points.max(1)).max(1);
         let points = all.into_iter().step_by(stride).collect();
@@ -311,19 +309,15 @@ impl SoftLevel {
         let pivot = ((pivot.0 * factor) as f32, (pivot.1 * factor) as f32);
         let r = ref_soft.blurred(1);
         let test = test_soft.blurred(1);
-        let all: Vec<[f32; 3]> = r
-            .data
-            .iter()
-            .enumerate()
-            .filter(|(_, &v)| v > 0.01 && v < 0.99)
-            .map(|(i, &v)| {
-                [
-                    (i % r.width) as f32 + 0.5 - pivot.0,
-                    (i / r.width) as f32 + 0.5 - pivot.1,
-                    v,
-                ]
-            })
-            .collect();
+        let mut all: Vec<[f32; 3]> = Vec::new();
+        for (y, row) in r.data.chunks_exact(r.width).enumerate() {
+            let fy = y as f32 + 0.5 - pivot.1;
+            for (x, &v) in row.iter().enumerate() {
+                if v > 0.01 && v < 0.99 {
+                    all.push([x as f32 + 0.5 - pivot.0, fy, v]);
+                }
+            }
+        }
         let stride = all.len().div_ceil(SOFT_POINTS).max(1);
         let points = all.into_iter().step_by(stride).collect();
         SoftLevel {

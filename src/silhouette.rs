@@ -372,8 +372,14 @@ fn kept_components(mask: &[bool], w: usize, h: usize, share: f64) -> (Vec<bool>,
     let mut sizes = vec![0usize]; // sizes[label]
     let mut boxes: Vec<BBox> = vec![(0, 0, 0, 0)]; // boxes[label], in frame coordinates
     let mut next = 1u32;
-    for py in 1..=h {
-        for px in 1..=w {
+    for (y, row) in mask.chunks_exact(w).enumerate() {
+        let py = y + 1;
+        // Jump over background runs in the byte mask; only object pixels look at their label.
+        let mut x = 0;
+        while let Some(skip) = row[x..].iter().position(|&m| m) {
+            x += skip;
+            let px = x + 1;
+            x += 1;
             let start = py * pw + px;
             if label[start] != UNSEEN {
                 continue;

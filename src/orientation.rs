@@ -628,6 +628,9 @@ fn centroid_shift(r: &Silhouette, t: &Silhouette) -> (f64, f64) {
     )
 }
 
+/// Leaders that get the working-level polish, best two-way agreement first.
+const WORK_POLISHED: usize = 2;
+
 /// Polishes each leader on the signed distance at the working level, keeps the best, refines it on the soft
 /// masks at the refinement level. Returns the best candidate, the best non-equivalent rival's score, and the
 /// number of evaluations spent.
@@ -636,15 +639,21 @@ fn refine_leaders(
     leaders: &[Genes],
     symmetry: &Symmetry,
 ) -> (Candidate, f64, usize) {
-    // Every leader is polished at the GA level, then at the working level, and the winner is the one with the
-    // best two-way agreement, which a partly hidden or near-symmetric object needs to tell its ends apart.
+    // Every leader is polished at the GA level and ranked by its two-way agreement at the working level, which a
+    // partly hidden or near-symmetric object needs to tell its ends apart; the best WORK_POLISHED are polished at
+    // the working level too and ranked again.
     let mut polished: Vec<(Genes, f64)> = leaders
         .iter()
         .map(|g| {
-            let (g, forward) = problem.polish(&problem.polish_coarse(g).0);
-            (g, problem.two_way_score_with(&g, forward))
+            let g = problem.polish_coarse(g).0;
+            (g, problem.two_way_score(&g))
         })
         .collect();
+    polished.sort_by(|a, b| b.1.total_cmp(&a.1));
+    for p in polished.iter_mut().take(WORK_POLISHED) {
+        let (g, forward) = problem.polish(&p.0);
+        *p = (g, problem.two_way_score_with(&g, forward));
+    }
     polished.sort_by(|a, b| b.1.total_cmp(&a.1));
     let Some(&(g, s_g)) = polished.first() else {
         return (candidate(&problem.init, 0.0), 0.0, 0);
@@ -663,8 +672,9 @@ fn refine_leaders(
         .filter(|(o, _)| !symmetry.equivalent(o[0], g[0], 10.0))
         .map(|p| p.1)
         .fold(0.0, f64::max);
-    // Per leader: 4 + 1 linearisations at the GA level, 5 + 2 at the working level; then the soft refinement.
-    let evaluations = leaders.len() * (5 + 7) + 9;
+    // Per leader: 4 + 1 linearisations at the GA level and a two-way score; 5 + 2 at the working level for the
+    // best ones; then the soft refinement.
+    let evaluations = leaders.len() * (5 + 2) + leaders.len().min(WORK_POLISHED) * (5 + 2) + 9;
     (candidate(&g, score), second, evaluations)
 }
 

@@ -1,7 +1,6 @@
 //! Image input: decoding (PNG, JPEG, BMP), raw RGBA, size limits, and area-averaging resize to the working frame.
 
 use crate::error::{Error, Result};
-use std::io::Cursor;
 
 /// Default pixel limit: 40 megapixels. Anything larger is refused before a pixel buffer is allocated.
 pub const DEFAULT_MAX_PIXELS: u64 = 40_000_000;
@@ -92,61 +91,23 @@ pub fn decode(bytes: &[u8]) -> Result<RgbaImage> {
 
 /// Decodes PNG, JPEG or BMP bytes into RGBA, refusing images above `max_pixels` before decoding them.
 pub fn decode_with_limit(bytes: &[u8], max_pixels: u64) -> Result<RgbaImage> {
+    use crate::decoders::{self, Format};
     if bytes.is_empty() {
         return Err(Error::Decode("the file is empty".into()));
     }
-    let reader = || -> Result<image::ImageReader<Cursor<&[u8]>>> {
-        let r = image::ImageReader::new(Cursor::new(bytes))
-            .with_guessed_format()
-            .map_err(decode_error)?;
-        match r.format() {
-            Some(image::ImageFormat::Png | image::ImageFormat::Jpeg | image::ImageFormat::Bmp) => {
-                Ok(r)
-            }
-            Some(f) => Err(Error::Decode(format!(
-                "unsupported format {f:?} (PNG, JPEG or BMP expected)"
-            ))),
-            None => Err(Error::Decode(
-                "not a PNG, JPEG or BMP image (unrecognised signature)".into(),
-            )),
-        }
-    };
-    let format = reader()?.format();
-    // The header alone tells the size: refuse before the decoder allocates anything. PNG and BMP headers are read
-    // here first, because the decoders reserve row buffers while reading them (a 2^31-pixel-wide PNG would fail
-    // with an opaque "memory limit exceeded" rather than a clear "too large").
+    let format = decoders::sniff(bytes)?;
+    // The header alone tells the size: a too large or too small PNG or BMP is refused here, before any decoding.
+    // Each decoder checks again the size it parsed from its header (JPEG's is only there), before allocating pixels.
     if let Some((w, h)) = header_dimensions(bytes) {
         check_dimensions(w, h, max_pixels)?;
     }
-    let (w, h) = reader()?.into_dimensions().map_err(decode_error)?;
-    check_dimensions(w, h, max_pixels)?;
-    if format == Some(image::ImageFormat::Jpeg) && !jpeg_is_complete(bytes) {
-        // The JPEG decoder pads a truncated scan with gray and succeeds; a half-gray image is not what was sent.
-        return Err(Error::Decode(
-            "the JPEG is truncated (no end-of-image marker after the last scan)".into(),
-        ));
-    }
-    let mut r = reader()?;
-    let mut limits = image::Limits::default();
-    limits.max_image_width = Some(w);
-    limits.max_image_height = Some(h);
-    // Room for the decoded buffer at 16 bits per channel plus the RGBA8 copy.
-    limits.max_alloc = Some(max_pixels.saturating_mul(16).max(64 << 20));
-    r.limits(limits);
-    let img = r.decode().map_err(decode_error)?;
-    let rgba = img.into_rgba8();
-    let (w, h) = rgba.dimensions();
-    RgbaImage::from_rgba(w, h, rgba.into_raw())
-}
-
-/// A decoder's error as one line (some decoders end their messages with a newline; the CLI prints one line).
-fn decode_error(e: impl std::fmt::Display) -> Error {
-    Error::Decode(
-        e.to_string()
-            .split_whitespace()
-            .collect::<Vec<_>>()
-            .join(" "),
-    )
+    let (w, h, data) = match format {
+        Format::Png => decoders::png(bytes, max_pixels)?,
+        // Also refuses a truncated JPEG (see [`jpeg_is_complete`]).
+        Format::Jpeg => decoders::jpeg(bytes, max_pixels)?,
+        Format::Bmp => decoders::bmp(bytes, max_pixels)?,
+    };
+    RgbaImage::from_rgba(w, h, data)
 }
 
 /// Width and height declared by a PNG (IHDR) or BMP (BITMAPINFOHEADER or later) header, if the bytes start with one.
@@ -224,19 +185,8 @@ pub fn jpeg_is_complete(bytes: &[u8]) -> bool {
 
 /// Encodes an RGBA image as PNG bytes (for the CLI's outputs and the page's downloads).
 pub fn encode_png(img: &RgbaImage) -> Result<Vec<u8>> {
-    let mut out = Vec::new();
-    image::codecs::png::PngEncoder::new(&mut out)
-        .write_image(
-            img.data(),
-            img.width(),
-            img.height(),
-            image::ExtendedColorType::Rgba8,
-        )
-        .map_err(|e| Error::Decode(format!("cannot encode PNG: {e}")))?;
-    Ok(out)
+    crate::decoders::encode_png(img.width(), img.height(), img.data())
 }
-
-use image::ImageEncoder as _;
 
 /// Three gray images (R, G, B) as `f32` in 0..=255, the form the paper thresholds (§III.A).
 /// Transparent pixels are composited over a matte (see [`ColorPlanes::from_rgba`]), so a cut-out on a transparent

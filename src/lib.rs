@@ -8,6 +8,7 @@
 
 pub mod baselines;
 pub mod cases;
+mod decoders;
 pub mod error;
 pub mod field;
 pub mod geometry;

@@ -264,6 +264,12 @@ impl ColorPlanes {
         }
     }
 
+    /// Whether the planes already fit `max_side` (0: no limit), so that [`ColorPlanes::resized_to_fit`] would only
+    /// copy them.
+    pub fn fits_within(&self, max_side: usize) -> bool {
+        max_side == 0 || self.width.max(self.height) <= max_side
+    }
+
     /// Area-averaging downscale so that the longest side is at most `max_side` (never upscales).
     pub fn resized_to_fit(&self, max_side: usize) -> Self {
         let long = self.width.max(self.height);

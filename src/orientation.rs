@@ -177,7 +177,20 @@ pub fn segment(
     thresholds: Thresholds,
 ) -> Result<Silhouette> {
     let planes = ColorPlanes::from_rgba(image);
-    Silhouette::from_planes(&planes.resized_to_fit(working_size), thresholds)
+    at_working_size(&planes, working_size, thresholds)
+}
+
+/// Segments planes after shrinking them to `working_size` if they are larger (without a copy if they are not).
+fn at_working_size(
+    planes: &ColorPlanes,
+    working_size: usize,
+    thresholds: Thresholds,
+) -> Result<Silhouette> {
+    if planes.fits_within(working_size) {
+        Silhouette::from_planes(planes, thresholds)
+    } else {
+        Silhouette::from_planes(&planes.resized_to_fit(working_size), thresholds)
+    }
 }
 
 /// One individual in a report.
@@ -311,10 +324,8 @@ impl Evolution {
             rp = rp.resized_to_fit(side).padded_to_square();
             tp = tp.resized_to_fit(side).padded_to_square();
         }
-        let r =
-            Silhouette::from_planes(&rp.resized_to_fit(options.working_size), options.thresholds)?;
-        let t =
-            Silhouette::from_planes(&tp.resized_to_fit(options.working_size), options.thresholds)?;
+        let r = at_working_size(&rp, options.working_size, options.thresholds)?;
+        let t = at_working_size(&tp, options.working_size, options.thresholds)?;
         if (r.width(), r.height()) != (t.width(), t.height()) {
             // Different frames: bring the test to the reference's working frame so that pixels are comparable.
             let t =

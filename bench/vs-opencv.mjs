@@ -4,7 +4,8 @@
 //                                                   [--csv PATH] [--init-reps N] [--json OUT.json]
 // --every K: every K-th scored case of cases.csv (default 4: ~515 cases, every object and variant represented;
 //   the OpenCV.js exhaustive search costs ~70 ms per 100-px case and ~1 s per 400-px one). --every 1 = all.
-// --simd DIR: also time a second ga-orient package (e.g. a +simd128 build) on the same cases.
+// --simd DIR: also time a second ga-orient package on the same cases, labelled by --simd-label (default "simd128";
+//   bench.sh passes the scalar build, labelled "scalar").
 // Decoding is excluded on both sides: every image is decoded once (ga-orient's decodeImage) before the timing.
 //
 // What is compared, on the same RGBA pixels:
@@ -35,6 +36,7 @@ const EVERY = Math.max(1, Number(arg("every", 4)));
 const seed = Number(arg("seed", 0));
 const pkg = resolve(arg("pkg", join(repo, "pkg")));
 const simdPkg = arg("simd", null) && resolve(arg("simd"));
+const simdLabel = arg("simd-label", "simd128");
 const csvPath = resolve(arg("csv", join(repo, "../shared/data/cases/cases.csv")));
 const INIT_REPS = Number(arg("init-reps", 3));
 const jsonOut = arg("json", null);
@@ -205,8 +207,8 @@ const contenders = [
   ["OpenCV.js exhaustive IoU", cvExhaustive],
 ];
 if (oursSimd) {
-  contenders.push(["ga-orient robust (simd128)", oursEstimate(oursSimd, "robust")]);
-  contenders.push(["ga-orient exhaustive (simd128)", oursEstimate(oursSimd, "exhaustive")]);
+  contenders.push([`ga-orient robust (${simdLabel})`, oursEstimate(oursSimd, "robust")]);
+  contenders.push([`ga-orient exhaustive (${simdLabel})`, oursEstimate(oursSimd, "exhaustive")]);
 }
 const thresholders = [
   ["ga-orient threshold()", oursThreshold],

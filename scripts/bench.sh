@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Reproduces the figures in BENCHMARKS.md (issue 6): the native criterion benchmarks, wasm vs native, ga-orient
-# (wasm) vs OpenCV.js in Node, and the +simd128 build. Not part of scripts/test.sh. Takes ~10–20 min on 2 cores.
+# (wasm) vs OpenCV.js in Node, and the scalar (no simd128) build. Not part of scripts/test.sh. Takes ~10–20 min on 2 cores.
 #   bash scripts/bench.sh                 # everything
 #   EVERY=8 bash scripts/bench.sh         # a sparser case subset for the Node comparison (default every 4th case)
 #   SKIP_NATIVE=1 / SKIP_SIMD=1 / SKIP_WASM_SPEED=1 bash scripts/bench.sh
@@ -22,10 +22,11 @@ echo "== building wasm (default) → $out/pkg"
 OUT=$out/pkg CARGO_TARGET_DIR=target/bench-wasm bash scripts/build-wasm.sh
 simd_args=()
 if [ -z "${SKIP_SIMD:-}" ]; then
-  echo "== building wasm (+simd128) → $out/pkg-simd"
-  OUT=$out/pkg-simd CARGO_TARGET_DIR=target/bench-wasm-simd RUSTFLAGS="-C target-feature=+simd128" \
+  # The shipped build has simd128 (.cargo/config.toml); this is the scalar one, for comparison.
+  echo "== building wasm (scalar, -simd128) → $out/pkg-simd"
+  OUT=$out/pkg-simd CARGO_TARGET_DIR=target/bench-wasm-simd RUSTFLAGS="-C target-feature=-simd128" \
     bash scripts/build-wasm.sh
-  simd_args=(--simd "$out/pkg-simd")
+  simd_args=(--simd "$out/pkg-simd" --simd-label scalar)
 fi
 (cd bench && { [ -d node_modules/@techstark/opencv-js ] || npm ci --no-audit --no-fund; })
 

@@ -51,7 +51,7 @@ const COARSE_POINTS: usize = 128;
 /// Reference points of the working-level polish.
 const WORK_POINTS: usize = 500;
 /// Reference points of the soft-mask refinement.
-const SOFT_POINTS: usize = 700;
+const SOFT_POINTS: usize = 500;
 
 /// Cap of the signed distance fields (level pixels): beyond it every mismatch costs the same.
 const SDF_CAP: f32 = 8.0;
@@ -355,7 +355,9 @@ impl SoftLevel {
                     gx * f,
                     gy * f,
                 ];
-                acc.add(&j, r, w, 0.0625 * (1.0 + (r / 0.25).powi(2)).ln());
+                // The Cauchy loss only judges trial steps: single precision is enough, and much cheaper in wasm.
+                let loss = ((1.0 + (r / 0.25).powi(2)) as f32).ln() as f64;
+                acc.add(&j, r, w, 0.0625 * loss);
             }
             acc
         })

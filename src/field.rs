@@ -12,6 +12,25 @@ pub struct Field {
     pub data: Vec<f32>,
 }
 
+/// An inclusive pixel box (x0, y0, x1, y1).
+pub type PixelBox = (usize, usize, usize, usize);
+
+/// Bounding box of the samples of a row-major grid `w` wide for which `inside` holds; None when there are none.
+pub fn bounding_box<T: Copy>(data: &[T], w: usize, inside: impl Fn(T) -> bool) -> Option<PixelBox> {
+    let mut b: Option<PixelBox> = None;
+    for (y, row) in data.chunks_exact(w.max(1)).enumerate() {
+        let Some(first) = row.iter().position(|&v| inside(v)) else {
+            continue;
+        };
+        let last = row.iter().rposition(|&v| inside(v)).unwrap_or(first);
+        b = Some(match b {
+            None => (first, y, last, y),
+            Some((x0, y0, x1, _)) => (x0.min(first), y0, x1.max(last), y),
+        });
+    }
+    b
+}
+
 impl Field {
     /// Value at continuous position (x, y).
     #[inline(always)]
@@ -104,19 +123,7 @@ impl Field {
         // Each pass spreads a value by two samples, so only the box around the non-zero samples, grown by more than
         // that, can change; zeros beyond it stay exactly zero. Blur that box alone (where the box meets the frame,
         // the replication is the frame's own).
-        let nonzero = |v: &f32| v.to_bits() != 0;
-        let mut bbox: Option<(usize, usize, usize, usize)> = None;
-        for (y, row) in self.data.chunks_exact(self.width.max(1)).enumerate() {
-            let (Some(first), Some(last)) =
-                (row.iter().position(nonzero), row.iter().rposition(nonzero))
-            else {
-                continue;
-            };
-            bbox = Some(match bbox {
-                None => (first, y, last, y),
-                Some((x0, y0, x1, _)) => (x0.min(first), y0, x1.max(last), y),
-            });
-        }
+        let bbox = bounding_box(&self.data, self.width, |v: f32| v.to_bits() != 0);
         let Some((x0, y0, x1, y1)) = bbox else {
             return self.clone();
         };
@@ -433,19 +440,7 @@ fn chamfer_saturated(seed: impl Fn(usize) -> bool, w: usize, h: usize) -> Vec<u8
 pub fn signed_distance(soft: &[f32], w: usize, h: usize, cap: f32) -> Field {
     let cap = cap.min(MAX_SDF_CAP);
     // Only a box around the object can be closer than `cap` to it: transform that box; the rest is `cap`.
-    let mut bbox: Option<(usize, usize, usize, usize)> = None;
-    for (y, row) in soft.chunks_exact(w).enumerate() {
-        let (Some(first), Some(last)) = (
-            row.iter().position(|&s| s >= 0.5),
-            row.iter().rposition(|&s| s >= 0.5),
-        ) else {
-            continue;
-        };
-        bbox = Some(match bbox {
-            None => (first, y, last, y),
-            Some((x0, y0, x1, _)) => (x0.min(first), y0, x1.max(last), y),
-        });
-    }
+    let bbox = bounding_box(soft, w, |s: f32| s >= 0.5);
     let mut data = vec![cap; w * h];
     let Some((x0, y0, x1, y1)) = bbox else {
         return Field {

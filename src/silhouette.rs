@@ -285,22 +285,11 @@ fn empty_rgba() -> RgbaImage {
 pub const FRAGMENT_SHARE: f64 = 0.12;
 
 /// An inclusive pixel box (x0, y0, x1, y1).
-type BBox = (usize, usize, usize, usize);
+type BBox = crate::field::PixelBox;
 
 /// Bounding box of the true pixels of a row-major mask; None when there are none.
 fn bounding_box(mask: &[bool], w: usize) -> Option<BBox> {
-    let mut b: Option<BBox> = None;
-    for (y, row) in mask.chunks_exact(w).enumerate() {
-        let Some(first) = row.iter().position(|&m| m) else {
-            continue;
-        };
-        let last = row.iter().rposition(|&m| m).unwrap_or(first);
-        b = Some(match b {
-            None => (first, y, last, y),
-            Some((x0, y0, x1, _)) => (x0.min(first), y0, x1.max(last), y),
-        });
-    }
-    b
+    crate::field::bounding_box(mask, w, |m| m)
 }
 
 /// The box grown by one pixel on every side, clipped to the frame.

@@ -642,8 +642,8 @@ fn centroid_shift(r: &Silhouette, t: &Silhouette) -> (f64, f64) {
 /// Leaders that get the working-level polish, best two-way agreement first.
 const WORK_POLISHED: usize = 2;
 
-/// Polishes each leader on the signed distance at the working level, keeps the best, refines it on the soft
-/// masks at the refinement level. Returns the best candidate, the best non-equivalent rival's score, and the
+/// Polishes each leader on the signed distance (at the GA level, then the best [`WORK_POLISHED`] at the working
+/// level), keeps the best by two-way agreement, refines it on the soft masks at the refinement level. Returns the best candidate, the best non-equivalent rival's score, and the
 /// number of evaluations spent.
 fn refine_leaders(
     problem: &Problem,

@@ -31,11 +31,27 @@ pub fn bounding_box<T: Copy>(data: &[T], w: usize, inside: impl Fn(T) -> bool) -
     b
 }
 
+/// The box grown by `m` pixels on every side, clipped to a `w` × `h` frame.
+pub fn grown((x0, y0, x1, y1): PixelBox, m: usize, w: usize, h: usize) -> PixelBox {
+    (
+        x0.saturating_sub(m),
+        y0.saturating_sub(m),
+        (x1 + m).min(w - 1),
+        (y1 + m).min(h - 1),
+    )
+}
+
 impl Field {
     /// Value at continuous position (x, y).
     #[inline(always)]
     pub fn sample(&self, x: f32, y: f32) -> f32 {
         let (idx, ax, ay) = self.cell(x, y);
+        self.bilinear(idx, ax, ay)
+    }
+
+    /// The bilinear interpolant in the cell whose top-left sample is `idx`, at fractions (ax, ay).
+    #[inline(always)]
+    fn bilinear(&self, idx: usize, ax: f32, ay: f32) -> f32 {
         let w = self.width;
         let d = &self.data;
         let (v00, v10, v01, v11) = (d[idx], d[idx + 1], d[idx + w], d[idx + w + 1]);
@@ -48,15 +64,7 @@ impl Field {
     #[inline(always)]
     pub fn sample4(&self, x: &[f32; 4], y: &[f32; 4]) -> [f32; 4] {
         let (idx, ax, ay) = self.cells4(x, y);
-        let w = self.width;
-        let d = &self.data;
-        std::array::from_fn(|k| {
-            let i = idx[k];
-            let (v00, v10, v01, v11) = (d[i], d[i + 1], d[i + w], d[i + w + 1]);
-            let top = v00 + ax[k] * (v10 - v00);
-            let bot = v01 + ax[k] * (v11 - v01);
-            top + ay[k] * (bot - top)
-        })
+        std::array::from_fn(|k| self.bilinear(idx[k], ax[k], ay[k]))
     }
 
     /// [`Field::cell`] for four positions.
@@ -124,12 +132,10 @@ impl Field {
         // that, can change; zeros beyond it stay exactly zero. Blur that box alone (where the box meets the frame,
         // the replication is the frame's own).
         let bbox = bounding_box(&self.data, self.width, |v: f32| v.to_bits() != 0);
-        let Some((x0, y0, x1, y1)) = bbox else {
+        let Some(bbox) = bbox else {
             return self.clone();
         };
-        let m = 2 * passes + 2;
-        let (bx0, by0) = (x0.saturating_sub(m), y0.saturating_sub(m));
-        let (bx1, by1) = ((x1 + m).min(self.width - 1), (y1 + m).min(self.height - 1));
+        let (bx0, by0, bx1, by1) = grown(bbox, 2 * passes + 2, self.width, self.height);
         if (bx0, by0, bx1, by1) == (0, 0, self.width - 1, self.height - 1) {
             return self.blurred_whole(passes);
         }
@@ -442,16 +448,14 @@ pub fn signed_distance(soft: &[f32], w: usize, h: usize, cap: f32) -> Field {
     // Only a box around the object can be closer than `cap` to it: transform that box; the rest is `cap`.
     let bbox = bounding_box(soft, w, |s: f32| s >= 0.5);
     let mut data = vec![cap; w * h];
-    let Some((x0, y0, x1, y1)) = bbox else {
+    let Some(bbox) = bbox else {
         return Field {
             width: w,
             height: h,
             data,
         };
     };
-    let m = cap.ceil() as usize + 2;
-    let (bx0, by0) = (x0.saturating_sub(m), y0.saturating_sub(m));
-    let (bx1, by1) = ((x1 + m).min(w - 1), (y1 + m).min(h - 1));
+    let (bx0, by0, bx1, by1) = grown(bbox, cap.ceil() as usize + 2, w, h);
     let (bw, bh) = (bx1 - bx0 + 1, by1 - by0 + 1);
     let mut inside = Vec::with_capacity(bw * bh);
     for y in by0..=by1 {

@@ -170,20 +170,26 @@ impl Level {
                 } else {
                     0.0
                 };
-                let (gx, gy) = (gx as f64, gy as f64);
-                let (qx, qy) = (qx as f64, qy as f64);
-                // d q / d θ(rad) = (qy, −qx); d q / d ln s = q; d / d shift = f.
-                let j = [
-                    (gx * qy - gy * qx).to_radians_inv(),
-                    gx * qx + gy * qy,
-                    gx * f,
-                    gy * f,
-                ];
+                let j = pose_jacobian((gx, gy), (qx as f64, qy as f64), f);
                 acc.add(&j, r, w, (r * r).min(c * c));
             }
             acc
         })
     }
+}
+
+/// Jacobian of a residual in the test field with gradient `g` at the transformed offset `q` (working-frame offset
+/// rotated and scaled) with respect to the genes: angle in degrees, ln scale, shift × `factor` (level pixels).
+#[inline(always)]
+fn pose_jacobian((gx, gy): (f32, f32), (qx, qy): (f64, f64), factor: f64) -> [f64; 4] {
+    let (gx, gy) = (gx as f64, gy as f64);
+    // d q / d θ(rad) = (qy, −qx); d q / d ln s = q; d / d shift = factor.
+    [
+        (gx * qy - gy * qx).to_radians_inv(),
+        gx * qx + gy * qy,
+        gx * factor,
+        gy * factor,
+    ]
 }
 
 /// Degrees ↔ radians helper for Jacobian columns (the angle gene is in degrees).
@@ -347,16 +353,11 @@ impl SoftLevel {
                 let (val, gx, gy) = test.sample_grad((tx + qx) as f32, (ty + qy) as f32);
                 let r = (val - p[2]) as f64;
                 // Cauchy weights: a hidden (occluded) part disagrees by ~0.5 and is down-weighted.
-                let w = 1.0 / (1.0 + (r / 0.25).powi(2));
-                let (gx, gy) = (gx as f64, gy as f64);
-                let j = [
-                    (gx * qy - gy * qx).to_radians_inv(),
-                    gx * qx + gy * qy,
-                    gx * f,
-                    gy * f,
-                ];
+                let spread = 1.0 + (r / 0.25).powi(2);
+                let w = 1.0 / spread;
+                let j = pose_jacobian((gx, gy), (qx, qy), f);
                 // The Cauchy loss only judges trial steps: single precision is enough, and much cheaper in wasm.
-                let loss = ((1.0 + (r / 0.25).powi(2)) as f32).ln() as f64;
+                let loss = (spread as f32).ln() as f64;
                 acc.add(&j, r, w, 0.0625 * loss);
             }
             acc

@@ -51,9 +51,9 @@ impl Silhouette {
             Some(g) => fill_holes_in(&kept, w, g),
             None => kept,
         };
-        let mut s = Self::build_in(w, h, mask, Some(levels), bbox)?;
+        let mut s = Self::build(w, h, mask, Some(levels), bbox)?;
         let Some(grown) = grown else {
-            return Ok(s); // unreachable: `build_in` refuses an empty mask
+            return Ok(s); // unreachable: `build` refuses an empty mask
         };
         // Anti-aliased edge: in the one-pixel band either side of the boundary, the strongest channel vote.
         for_each_band_pixel(&s.mask, w, h, grown, |i| {
@@ -76,25 +76,12 @@ impl Silhouette {
                 mask.len()
             )));
         }
-        Self::build(width, height, mask, None)
+        let bbox = bounding_box(&mask, width);
+        Self::build(width, height, mask, None, bbox)
     }
 
+    /// A silhouette from a mask whose object pixels all lie in `bbox` (None: there are none).
     fn build(
-        width: usize,
-        height: usize,
-        mask: Vec<bool>,
-        levels: Option<[ChannelLevel; 3]>,
-    ) -> Result<Self> {
-        let bbox = if mask.len() == width * height && width > 0 {
-            bounding_box(&mask, width)
-        } else {
-            None
-        };
-        Self::build_in(width, height, mask, levels, bbox)
-    }
-
-    /// [`Silhouette::build`] for a mask whose object pixels all lie in `bbox` (None: there are none).
-    fn build_in(
         width: usize,
         height: usize,
         mask: Vec<bool>,
@@ -293,13 +280,8 @@ fn bounding_box(mask: &[bool], w: usize) -> Option<BBox> {
 }
 
 /// The box grown by one pixel on every side, clipped to the frame.
-fn grow((x0, y0, x1, y1): BBox, w: usize, h: usize) -> BBox {
-    (
-        x0.saturating_sub(1),
-        y0.saturating_sub(1),
-        (x1 + 1).min(w - 1),
-        (y1 + 1).min(h - 1),
-    )
+fn grow(b: BBox, w: usize, h: usize) -> BBox {
+    crate::field::grown(b, 1, w, h)
 }
 
 /// Calls `f` with every pixel that has a 4-neighbour on the other side of the mask boundary (both sides of it).

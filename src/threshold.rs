@@ -91,7 +91,10 @@ fn bin(v: f32) -> usize {
 
 /// 256-bin histogram of a plane whose values are in 0..=255.
 pub fn histogram(plane: &[f32]) -> [u64; 256] {
-    let [h, _, _] = histograms([plane, plane, plane]);
+    let mut h = [0u64; 256];
+    for &v in plane {
+        h[bin(v)] += 1;
+    }
     h
 }
 

@@ -16,7 +16,7 @@ mod native {
     use ga_orient::orientation::segment;
     use ga_orient::robust::Problem;
     use ga_orient::silhouette::Silhouette;
-    use ga_orient::threshold::channel_levels;
+    use ga_orient::threshold::{binarize, channel_levels};
     use ga_orient::{decode, estimate, Mode, Options, RgbaImage, Thresholds};
     use std::hint::black_box;
     use std::path::{Path, PathBuf};
@@ -97,6 +97,10 @@ mod native {
             // RGBA → planes → three Otsu levels → clean-up, at full size (what `threshold()` does with workingSize 0).
             g.bench_with_input(BenchmarkId::new("segment", &label), img, |b, img| {
                 b.iter(|| segment(black_box(img), 0, Thresholds::Otsu).map(|s| s.area()))
+            });
+            // The paper's thresholding step alone, from the RGBA bytes (what `binarize()` does): levels + binary image.
+            g.bench_with_input(BenchmarkId::new("binarize", &label), img, |b, img| {
+                b.iter(|| binarize(black_box(img), Thresholds::Otsu).map(|b| b.mask.len()))
             });
             // The three per-channel Otsu levels only (histograms + Otsu).
             g.bench_with_input(

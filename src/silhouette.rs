@@ -4,7 +4,7 @@
 
 use crate::error::{Error, Result};
 use crate::imageio::{ColorPlanes, RgbaImage};
-use crate::threshold::{channel_levels, ChannelLevel, Thresholds};
+use crate::threshold::{channel_levels, object_side, ChannelLevel, Thresholds};
 
 /// Smallest object we accept, in pixels of the working frame.
 pub const MIN_OBJECT_PIXELS: usize = 12;
@@ -33,17 +33,7 @@ impl Silhouette {
             .filter(|(l, _)| l.used)
             .map(|(l, p)| (l, p.as_slice()))
             .collect();
-        // "Any channel puts it on the object side": a pixel is object when some used channel's objectness is
-        // positive, which is a plain comparison with the level (the contrast only scales it).
-        let mut raw = vec![false; w * h];
-        for &(l, plane) in &used {
-            let t = l.level as f32 + 0.5;
-            if l.object_above {
-                raw.iter_mut().zip(plane).for_each(|(r, &v)| *r |= v > t);
-            } else {
-                raw.iter_mut().zip(plane).for_each(|(r, &v)| *r |= v < t);
-            }
-        }
+        let raw = object_side(planes, &levels);
         // Every stage after labelling works inside the object's box, grown by one pixel.
         let (kept, bbox) = kept_components(&raw, w, h, FRAGMENT_SHARE);
         let grown = bbox.map(|b| grow(b, w, h));

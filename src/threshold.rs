@@ -3,7 +3,7 @@
 //! Polarity (object darker or brighter than the background) is read off the image border.
 
 use crate::error::{Error, Result};
-use crate::imageio::ColorPlanes;
+use crate::imageio::{ColorPlanes, RgbaImage};
 
 /// How the three gray-level thresholds are chosen.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
@@ -43,28 +43,34 @@ impl ChannelLevel {
 
 /// Otsu's threshold of a 256-bin histogram: returns (level, separability) where class 0 is `bin <= level`.
 pub fn otsu_level(hist: &[u64; 256]) -> (u8, f32) {
-    let total: u64 = hist.iter().sum();
-    if total == 0 {
+    otsu_level_f64(&hist.map(|h| h as f64))
+}
+
+/// [`otsu_level`] on counts already converted to `f64` (exact below 2^53): in wasm a `u64` → `f64` conversion is
+/// a branchy sequence, so each count is converted once, not in every pass.
+fn otsu_level_f64(hist: &[f64; 256]) -> (u8, f32) {
+    let total: f64 = hist.iter().sum();
+    if total == 0.0 {
         return (127, 0.0);
     }
-    let sum: f64 = hist
-        .iter()
-        .enumerate()
-        .map(|(i, &h)| i as f64 * h as f64)
-        .sum();
-    let mean = sum / total as f64;
+    let sum: f64 = hist.iter().enumerate().map(|(i, &h)| i as f64 * h).sum();
+    let mean = sum / total;
     let var_t: f64 = hist
         .iter()
         .enumerate()
-        .map(|(i, &h)| (i as f64 - mean).powi(2) * h as f64)
+        .map(|(i, &h)| (i as f64 - mean).powi(2) * h)
         .sum::<f64>()
-        / total as f64;
+        / total;
     let (mut w0, mut s0) = (0f64, 0f64);
     let (mut best, mut best_k) = (-1f64, 127usize);
     for (k, &h) in hist.iter().enumerate().take(255) {
-        w0 += h as f64;
-        s0 += k as f64 * h as f64;
-        let w1 = total as f64 - w0;
+        if h == 0.0 {
+            // Same classes as at k − 1, so the same between-class variance, which cannot beat `best` (≥ it).
+            continue;
+        }
+        w0 += h;
+        s0 += k as f64 * h;
+        let w1 = total - w0;
         if w0 == 0.0 || w1 == 0.0 {
             continue;
         }
@@ -76,7 +82,7 @@ pub fn otsu_level(hist: &[u64; 256]) -> (u8, f32) {
         }
     }
     let sep = if var_t > 0.0 {
-        (best / (total as f64 * total as f64) / var_t) as f32
+        (best / (total * total) / var_t) as f32
     } else {
         0.0
     };
@@ -144,7 +150,31 @@ pub const SEPARABILITY_SHARE: f32 = 0.85;
 /// Chooses each channel's level and polarity. Errors when no channel separates anything from the border.
 pub fn channel_levels(planes: &ColorPlanes, mode: Thresholds) -> Result<[ChannelLevel; 3]> {
     let (w, h) = (planes.width, planes.height);
+    let hists =
+        histograms(planes.channels.each_ref().map(|p| p.as_slice())).map(|h| h.map(|n| n as f64));
+    levels_from(&hists, mode, w, h, |levels| {
+        [0, 1, 2].map(|c| {
+            let (plane, t) = (&planes.channels[c], levels[c] as f32 + 0.5);
+            border_indices(w, h).filter(|&i| plane[i] > t).count()
+        })
+    })
+}
+
+/// The levels from the three histograms (counts as `f64`, exact below 2^53); `border_above(levels)` counts, per channel, the border pixels above its
+/// level (the polarity test), so that planes and raw RGBA bytes share one decision.
+fn levels_from(
+    hists: &[[f64; 256]; 3],
+    mode: Thresholds,
+    w: usize,
+    h: usize,
+    border_above: impl FnOnce([u8; 3]) -> [usize; 3],
+) -> Result<[ChannelLevel; 3]> {
     let n_border = 2 * w + 2 * h - 4;
+    let chosen = [0, 1, 2].map(|c| match mode {
+        Thresholds::Otsu => otsu_level_f64(&hists[c]),
+        Thresholds::Fixed(l) => (l[c], 1.0),
+    });
+    let above = border_above(chosen.map(|(level, _)| level));
     let mut out = [ChannelLevel {
         level: 0,
         object_above: false,
@@ -152,15 +182,11 @@ pub fn channel_levels(planes: &ColorPlanes, mode: Thresholds) -> Result<[Channel
         contrast: 0.0,
         separability: 0.0,
     }; 3];
-    let hists = histograms(planes.channels.each_ref().map(|p| p.as_slice()));
-    for (c, (plane, hist)) in planes.channels.iter().zip(&hists).enumerate() {
-        let (level, sep) = match mode {
-            Thresholds::Otsu => otsu_level(hist),
-            Thresholds::Fixed(l) => (l[c], 1.0),
-        };
+    for (c, hist) in hists.iter().enumerate() {
+        let (level, sep) = chosen[c];
         let t = level as f32 + 0.5;
         // Polarity: the background is whatever side most of the border is on.
-        let above = border_indices(w, h).filter(|&i| plane[i] > t).count();
+        let above = above[c];
         let border_above = above * 2 > n_border;
         let object_above = !border_above;
         let border_on_bg = if border_above {
@@ -170,22 +196,22 @@ pub fn channel_levels(planes: &ColorPlanes, mode: Thresholds) -> Result<[Channel
         } as f32
             / n_border as f32;
         // Class means of object and background sides.
-        let (mut so, mut no, mut sb, mut nb) = (0f64, 0u64, 0f64, 0u64);
+        let (mut so, mut no, mut sb, mut nb) = (0f64, 0f64, 0f64, 0f64);
         for (k, &cnt) in hist.iter().enumerate() {
             if ((k as f32) > t) == object_above {
-                so += k as f64 * cnt as f64;
+                so += k as f64 * cnt;
                 no += cnt;
             } else {
-                sb += k as f64 * cnt as f64;
+                sb += k as f64 * cnt;
                 nb += cnt;
             }
         }
-        let contrast = if no > 0 && nb > 0 {
-            ((so / no as f64) - (sb / nb as f64)).abs() as f32
+        let contrast = if no > 0.0 && nb > 0.0 {
+            ((so / no) - (sb / nb)).abs() as f32
         } else {
             0.0
         };
-        let used = no > 0 && border_on_bg >= 0.8 && contrast >= 12.0;
+        let used = no > 0.0 && border_on_bg >= 0.8 && contrast >= 12.0;
         out[c] = ChannelLevel {
             level,
             object_above,
@@ -213,10 +239,143 @@ pub fn channel_levels(planes: &ColorPlanes, mode: Thresholds) -> Result<[Channel
     Ok(out)
 }
 
+/// The paper's binary image (§III.A): "any used channel puts the pixel on the object side", before any clean-up.
+/// `true` = object, row-major.
+pub fn object_side(planes: &ColorPlanes, levels: &[ChannelLevel; 3]) -> Vec<bool> {
+    let mut raw = vec![false; planes.width * planes.height];
+    for (l, plane) in levels.iter().zip(&planes.channels).filter(|(l, _)| l.used) {
+        // Objectness > 0 is a plain comparison with the level (the contrast only scales it).
+        let t = l.level as f32 + 0.5;
+        if l.object_above {
+            raw.iter_mut().zip(plane).for_each(|(r, &v)| *r |= v > t);
+        } else {
+            raw.iter_mut().zip(plane).for_each(|(r, &v)| *r |= v < t);
+        }
+    }
+    raw
+}
+
+/// The paper's thresholding step on its own (§III.A): three gray-level thresholds and the binary image they make,
+/// at full size, with no clean-up — what OpenCV's `threshold(…, THRESH_OTSU)` is to its grey image.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Binarization {
+    /// Width in pixels (the image's).
+    pub width: usize,
+    /// Height in pixels.
+    pub height: usize,
+    /// The decision for R, G and B.
+    pub levels: [ChannelLevel; 3],
+    /// 1 where some used channel puts the pixel on the object side, 0 elsewhere; row-major.
+    pub mask: Vec<u8>,
+}
+
+/// Thresholds each channel of `image` (paper §III.A) into one binary image. Opaque images are read straight from
+/// their RGBA bytes (a byte `v` is above `level` exactly when the plane value `v` is above `level + 0.5`); images
+/// with transparency go through the same matte as [`ColorPlanes::from_rgba`]. Both give the levels of
+/// [`channel_levels`] and the raw mask the clean-up of [`crate::Silhouette::from_planes`] starts from.
+pub fn binarize(image: &RgbaImage, mode: Thresholds) -> Result<Binarization> {
+    let (w, h) = (image.width() as usize, image.height() as usize);
+    let data = image.data();
+    if !opaque(data) {
+        let planes = ColorPlanes::from_rgba(image);
+        let levels = channel_levels(&planes, mode)?;
+        let mask = object_side(&planes, &levels)
+            .into_iter()
+            .map(u8::from)
+            .collect();
+        return Ok(Binarization {
+            width: w,
+            height: h,
+            levels,
+            mask,
+        });
+    }
+    let hists = rgba_histograms(data);
+    let levels = levels_from(&hists, mode, w, h, |levels| {
+        // The same border pixels as `border_indices`: top and bottom rows, then both ends of the rows between.
+        let row = 4 * w;
+        let mut above = [0usize; 3];
+        let mut count = |px: &[u8]| {
+            for (n, (&v, &l)) in above.iter_mut().zip(px.iter().zip(&levels)) {
+                *n += usize::from(v > l);
+            }
+        };
+        let (top, bottom) = (&data[..row], &data[(h - 1) * row..]);
+        top.chunks_exact(4)
+            .chain(bottom.chunks_exact(4))
+            .for_each(&mut count);
+        for r in data[row..(h - 1) * row].chunks_exact(row) {
+            count(&r[..4]);
+            count(&r[row - 4..]);
+        }
+        above
+    })?;
+    // A byte is on the object side when it is above the level (object above) or at most the level (object
+    // below); flipping the byte (255 − v) turns the second test into the first with level 254 − level, and level
+    // 255 switches an unused channel off. So each channel is one xor and one comparison, which vectorise.
+    let (mut flip, mut over) = ([0u8; 3], [255u8; 3]);
+    for (c, l) in levels.iter().enumerate().filter(|(_, l)| l.used) {
+        (flip[c], over[c]) = if l.object_above {
+            (0, l.level)
+        } else {
+            // Level 255 never has the object below (no border pixel can be above it), so 254 − level ≥ 0.
+            (255, 254 - l.level.min(254))
+        };
+    }
+    let mask = data
+        .chunks_exact(4)
+        .map(|px| {
+            let side = |c: usize| (px[c] ^ flip[c]) > over[c];
+            u8::from(side(0) | side(1) | side(2))
+        })
+        .collect();
+    Ok(Binarization {
+        width: w,
+        height: h,
+        levels,
+        mask,
+    })
+}
+
+/// Whether every alpha byte is 255: an AND over the pixels as 32-bit words (alpha is the top byte), which
+/// vectorises, unlike a per-pixel test that stops early.
+fn opaque(data: &[u8]) -> bool {
+    let all = data.chunks_exact(4).fold(!0u32, |a, px| {
+        a & u32::from_le_bytes([px[0], px[1], px[2], px[3]])
+    });
+    all >> 24 == 255
+}
+
+/// The R, G and B histograms of RGBA bytes in one pass. Four sub-histograms per channel (pixels 4k, 4k+1, …),
+/// because a flat background hits one bin and a single counter would serialise every increment on the previous one.
+fn rgba_histograms(data: &[u8]) -> [[f64; 256]; 3] {
+    let mut sub = [[[0u32; 256]; 4]; 3];
+    let mut quads = data.chunks_exact(16);
+    for q in &mut quads {
+        for k in 0..4 {
+            sub[0][k][q[4 * k] as usize] += 1;
+            sub[1][k][q[4 * k + 1] as usize] += 1;
+            sub[2][k][q[4 * k + 2] as usize] += 1;
+        }
+    }
+    for px in quads.remainder().chunks_exact(4) {
+        sub[0][0][px[0] as usize] += 1;
+        sub[1][0][px[1] as usize] += 1;
+        sub[2][0][px[2] as usize] += 1;
+    }
+    // Summed in f64 (exact): four u32 counts may exceed u32, and u64 → f64 is slow in wasm.
+    let mut h = [[0f64; 256]; 3];
+    for (hc, sc) in h.iter_mut().zip(&sub) {
+        for (i, o) in hc.iter_mut().enumerate() {
+            *o = sc.iter().map(|t| f64::from(t[i])).sum();
+        }
+    }
+    h
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::imageio::RgbaImage;
 
     fn planes(w: usize, h: usize, f: impl Fn(usize, usize) -> [u8; 3]) -> ColorPlanes {
         let data = (0..w * h)
@@ -287,5 +446,55 @@ mod tests {
             channel_levels(&p, Thresholds::Otsu),
             Err(Error::NoObject(_))
         ));
+    }
+
+    #[test]
+    fn rgba_histograms_count_every_pixel_and_opacity_sees_any_alpha() {
+        // 7 pixels: an odd count exercises the remainder.
+        let mut data: Vec<u8> = (0..7u8).flat_map(|i| [i, 2 * i, 3 * i, 255]).collect();
+        let h = rgba_histograms(&data);
+        assert!(opaque(&data));
+        for (c, hc) in h.iter().enumerate() {
+            assert_eq!(hc.iter().sum::<f64>(), 7.0);
+            assert!((0..7).all(|i| hc[(c + 1) * i] == 1.0), "channel {c}");
+        }
+        data[4 * 6 + 3] = 254;
+        assert!(!opaque(&data), "the last pixel's alpha counts");
+        data[4 * 6 + 3] = 255;
+        data[4 * 3 + 3] = 0;
+        assert!(!opaque(&data));
+    }
+
+    #[test]
+    fn binarize_matches_the_planes_path_with_and_without_transparency() {
+        // A dark disc on a bright, slightly graded background.
+        let make = |alpha: fn(usize, usize) -> u8| {
+            let (w, h) = (31usize, 23usize);
+            let data = (0..w * h)
+                .flat_map(|i| {
+                    let (x, y) = (i % w, i / w);
+                    let inside = (x as i32 - 15).pow(2) + (y as i32 - 11).pow(2) < 49;
+                    let v = if inside {
+                        40 + (x % 5) as u8
+                    } else {
+                        200 + (y % 7) as u8
+                    };
+                    [v, v / 2 + 60, 255 - v, alpha(x, y)]
+                })
+                .collect();
+            RgbaImage::from_rgba(w as u32, h as u32, data).unwrap()
+        };
+        for img in [make(|_, _| 255), make(|x, _| if x < 3 { 0 } else { 255 })] {
+            let planes = ColorPlanes::from_rgba(&img);
+            let levels = channel_levels(&planes, Thresholds::Otsu).unwrap();
+            let b = binarize(&img, Thresholds::Otsu).unwrap();
+            assert_eq!(b.levels, levels);
+            let raw: Vec<u8> = object_side(&planes, &levels)
+                .into_iter()
+                .map(u8::from)
+                .collect();
+            assert_eq!(b.mask, raw);
+            assert!((1..200).contains(&b.mask.iter().filter(|&&m| m == 1).count()));
+        }
     }
 }

@@ -72,6 +72,20 @@ export interface ThresholdResult {
   edges: Uint8ClampedArray;
 }
 
+/** What `binarize()` returns: the paper's thresholding step alone (§III.A), at full size, before any clean-up. */
+export interface BinarizeResult {
+  width: number;
+  height: number;
+  /** The gray level chosen for R, G and B: a value above it is on the upper side. */
+  levels: [number, number, number];
+  /** Per channel: whether the object is the upper (brighter) side. */
+  objectAbove: [boolean, boolean, boolean];
+  /** Per channel: whether it separates object from background well enough to vote. */
+  used: [boolean, boolean, boolean];
+  /** 1 where some used channel puts the pixel on the object side, 0 elsewhere, row-major. */
+  mask: Uint8Array;
+}
+
 /** One generation of the search. */
 export interface GenerationReport {
   /** 1 for the initial population. */
@@ -126,13 +140,14 @@ fn js_err(e: Error) -> JsError {
 
 /// Sets `key` on a fresh object. Setting a data property on a plain `Object` cannot fail, but a failure is still
 /// reported rather than ignored.
-fn set(obj: &Object, key: &str, value: impl Into<JsValue>) -> Result<(), JsError> {
+fn set(obj: &Object, key: &'static str, value: impl Into<JsValue>) -> Result<(), JsError> {
     Reflect::set(obj, &JsValue::from_str(key), &value.into())
         .map(|_| ())
         .map_err(|_| JsError::new(&format!("cannot set `{key}` on the result object")))
 }
 
-fn get(obj: &JsValue, key: &str) -> Result<JsValue, JsError> {
+/// Reads `key`: one of ours (option keys are matched against the allowed list first).
+fn get(obj: &JsValue, key: &'static str) -> Result<JsValue, JsError> {
     Reflect::get(obj, &JsValue::from_str(key))
         .map_err(|_| JsError::new(&format!("cannot read `{key}`")))
 }
@@ -150,7 +165,7 @@ fn type_name(v: &JsValue) -> String {
 }
 
 /// A JS number that must be a finite integer in `lo..=hi`.
-fn integer(v: &JsValue, what: &str, lo: f64, hi: f64) -> Result<f64, JsError> {
+fn integer(v: &JsValue, what: impl std::fmt::Display, lo: f64, hi: f64) -> Result<f64, JsError> {
     let Some(x) = v.as_f64() else {
         return Err(JsError::new(&format!(
             "{what} must be a number, got {}",
@@ -167,7 +182,7 @@ fn integer(v: &JsValue, what: &str, lo: f64, hi: f64) -> Result<f64, JsError> {
 
 /// An option that must be a non-negative integer; the message has the core's shape "invalid option `field`: …".
 fn option_integer(v: &JsValue, field: &str, hi: f64) -> Result<f64, JsError> {
-    integer(v, &format!("invalid option `{field}`:"), 0.0, hi)
+    integer(v, format_args!("invalid option `{field}`:"), 0.0, hi)
 }
 
 /// Reads `{ width, height, data }` (an `ImageData` or a plain object) into an [`RgbaImage`], copying the pixels.
@@ -180,13 +195,13 @@ fn image_from_js(v: &JsValue, name: &str) -> Result<RgbaImage, JsError> {
     }
     let width = integer(
         &get(v, "width")?,
-        &format!("{name}.width"),
+        format_args!("{name}.width"),
         1.0,
         u32::MAX as f64,
     )? as u32;
     let height = integer(
         &get(v, "height")?,
-        &format!("{name}.height"),
+        format_args!("{name}.height"),
         1.0,
         u32::MAX as f64,
     )? as u32;
@@ -253,9 +268,10 @@ const ESTIMATE_KEYS: [&str; 9] = [
     "maxPixels",
 ];
 const THRESHOLD_KEYS: [&str; 2] = ["workingSize", "thresholds"];
+const BINARIZE_KEYS: [&str; 1] = ["thresholds"];
 
 /// Reads an options object (or `undefined` / `null` for the defaults); keys outside `allowed` are an error.
-fn options_from_js(v: Option<&JsValue>, allowed: &[&str]) -> Result<Options, JsError> {
+fn options_from_js(v: Option<&JsValue>, allowed: &[&'static str]) -> Result<Options, JsError> {
     let mut o = Options::default();
     let Some(v) = v.filter(|v| !v.is_undefined() && !v.is_null()) else {
         return Ok(o);
@@ -268,17 +284,16 @@ fn options_from_js(v: Option<&JsValue>, allowed: &[&str]) -> Result<Options, JsE
     }
     for key in Object::keys(v.unchecked_ref::<Object>()).iter() {
         let key = key.as_string().unwrap_or_default();
-        if !allowed.contains(&key.as_str()) {
+        let Some(&field) = allowed.iter().find(|&&k| k == key) else {
             return Err(JsError::new(&format!(
                 "unknown option `{key}` (expected one of: {})",
                 allowed.join(", ")
             )));
-        }
-        let value = get(v, &key)?;
+        };
+        let value = get(v, field)?;
         if value.is_undefined() {
             continue; // `{ seed: undefined }` means the default, as with JS default parameters
         }
-        let field = key.as_str();
         let usize_max = (1u64 << 53) as f64;
         match field {
             "mode" => {
@@ -405,6 +420,31 @@ pub fn threshold(
         "edges",
         Uint8ClampedArray::from(s.edge_map().to_rgba().data()),
     )?;
+    Ok(o.into())
+}
+
+/// The paper's thresholding step alone (§III.A): three per-channel gray levels and the binary image they make, at
+/// the image's full size, with no clean-up — the like-for-like counterpart of an Otsu binarisation.
+#[wasm_bindgen(unchecked_return_type = "BinarizeResult")]
+pub fn binarize(
+    #[wasm_bindgen(unchecked_param_type = "ImageLike")] image: JsValue,
+    #[wasm_bindgen(unchecked_optional_param_type = "{ thresholds?: ThresholdsOption }")]
+    options: Option<Object>,
+) -> Result<JsValue, JsError> {
+    let image = image_from_js(&image, "image")?;
+    let options = options_from_js(options.as_deref(), &BINARIZE_KEYS)?;
+    let b = crate::threshold::binarize(&image, options.thresholds).map_err(js_err)?;
+    let o = Object::new();
+    set(&o, "width", b.width as u32)?;
+    set(&o, "height", b.height as u32)?;
+    let each = |f: fn(&crate::threshold::ChannelLevel) -> JsValue| {
+        let [r, g, b] = b.levels.each_ref().map(f);
+        Array::of3(&r, &g, &b)
+    };
+    set(&o, "levels", each(|l| JsValue::from(l.level)))?;
+    set(&o, "objectAbove", each(|l| JsValue::from(l.object_above)))?;
+    set(&o, "used", each(|l| JsValue::from(l.used)))?;
+    set(&o, "mask", Uint8Array::from(b.mask.as_slice()))?;
     Ok(o.into())
 }
 

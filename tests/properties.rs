@@ -6,7 +6,7 @@
 use ga_orient::geometry::rotate_image;
 use ga_orient::imageio::ColorPlanes;
 use ga_orient::orientation::segment;
-use ga_orient::threshold::{channel_levels, histogram, otsu_level};
+use ga_orient::threshold::{binarize, channel_levels, histogram, otsu_level};
 use ga_orient::{decode, estimate, Evolution, Mode, Options, RgbaImage, Silhouette, Thresholds};
 use proptest::prelude::*;
 use proptest::test_runner::{Config, RngAlgorithm, TestRng, TestRunner};
@@ -120,6 +120,13 @@ fn otsu_separates_the_two_levels_of_every_channel() {
             let levels = channel_levels(&planes, Thresholds::Otsu).expect("an object is there");
             for (c, l) in levels.iter().enumerate() {
                 prop_assert_eq!(l.object_above, t.fg[c] > t.bg[c], "channel {} polarity", c);
+            }
+            // The paper's binary image is the rectangle, with the same levels, read from the RGBA bytes.
+            let b = binarize(&t.image(), Thresholds::Otsu).expect("an object is there");
+            prop_assert_eq!(b.levels, levels);
+            for (i, &m) in b.mask.iter().enumerate() {
+                let (x, y) = ((i % t.w as usize) as u32, (i / t.w as usize) as u32);
+                prop_assert_eq!(m == 1, t.inside(x, y), "binary pixel ({}, {})", x, y);
             }
             // The silhouette is exactly the rectangle.
             let s = Silhouette::from_planes(&planes, Thresholds::Otsu).expect("segments");

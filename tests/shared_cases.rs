@@ -1,9 +1,11 @@
 //! Integration tests on real shared cases (`../shared/data/cases`, beside the checkout): the full pipeline from
-//! PNG bytes to an angle, in every mode, and the CLI's `eval` on a small case list.
+//! PNG bytes to an angle, in every mode, the stand-alone binarisation, and the CLI's `eval` on a small case list.
 
 use ga_orient::cases::{parse_cases, Case};
 use ga_orient::geometry::angle_error;
-use ga_orient::{decode, estimate, Mode, Options, RgbaImage};
+use ga_orient::imageio::ColorPlanes;
+use ga_orient::threshold::{binarize, channel_levels, object_side};
+use ga_orient::{decode, estimate, Mode, Options, RgbaImage, Thresholds};
 use std::path::{Path, PathBuf};
 
 fn cases_dir() -> PathBuf {
@@ -170,4 +172,38 @@ fn cli_eval_reports_per_variant_statistics() {
     assert!(written.starts_with("case_id,angle_deg\n"));
     assert_eq!(written.lines().count() as u64, n + 1);
     let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn binarize_reads_the_same_levels_and_binary_image_from_the_bytes_as_the_pipeline() {
+    // The first three cases of every variant (tints, lights, noise, 400 px, …), reference and test image.
+    let mut per_variant = std::collections::HashMap::<String, usize>::new();
+    let mut checked = 0;
+    for c in all_cases() {
+        let n = per_variant.entry(c.variant.clone()).or_default();
+        if *n == 3 {
+            continue;
+        }
+        *n += 1;
+        for path in [&c.reference, &c.test] {
+            let img = load(path);
+            let planes = ColorPlanes::from_rgba(&img);
+            let levels = channel_levels(&planes, Thresholds::Otsu).expect("an object is there");
+            let b = binarize(&img, Thresholds::Otsu).expect("an object is there");
+            assert_eq!(b.levels, levels, "{}", path.display());
+            let raw: Vec<u8> = object_side(&planes, &levels)
+                .into_iter()
+                .map(u8::from)
+                .collect();
+            assert_eq!(b.mask, raw, "{}", path.display());
+            let share = raw.iter().filter(|&&m| m == 1).count() as f64 / raw.len() as f64;
+            assert!(
+                (0.01..0.9).contains(&share),
+                "{}: object share {share}",
+                path.display()
+            );
+            checked += 1;
+        }
+    }
+    assert!(checked >= 60, "only {checked} images");
 }

@@ -308,6 +308,100 @@ fn threshold_returns_levels_mask_and_edges() {
 }
 
 #[wasm_bindgen_test]
+fn binarize_returns_the_papers_binary_image_at_full_size() {
+    let img = image(CAR);
+    let b = ok(wasm::binarize(img.clone(), None));
+    let (w, h) = (num(&b, "width"), num(&b, "height"));
+    assert_eq!((w, h), (num(&img, "width"), num(&img, "height")));
+    let triple = |key: &str| -> Vec<JsValue> {
+        let a = get(&b, key).dyn_into::<Array>().unwrap();
+        assert_eq!(a.length(), 3, "{key}");
+        a.iter().collect()
+    };
+    let levels: Vec<u8> = triple("levels")
+        .iter()
+        .map(|l| l.as_f64().unwrap() as u8)
+        .collect();
+    let above: Vec<bool> = triple("objectAbove")
+        .iter()
+        .map(|v| v.as_bool().unwrap())
+        .collect();
+    let used: Vec<bool> = triple("used")
+        .iter()
+        .map(|v| v.as_bool().unwrap())
+        .collect();
+    assert!(used.iter().any(|&u| u));
+    let mask = get(&b, "mask").dyn_into::<Uint8Array>().unwrap().to_vec();
+    assert_eq!(mask.len() as f64, w * h);
+    // The definition, pixel by pixel: object where some used channel is on its object side of the level.
+    let data = get(&img, "data")
+        .dyn_into::<Uint8ClampedArray>()
+        .unwrap()
+        .to_vec();
+    for (i, px) in data.chunks_exact(4).enumerate() {
+        let side = (0..3).any(|c| used[c] && (px[c] > levels[c]) == above[c]);
+        assert_eq!(mask[i], u8::from(side), "pixel {i}");
+    }
+    let area = mask.iter().filter(|&&m| m == 1).count() as f64;
+    assert!(area > 0.01 * w * h && area < 0.9 * w * h, "area {area}");
+    // The same levels as the full pipeline at full size.
+    let th = ok(wasm::threshold(
+        img.clone(),
+        Some(obj(&[("workingSize", 0.into())])),
+    ));
+    let th_levels: Vec<u8> = get(&th, "levels")
+        .dyn_into::<Array>()
+        .unwrap()
+        .iter()
+        .map(|l| l.as_f64().unwrap() as u8)
+        .collect();
+    assert_eq!(th_levels, levels);
+    // Fixed levels are taken as given; options of the other calls are refused.
+    let fixed = obj(&[(
+        "thresholds",
+        Array::of3(&90.into(), &90.into(), &90.into()).into(),
+    )]);
+    let b = ok(wasm::binarize(img.clone(), Some(fixed)));
+    let fixed_levels: Vec<f64> = get(&b, "levels")
+        .dyn_into::<Array>()
+        .unwrap()
+        .iter()
+        .map(|l| l.as_f64().unwrap())
+        .collect();
+    assert_eq!(fixed_levels, [90.0; 3]);
+    fails(
+        wasm::binarize(img, Some(obj(&[("workingSize", 50.into())]))),
+        &["unknown option `workingSize`", "thresholds"],
+    );
+}
+
+#[wasm_bindgen_test]
+fn binarize_handles_transparency_and_refuses_blank_or_malformed_images() {
+    // A dark square on a half-transparent white frame goes through the matte, like the pipeline.
+    let (w, h) = (20u32, 16u32);
+    let mut data = Vec::new();
+    for y in 0..h {
+        for x in 0..w {
+            let inside = (6..14).contains(&x) && (4..12).contains(&y);
+            let (v, a) = if inside { (20, 255) } else { (240, 128) };
+            data.extend_from_slice(&[v, v, v, a]);
+        }
+    }
+    let b = ok(wasm::binarize(rgba(w, h, &data), None));
+    let mask = get(&b, "mask").dyn_into::<Uint8Array>().unwrap().to_vec();
+    assert_eq!(mask.iter().filter(|&&m| m == 1).count(), 64);
+    fails(
+        wasm::binarize(rgba(10, 10, &[255; 400]), None),
+        &["no colour channel separates"],
+    );
+    fails(
+        wasm::binarize(rgba(10, 10, &[0; 399]), None),
+        &["image", "399 bytes"],
+    );
+    fails(wasm::binarize(JsValue::NULL, None), &["image", "null"]);
+}
+
+#[wasm_bindgen_test]
 fn rotate_image_follows_the_protocol() {
     let img = image(KEY);
     let rot = ok(wasm::rotate_image_js(img.clone(), 320.0.into(), None));

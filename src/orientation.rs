@@ -177,17 +177,23 @@ pub fn segment(
     thresholds: Thresholds,
 ) -> Result<Silhouette> {
     let planes = ColorPlanes::from_rgba(image);
-    at_working_size(&planes, working_size, thresholds)
+    at_working_size(&planes, Some(image), working_size, thresholds)
 }
 
 /// Segments planes after shrinking them to `working_size` if they are larger (without a copy if they are not).
+/// `source` is the image the planes were made from unchanged, if they were: at full size its bytes give the
+/// levels and the raw binary image more cheaply.
 fn at_working_size(
     planes: &ColorPlanes,
+    source: Option<&RgbaImage>,
     working_size: usize,
     thresholds: Thresholds,
 ) -> Result<Silhouette> {
     if planes.fits_within(working_size) {
-        Silhouette::from_planes(planes, thresholds)
+        match source {
+            Some(image) => Silhouette::from_image_and_planes(image, planes, thresholds),
+            None => Silhouette::from_planes(planes, thresholds),
+        }
     } else {
         Silhouette::from_planes(&planes.resized_to_fit(working_size), thresholds)
     }
@@ -313,6 +319,7 @@ impl Evolution {
             ColorPlanes::from_rgba(reference),
             ColorPlanes::from_rgba(test),
         );
+        let mut padded = false;
         if (rp.width as u64) * (tp.height as u64) != (tp.width as u64) * (rp.height as u64) {
             // Different aspect ratios: stretching the test onto the reference's frame would distort the object, so
             // both are padded to a square with their background colour (once shrunk to the finest level used).
@@ -323,9 +330,15 @@ impl Evolution {
             };
             rp = rp.resized_to_fit(side).padded_to_square();
             tp = tp.resized_to_fit(side).padded_to_square();
+            padded = true;
         }
-        let r = at_working_size(&rp, options.working_size, options.thresholds)?;
-        let t = at_working_size(&tp, options.working_size, options.thresholds)?;
+        let sources = if padded {
+            (None, None)
+        } else {
+            (Some(reference), Some(test))
+        };
+        let r = at_working_size(&rp, sources.0, options.working_size, options.thresholds)?;
+        let t = at_working_size(&tp, sources.1, options.working_size, options.thresholds)?;
         if (r.width(), r.height()) != (t.width(), t.height()) {
             // Different frames: bring the test to the reference's working frame so that pixels are comparable.
             let t =

@@ -4,7 +4,7 @@
 
 use crate::error::{Error, Result};
 use crate::imageio::{ColorPlanes, RgbaImage};
-use crate::threshold::{channel_levels, object_side, ChannelLevel, Thresholds};
+use crate::threshold::{binarize_opaque, channel_levels, object_side, ChannelLevel, Thresholds};
 
 /// Smallest object we accept, in pixels of the working frame.
 pub const MIN_OBJECT_PIXELS: usize = 12;
@@ -26,6 +26,29 @@ impl Silhouette {
     /// Thresholds the three channels (paper §III.A) and cleans the result up into one solid object.
     pub fn from_planes(planes: &ColorPlanes, thresholds: Thresholds) -> Result<Self> {
         let levels = channel_levels(planes, thresholds)?;
+        let raw = object_side(planes, &levels);
+        Self::from_raw(planes, levels, raw)
+    }
+
+    /// [`Silhouette::from_planes`] for planes made from an opaque `image` unchanged: the levels and the raw binary
+    /// image come from its bytes ([`crate::threshold::binarize`], the same values), which is cheaper than from the
+    /// planes; other images take the planes path.
+    pub(crate) fn from_image_and_planes(
+        image: &RgbaImage,
+        planes: &ColorPlanes,
+        thresholds: Thresholds,
+    ) -> Result<Self> {
+        match binarize_opaque(image, thresholds) {
+            Some(b) => {
+                let b = b?;
+                Self::from_raw(planes, b.levels, b.mask.iter().map(|&m| m == 1).collect())
+            }
+            None => Self::from_planes(planes, thresholds),
+        }
+    }
+
+    /// The clean-up from the raw binary image (`raw`, made by `levels` from `planes`).
+    fn from_raw(planes: &ColorPlanes, levels: [ChannelLevel; 3], raw: Vec<bool>) -> Result<Self> {
         let (w, h) = (planes.width, planes.height);
         let used: Vec<(&ChannelLevel, &[f32])> = levels
             .iter()
@@ -33,7 +56,6 @@ impl Silhouette {
             .filter(|(l, _)| l.used)
             .map(|(l, p)| (l, p.as_slice()))
             .collect();
-        let raw = object_side(planes, &levels);
         // Every stage after labelling works inside the object's box, grown by one pixel.
         let (kept, bbox) = kept_components(&raw, w, h, FRAGMENT_SHARE);
         let grown = bbox.map(|b| grow(b, w, h));

@@ -274,22 +274,34 @@ pub struct Binarization {
 /// with transparency go through the same matte as [`ColorPlanes::from_rgba`]. Both give the levels of
 /// [`channel_levels`] and the raw mask the clean-up of [`crate::Silhouette::from_planes`] starts from.
 pub fn binarize(image: &RgbaImage, mode: Thresholds) -> Result<Binarization> {
+    if let Some(b) = binarize_opaque(image, mode) {
+        return b;
+    }
+    let planes = ColorPlanes::from_rgba(image);
+    let levels = channel_levels(&planes, mode)?;
+    let mask = object_side(&planes, &levels)
+        .into_iter()
+        .map(u8::from)
+        .collect();
+    Ok(Binarization {
+        width: planes.width,
+        height: planes.height,
+        levels,
+        mask,
+    })
+}
+
+/// [`binarize`] for an opaque image, straight from its bytes; `None` when some pixel is not opaque.
+pub(crate) fn binarize_opaque(image: &RgbaImage, mode: Thresholds) -> Option<Result<Binarization>> {
     let (w, h) = (image.width() as usize, image.height() as usize);
     let data = image.data();
     if !opaque(data) {
-        let planes = ColorPlanes::from_rgba(image);
-        let levels = channel_levels(&planes, mode)?;
-        let mask = object_side(&planes, &levels)
-            .into_iter()
-            .map(u8::from)
-            .collect();
-        return Ok(Binarization {
-            width: w,
-            height: h,
-            levels,
-            mask,
-        });
+        return None;
     }
+    Some(binarize_bytes(data, w, h, mode))
+}
+
+fn binarize_bytes(data: &[u8], w: usize, h: usize, mode: Thresholds) -> Result<Binarization> {
     let hists = rgba_histograms(data);
     let levels = levels_from(&hists, mode, w, h, |levels| {
         // The same border pixels as `border_indices`: top and bottom rows, then both ends of the rows between.

@@ -4,8 +4,9 @@
 use ga_orient::cases::{parse_cases, Case};
 use ga_orient::geometry::angle_error;
 use ga_orient::imageio::ColorPlanes;
+use ga_orient::orientation::segment;
 use ga_orient::threshold::{binarize, channel_levels, object_side};
-use ga_orient::{decode, estimate, Mode, Options, RgbaImage, Thresholds};
+use ga_orient::{decode, estimate, Mode, Options, RgbaImage, Silhouette, Thresholds};
 use std::path::{Path, PathBuf};
 
 fn cases_dir() -> PathBuf {
@@ -196,6 +197,10 @@ fn binarize_reads_the_same_levels_and_binary_image_from_the_bytes_as_the_pipelin
                 .map(u8::from)
                 .collect();
             assert_eq!(b.mask, raw, "{}", path.display());
+            // `segment` takes the levels and raw image from the bytes: the same silhouette as from the planes.
+            let from_bytes = segment(&img, 0, Thresholds::Otsu).expect("segments");
+            let from_planes = Silhouette::from_planes(&planes, Thresholds::Otsu).expect("segments");
+            assert_eq!(from_bytes.mask(), from_planes.mask(), "{}", path.display());
             let share = raw.iter().filter(|&&m| m == 1).count() as f64 / raw.len() as f64;
             assert!(
                 (0.01..0.9).contains(&share),

@@ -319,7 +319,8 @@ impl Evolution {
             ColorPlanes::from_rgba(reference),
             ColorPlanes::from_rgba(test),
         );
-        let mut padded = false;
+        // The images the planes were made from, while the planes are still exactly them.
+        let mut sources = (Some(reference), Some(test));
         if (rp.width as u64) * (tp.height as u64) != (tp.width as u64) * (rp.height as u64) {
             // Different aspect ratios: stretching the test onto the reference's frame would distort the object, so
             // both are padded to a square with their background colour (once shrunk to the finest level used).
@@ -330,13 +331,8 @@ impl Evolution {
             };
             rp = rp.resized_to_fit(side).padded_to_square();
             tp = tp.resized_to_fit(side).padded_to_square();
-            padded = true;
+            sources = (None, None);
         }
-        let sources = if padded {
-            (None, None)
-        } else {
-            (Some(reference), Some(test))
-        };
         let r = at_working_size(&rp, sources.0, options.working_size, options.thresholds)?;
         let t = at_working_size(&tp, sources.1, options.working_size, options.thresholds)?;
         if (r.width(), r.height()) != (t.width(), t.height()) {

@@ -160,8 +160,9 @@ pub fn channel_levels(planes: &ColorPlanes, mode: Thresholds) -> Result<[Channel
     })
 }
 
-/// The levels from the three histograms (counts as `f64`, exact below 2^53); `border_above(levels)` counts, per channel, the border pixels above its
-/// level (the polarity test), so that planes and raw RGBA bytes share one decision.
+/// The levels from the three histograms (counts as `f64`, exact below 2^53). `border_above(levels)` counts, per
+/// channel, the border pixels above its level (the polarity test), so that planes and raw RGBA bytes share one
+/// decision.
 fn levels_from(
     hists: &[[f64; 256]; 3],
     mode: Thresholds,
@@ -293,14 +294,12 @@ pub fn binarize(image: &RgbaImage, mode: Thresholds) -> Result<Binarization> {
 
 /// [`binarize`] for an opaque image, straight from its bytes; `None` when some pixel is not opaque.
 pub(crate) fn binarize_opaque(image: &RgbaImage, mode: Thresholds) -> Option<Result<Binarization>> {
-    let (w, h) = (image.width() as usize, image.height() as usize);
     let data = image.data();
-    if !opaque(data) {
-        return None;
-    }
-    Some(binarize_bytes(data, w, h, mode))
+    opaque(data)
+        .then(|| binarize_bytes(data, image.width() as usize, image.height() as usize, mode))
 }
 
+/// The bytes path of [`binarize_opaque`], once opacity is known.
 fn binarize_bytes(data: &[u8], w: usize, h: usize, mode: Thresholds) -> Result<Binarization> {
     let hists = rgba_histograms(data);
     let levels = levels_from(&hists, mode, w, h, |levels| {

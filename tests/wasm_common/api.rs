@@ -50,6 +50,16 @@ fn num(o: &JsValue, key: &str) -> f64 {
         .unwrap_or_else(|| panic!("`{key}` must be a number"))
 }
 
+/// The numbers of the array at `key`.
+fn numbers(o: &JsValue, key: &str) -> Vec<f64> {
+    get(o, key)
+        .dyn_into::<Array>()
+        .unwrap_or_else(|_| panic!("`{key}` must be an array"))
+        .iter()
+        .map(|v| v.as_f64().unwrap())
+        .collect()
+}
+
 fn bytes(b: &[u8]) -> JsValue {
     Uint8Array::from(b).into()
 }
@@ -298,13 +308,7 @@ fn threshold_returns_levels_mask_and_edges() {
         Array::of3(&100.into(), &100.into(), &100.into()).into(),
     )]);
     let th = ok(wasm::threshold(img, Some(fixed)));
-    let levels: Vec<f64> = get(&th, "levels")
-        .dyn_into::<Array>()
-        .unwrap()
-        .iter()
-        .map(|l| l.as_f64().unwrap())
-        .collect();
-    assert_eq!(levels, [100.0, 100.0, 100.0]);
+    assert_eq!(numbers(&th, "levels"), [100.0, 100.0, 100.0]);
 }
 
 #[wasm_bindgen_test]
@@ -318,10 +322,8 @@ fn binarize_returns_the_papers_binary_image_at_full_size() {
         assert_eq!(a.length(), 3, "{key}");
         a.iter().collect()
     };
-    let levels: Vec<u8> = triple("levels")
-        .iter()
-        .map(|l| l.as_f64().unwrap() as u8)
-        .collect();
+    triple("levels"); // asserts three of them
+    let levels: Vec<u8> = numbers(&b, "levels").iter().map(|&l| l as u8).collect();
     let above: Vec<bool> = triple("objectAbove")
         .iter()
         .map(|v| v.as_bool().unwrap())
@@ -349,12 +351,7 @@ fn binarize_returns_the_papers_binary_image_at_full_size() {
         img.clone(),
         Some(obj(&[("workingSize", 0.into())])),
     ));
-    let th_levels: Vec<u8> = get(&th, "levels")
-        .dyn_into::<Array>()
-        .unwrap()
-        .iter()
-        .map(|l| l.as_f64().unwrap() as u8)
-        .collect();
+    let th_levels: Vec<u8> = numbers(&th, "levels").iter().map(|&l| l as u8).collect();
     assert_eq!(th_levels, levels);
     // Fixed levels are taken as given; options of the other calls are refused.
     let fixed = obj(&[(
@@ -362,13 +359,7 @@ fn binarize_returns_the_papers_binary_image_at_full_size() {
         Array::of3(&90.into(), &90.into(), &90.into()).into(),
     )]);
     let b = ok(wasm::binarize(img.clone(), Some(fixed)));
-    let fixed_levels: Vec<f64> = get(&b, "levels")
-        .dyn_into::<Array>()
-        .unwrap()
-        .iter()
-        .map(|l| l.as_f64().unwrap())
-        .collect();
-    assert_eq!(fixed_levels, [90.0; 3]);
+    assert_eq!(numbers(&b, "levels"), [90.0; 3]);
     fails(
         wasm::binarize(img, Some(obj(&[("workingSize", 50.into())]))),
         &["unknown option `workingSize`", "thresholds"],

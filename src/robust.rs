@@ -152,55 +152,123 @@ impl Level {
     /// Gauss–Newton (Levenberg–Marquardt damped) on the signed-distance residuals with Tukey weights,
     /// `iterations` steps. Returns the refined genes.
     pub fn refine(&self, g: &Genes, iterations: usize) -> Genes {
-        let f = self.factor;
-        let c = self.tau as f64;
+        let f = self.factor as f32;
+        let c = self.tau;
         // Multiplying by the reciprocal: a division per point was the refinement's bottleneck.
         let inv_c = 1.0 / c;
         gauss_newton(g, iterations, |g| {
             let (a, b, tx, ty) = self.coefficients(g);
-            let mut acc = Normal::default();
-            for p in &self.points {
-                let (qx, qy) = (a * p[0] + b * p[1], -b * p[0] + a * p[1]);
-                let (v, gx, gy) = self.test_sdf.sample_grad(tx + qx, ty + qy);
-                let r = (v - p[2]) as f64;
-                // Tukey's biweight: points beyond c (occluded or clutter) do not pull.
-                let u = r * inv_c;
-                let w = if u.abs() < 1.0 {
-                    (1.0 - u * u).powi(2)
-                } else {
-                    0.0
-                };
-                let j = pose_jacobian((gx, gy), (qx as f64, qy as f64), f);
-                acc.add(&j, r, w, (r * r).min(c * c));
-            }
-            acc
+            let mut acc = Lanes::default();
+            for_each4(&self.points, |p, live| {
+                let qx: [f32; 4] = std::array::from_fn(|k| a * p[k][0] + b * p[k][1]);
+                let qy: [f32; 4] = std::array::from_fn(|k| -b * p[k][0] + a * p[k][1]);
+                let x: [f32; 4] = std::array::from_fn(|k| tx + qx[k]);
+                let y: [f32; 4] = std::array::from_fn(|k| ty + qy[k]);
+                let (v, gx, gy) = self.test_sdf.sample_grad4(&x, &y);
+                let (mut r, mut w, mut cost) = ([0f32; 4], [0f32; 4], [0f32; 4]);
+                for k in 0..4 {
+                    r[k] = v[k] - p[k][2];
+                    // Tukey's biweight: points beyond c (occluded or clutter) do not pull.
+                    let u = r[k] * inv_c;
+                    let t = 1.0 - u * u;
+                    w[k] = if u.abs() < 1.0 { t * t } else { 0.0 } * live[k];
+                    let r2 = r[k] * r[k];
+                    cost[k] = if r2 < c * c { r2 } else { c * c } * live[k];
+                }
+                acc.add(&pose_jacobian4(&gx, &gy, &qx, &qy, f), &r, &w, &cost);
+            });
+            acc.normal()
         })
     }
 }
 
-/// Jacobian of a residual in the test field with gradient `g` at the transformed offset `q` (working-frame offset
-/// rotated and scaled) with respect to the genes: angle in degrees, ln scale, shift × `factor` (level pixels).
+/// Jacobian of four residuals in the test field with gradients (`gx`, `gy`) at the transformed offsets (`qx`, `qy`)
+/// (working-frame offsets rotated and scaled) with respect to the genes: angle in degrees, ln scale, shift ×
+/// `factor` (level pixels). One row of four lanes per gene, in single precision.
 #[inline(always)]
-fn pose_jacobian((gx, gy): (f32, f32), (qx, qy): (f64, f64), factor: f64) -> [f64; 4] {
-    let (gx, gy) = (gx as f64, gy as f64);
-    // d q / d θ(rad) = (qy, −qx); d q / d ln s = q; d / d shift = factor.
+fn pose_jacobian4(
+    gx: &[f32; 4],
+    gy: &[f32; 4],
+    qx: &[f32; 4],
+    qy: &[f32; 4],
+    factor: f32,
+) -> [[f32; 4]; 4] {
+    // d q / d θ(rad) = (qy, −qx), and d/dθ° = d/dθrad · π/180; d q / d ln s = q; d / d shift = factor.
+    const DEG: f32 = std::f32::consts::PI / 180.0;
     [
-        (gx * qy - gy * qx).to_radians_inv(),
-        gx * qx + gy * qy,
-        gx * factor,
-        gy * factor,
+        std::array::from_fn(|k| (gx[k] * qy[k] - gy[k] * qx[k]) * DEG),
+        std::array::from_fn(|k| gx[k] * qx[k] + gy[k] * qy[k]),
+        std::array::from_fn(|k| gx[k] * factor),
+        std::array::from_fn(|k| gy[k] * factor),
     ]
 }
 
-/// Degrees ↔ radians helper for Jacobian columns (the angle gene is in degrees).
-trait DegJacobian {
-    fn to_radians_inv(self) -> f64;
+/// Calls `f` on the points four at a time, with a 1/0 weight per lane: the last group is padded with copies of
+/// its first point whose weight is 0, so that every group has the same vectorisable shape. (One call site, so that
+/// `f` is inlined.)
+#[inline(always)]
+fn for_each4(points: &[[f32; 3]], mut f: impl FnMut(&[[f32; 3]; 4], [f32; 4])) {
+    for c in points.chunks(4) {
+        let (mut group, mut live) = ([c[0]; 4], [0f32; 4]);
+        for (k, &p) in c.iter().enumerate() {
+            group[k] = p;
+            live[k] = 1.0;
+        }
+        f(&group, live);
+    }
 }
-impl DegJacobian for f64 {
-    /// d/dθ° = d/dθrad · π/180.
-    #[inline]
-    fn to_radians_inv(self) -> f64 {
-        self * (std::f64::consts::PI / 180.0)
+
+/// The normal equations of [`Normal`] accumulated four points at a time in single precision, one partial sum per
+/// lane, so that a linearisation vectorises like the fitness does; the lanes are summed in double precision. The
+/// upper triangle of JᵀWJ is stored row by row.
+#[derive(Default)]
+struct Lanes {
+    jtj: [[f32; 4]; 10],
+    jtr: [[f32; 4]; 4],
+    cost: [f32; 4],
+}
+
+impl Lanes {
+    /// Adds four points: Jacobian rows `j` (one per gene), residuals, weights and costs per lane.
+    #[inline(always)]
+    fn add(&mut self, j: &[[f32; 4]; 4], r: &[f32; 4], w: &[f32; 4], cost: &[f32; 4]) {
+        let wr: [f32; 4] = std::array::from_fn(|k| w[k] * r[k]);
+        for k in 0..4 {
+            self.cost[k] += cost[k];
+        }
+        for a in 0..4 {
+            for k in 0..4 {
+                self.jtr[a][k] += j[a][k] * wr[k];
+            }
+        }
+        let mut i = 0;
+        for a in 0..4 {
+            let wa: [f32; 4] = std::array::from_fn(|k| w[k] * j[a][k]);
+            for b in a..4 {
+                for k in 0..4 {
+                    self.jtj[i][k] += wa[k] * j[b][k];
+                }
+                i += 1;
+            }
+        }
+    }
+
+    /// The accumulated normal equations, lanes summed in double precision.
+    fn normal(&self) -> Normal {
+        let sum = |l: &[f32; 4]| l.iter().map(|&v| v as f64).sum::<f64>();
+        let mut n = Normal {
+            cost: sum(&self.cost),
+            ..Normal::default()
+        };
+        let mut i = 0;
+        for a in 0..4 {
+            n.jtr[a] = sum(&self.jtr[a]);
+            for b in a..4 {
+                n.jtj[a][b] = sum(&self.jtj[i]);
+                i += 1;
+            }
+        }
+        n
     }
 }
 
@@ -210,23 +278,6 @@ struct Normal {
     jtj: [[f64; 4]; 4],
     jtr: [f64; 4],
     cost: f64,
-}
-
-impl Normal {
-    #[inline]
-    fn add(&mut self, j: &[f64; 4], r: f64, w: f64, cost: f64) {
-        self.cost += cost;
-        // A zero weight adds exact zeros (accumulators never hold −0): skip them.
-        if w == 0.0 {
-            return;
-        }
-        for a in 0..4 {
-            self.jtr[a] += w * j[a] * r;
-            for b in a..4 {
-                self.jtj[a][b] += w * j[a] * j[b];
-            }
-        }
-    }
 }
 
 /// Levenberg–Marquardt loop over a function that linearises the problem at `g`.
@@ -341,26 +392,30 @@ impl SoftLevel {
         gauss_newton(g, iterations, |g| {
             let (s, c) = g[0].to_radians().sin_cos();
             let k = g[1].exp();
-            let (a, b) = (c * k, s * k);
+            let (a, b) = ((c * k) as f32, (s * k) as f32);
             let (tx, ty) = (
-                self.pivot.0 as f64 + f * g[2],
-                self.pivot.1 as f64 + f * g[3],
+                (self.pivot.0 as f64 + f * g[2]) as f32,
+                (self.pivot.1 as f64 + f * g[3]) as f32,
             );
-            let mut acc = Normal::default();
-            for p in points {
-                let (u, v) = (p[0] as f64, p[1] as f64);
-                let (qx, qy) = (a * u + b * v, -b * u + a * v);
-                let (val, gx, gy) = test.sample_grad((tx + qx) as f32, (ty + qy) as f32);
-                let r = (val - p[2]) as f64;
-                // Cauchy weights: a hidden (occluded) part disagrees by ~0.5 and is down-weighted.
-                let spread = 1.0 + (r / 0.25).powi(2);
-                let w = 1.0 / spread;
-                let j = pose_jacobian((gx, gy), (qx, qy), f);
-                // The Cauchy loss only judges trial steps: single precision is enough, and much cheaper in wasm.
-                let loss = (spread as f32).ln() as f64;
-                acc.add(&j, r, w, 0.0625 * loss);
-            }
-            acc
+            let mut acc = Lanes::default();
+            for_each4(points, |p, live| {
+                let qx: [f32; 4] = std::array::from_fn(|k| a * p[k][0] + b * p[k][1]);
+                let qy: [f32; 4] = std::array::from_fn(|k| -b * p[k][0] + a * p[k][1]);
+                let x: [f32; 4] = std::array::from_fn(|k| tx + qx[k]);
+                let y: [f32; 4] = std::array::from_fn(|k| ty + qy[k]);
+                let (val, gx, gy) = test.sample_grad4(&x, &y);
+                let (mut r, mut w, mut spread) = ([0f32; 4], [0f32; 4], [0f32; 4]);
+                for k in 0..4 {
+                    r[k] = val[k] - p[k][2];
+                    // Cauchy weights: a hidden (occluded) part disagrees by ~0.5 and is down-weighted.
+                    spread[k] = 1.0 + 16.0 * r[k] * r[k];
+                    w[k] = live[k] / spread[k];
+                }
+                // The Cauchy loss only judges trial steps.
+                let cost: [f32; 4] = std::array::from_fn(|k| 0.0625 * spread[k].ln() * live[k]);
+                acc.add(&pose_jacobian4(&gx, &gy, &qx, &qy, f as f32), &r, &w, &cost);
+            });
+            acc.normal()
         })
     }
 }

@@ -2,6 +2,7 @@
 //! an exhaustive angle grid with the robust fitness, and image moments.
 
 use crate::geometry::wrap_deg;
+use crate::math;
 use crate::robust::{Genes, Problem};
 use crate::silhouette::Silhouette;
 
@@ -71,8 +72,8 @@ impl Default for Exhaustive {
 /// (so the 180° ambiguity of the axis is resolved by the skew of the shape).
 fn principal_direction(s: &Silhouette) -> (f64, f64) {
     let ([m20, m11, m02], _) = s.central_moments();
-    let phi = 0.5 * (2.0 * m11).atan2(m20 - m02);
-    let (dy, dx) = phi.sin_cos();
+    let phi = 0.5 * math::atan2(2.0 * m11, m20 - m02);
+    let (dy, dx) = math::sin_cos(phi);
     let (cx, cy) = s.centroid();
     let mut skew = 0.0;
     for (i, _) in s.mask().iter().enumerate().filter(|(_, &m)| m) {
@@ -92,5 +93,5 @@ pub fn moments_angle(reference: &Silhouette, test: &Silhouette) -> f64 {
     let (rx, ry) = principal_direction(reference);
     let (tx, ty) = principal_direction(test);
     // Directions are measured with y down; a CCW-on-screen rotation by θ decreases that angle by θ.
-    wrap_deg((ry.atan2(rx) - ty.atan2(tx)).to_degrees())
+    wrap_deg((math::atan2(ry, rx) - math::atan2(ty, tx)).to_degrees())
 }

@@ -1,6 +1,8 @@
 //! Scalar fields on the pixel grid — signed distance, blurred soft masks — sampled bilinearly at sub-pixel
 //! positions. Pixel centres sit at `i + 0.5`, the convention shared with the rest of the crate.
 
+use crate::lanes::F4;
+
 /// A row-major `f32` field with bilinear sampling; outside the frame it takes the value of the nearest border pixel.
 #[derive(Clone, Debug)]
 pub struct Field {
@@ -135,6 +137,50 @@ impl Field {
             out.2[k] = bot - top;
         }
         out
+    }
+
+    /// [`Field::sample4`] on lane groups, bit for bit.
+    #[inline(always)]
+    pub(crate) fn sample_lanes(&self, x: F4, y: F4) -> F4 {
+        let ([v00, v10, v01, v11], ax, ay) = self.corners(x, y);
+        let top = v00 + ax * (v10 - v00);
+        let bot = v01 + ax * (v11 - v01);
+        top + ay * (bot - top)
+    }
+
+    /// [`Field::sample_grad4`] on lane groups, bit for bit: value, d/dx, d/dy.
+    #[inline(always)]
+    pub(crate) fn sample_grad_lanes(&self, x: F4, y: F4) -> (F4, F4, F4) {
+        let ([v00, v10, v01, v11], ax, ay) = self.corners(x, y);
+        let top = v00 + ax * (v10 - v00);
+        let bot = v01 + ax * (v11 - v01);
+        let gx = (v10 - v00) + ay * ((v11 - v01) - (v10 - v00));
+        (top + ay * (bot - top), gx, bot - top)
+    }
+
+    /// The four corner values of each lane's bilinear cell (top-left, top-right, bottom-left, bottom-right) and
+    /// the fractions: [`Field::cell`] on lane groups.
+    #[inline(always)]
+    fn corners(&self, x: F4, y: F4) -> ([F4; 4], F4, F4) {
+        let w = self.width;
+        let half = F4::splat(0.5);
+        let zero = F4::splat(0.0);
+        let fx = F4::splat((w - 1) as f32 - 1e-3).pmin(zero.pmax(x - half));
+        let fy = F4::splat((self.height - 1) as f32 - 1e-3).pmin(zero.pmax(y - half));
+        let (i, j) = (fx.trunc(), fy.trunc());
+        let idx = j.mul_add(w as i32, i).to_array();
+        // One bounds check per lane: the cell and the row below it lie inside one slice.
+        let cell = |k: usize| {
+            let c = &self.data[idx[k] as usize..][..w + 2];
+            [c[0], c[1], c[w], c[w + 1]]
+        };
+        let c = [cell(0), cell(1), cell(2), cell(3)];
+        let corner = |n: usize| F4::new([c[0][n], c[1][n], c[2][n], c[3][n]]);
+        (
+            [corner(0), corner(1), corner(2), corner(3)],
+            fx - i.to_f4(),
+            fy - j.to_f4(),
+        )
     }
 
     /// Index of the top-left sample of the bilinear cell and the fractions, clamped to the frame so that the

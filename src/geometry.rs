@@ -1,6 +1,7 @@
 //! Angles and in-plane poses. Angles are counter-clockwise **as seen on screen** (x right, y down), in degrees.
 
 use crate::imageio::RgbaImage;
+use crate::math;
 use crate::threshold::border_indices;
 
 /// Wraps any angle into [0, 360).
@@ -42,7 +43,7 @@ impl Pose {
     /// Maps a reference point to the test frame, rotating about `pivot`.
     #[inline]
     pub fn apply(&self, pivot: (f64, f64), p: (f64, f64)) -> (f64, f64) {
-        let (s, c) = self.angle_deg.to_radians().sin_cos();
+        let (s, c) = math::sin_cos(self.angle_deg.to_radians());
         let (x, y) = rotate_offset(c * self.scale, s * self.scale, p.0 - pivot.0, p.1 - pivot.1);
         (pivot.0 + self.shift.0 + x, pivot.1 + self.shift.1 + y)
     }
@@ -68,7 +69,7 @@ pub fn rotate_image(img: &RgbaImage, angle_deg: f64, fill: Option<[u8; 3]>) -> R
     let fill = fill.unwrap_or_else(|| border_median(img));
     let (w, h) = (img.width() as usize, img.height() as usize);
     let (cx, cy) = (w as f64 / 2.0, h as f64 / 2.0);
-    let (s, c) = angle_deg.to_radians().sin_cos();
+    let (s, c) = math::sin_cos(angle_deg.to_radians());
     let mut data = Vec::with_capacity(w * h * 4);
     for y in 0..h {
         for x in 0..w {

@@ -13,6 +13,8 @@ pub mod error;
 pub mod field;
 pub mod geometry;
 pub mod imageio;
+mod lanes;
+mod math;
 pub mod orientation;
 pub mod paper;
 pub mod render;

@@ -6,6 +6,7 @@ use crate::error::{Error, Result};
 use crate::field::Field;
 use crate::geometry::{angle_error, wrap_deg};
 use crate::imageio::{check_dimensions, ColorPlanes, RgbaImage, DEFAULT_MAX_PIXELS};
+use crate::math;
 use crate::paper::{OverlapFitness, PaperGa};
 use crate::robust::{Genes, Level, Problem, RobustGa};
 use crate::silhouette::Silhouette;
@@ -636,7 +637,7 @@ fn candidate(g: &Genes, fitness: f64) -> Candidate {
     Candidate {
         angle_deg: wrap_deg(g[0]),
         fitness,
-        scale: g[1].exp(),
+        scale: math::exp(g[1]),
         shift: (g[2], g[3]),
     }
 }

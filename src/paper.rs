@@ -6,6 +6,7 @@
 //! a one-bit mutation (§IV.F) moves the angle by a power of two. Integer degrees are the paper's resolution.
 
 use crate::geometry::rotate_offset;
+use crate::math;
 use crate::silhouette::Silhouette;
 use rand_core::Rng;
 
@@ -76,7 +77,7 @@ impl OverlapFitness {
     /// IoU in [0, 1] at `angle_deg` (nearest-neighbour sampling of the binary reference, as a binary image would).
     pub fn evaluate(&self, angle_deg: f64) -> f64 {
         let (rc, tc) = (self.reference.centroid(), self.test.centroid());
-        let (s, c) = angle_deg.to_radians().sin_cos();
+        let (s, c) = math::sin_cos(angle_deg.to_radians());
         let (w, h) = (self.test.width() as i64, self.test.height() as i64);
         let x0 = ((tc.0 - self.radius).floor() as i64).max(0);
         let x1 = ((tc.0 + self.radius).ceil() as i64).min(w - 1);

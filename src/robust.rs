@@ -11,6 +11,8 @@
 #![allow(clippy::needless_range_loop)]
 
 use crate::field::{signed_distance, Field};
+use crate::lanes::{Quads, F4};
+use crate::math;
 
 /// Signed distance field of a silhouette's soft mask, capped.
 pub fn sdf_of(s: &Silhouette) -> Field {
@@ -41,7 +43,7 @@ pub struct Level {
     /// The test's signed distance field.
     test_sdf: Field,
     /// Reference band points: offset from the pivot (x, y) and their own signed distance.
-    points: Vec<[f32; 3]>,
+    points: Quads,
     /// Truncation of the squared residual, in this level's pixels.
     tau: f32,
 }
@@ -79,7 +81,7 @@ impl Level {
         }
         // An even, deterministic subsample keeps the cost of one evaluation bounded.
         let stride = all.len().div_ceil(max_points.max(1)).max(1);
-        let points = all.into_iter().step_by(stride).collect();
+        let points = Quads::new(&all.into_iter().step_by(stride).collect::<Vec<_>>());
         Level {
             factor,
             pivot,
@@ -93,8 +95,8 @@ impl Level {
     /// y' = ty − b·u + a·v (CCW on screen).
     #[inline]
     fn coefficients(&self, g: &Genes) -> (f32, f32, f32, f32) {
-        let (s, c) = g[0].to_radians().sin_cos();
-        let k = g[1].exp();
+        let (s, c) = math::sin_cos(g[0].to_radians());
+        let k = math::exp(g[1]);
         let f = self.factor;
         (
             (c * k) as f32,
@@ -118,65 +120,53 @@ impl Level {
     pub fn score(&self, g: &Genes) -> f64 {
         let (a, b, tx, ty) = self.coefficients(g);
         let t2 = self.tau * self.tau;
-        let field = &self.test_sdf;
-        let cost = |p: &[f32; 3]| {
-            let x = tx + a * p[0] + b * p[1];
-            let y = ty - b * p[0] + a * p[1];
-            let d = field.sample(x, y) - p[2];
-            let d2 = d * d;
-            if d2 < t2 {
-                d2
-            } else {
-                t2
-            }
-        };
-        // Four points in lock-step (four partial sums): the transforms and cell lookups of the four are independent
-        // and vectorise; only the sixteen field reads are scalar. Same arithmetic per point as `cost`.
-        let mut sum = [0f32; 4];
-        let mut chunks = self.points.chunks_exact(4);
-        for c in &mut chunks {
-            let x: [f32; 4] = std::array::from_fn(|k| tx + a * c[k][0] + b * c[k][1]);
-            let y: [f32; 4] = std::array::from_fn(|k| ty - b * c[k][0] + a * c[k][1]);
-            let v = field.sample4(&x, &y);
-            for k in 0..4 {
-                let d = v[k] - c[k][2];
-                let d2 = d * d;
-                sum[k] += if d2 < t2 { d2 } else { t2 };
-            }
+        let (a, b, tx, ty, t2v) = (
+            F4::splat(a),
+            F4::splat(b),
+            F4::splat(tx),
+            F4::splat(ty),
+            F4::splat(t2),
+        );
+        // Four points per step, one partial sum per lane (the padding lanes weigh 0).
+        let mut sum = F4::splat(0.0);
+        for q in self.points.groups() {
+            let x = tx + a * q.x + b * q.y;
+            let y = ty - b * q.x + a * q.y;
+            let d = self.test_sdf.sample_lanes(x, y) - q.value;
+            sum = sum + t2v.pmin(d * d) * q.live;
         }
-        let total =
-            sum[0] + sum[1] + sum[2] + sum[3] + chunks.remainder().iter().map(cost).sum::<f32>();
-        1.0 - (total / (self.points.len() as f32 * t2)) as f64
+        1.0 - (sum.sum() / (self.points.len() as f32 * t2)) as f64
     }
 
     /// Gauss–Newton (Levenberg–Marquardt damped) on the signed-distance residuals with Tukey weights,
     /// `iterations` steps. Returns the refined genes.
     pub fn refine(&self, g: &Genes, iterations: usize) -> Genes {
-        let f = self.factor as f32;
-        let c = self.tau;
+        let f = F4::splat(self.factor as f32);
+        let (zero, one) = (F4::splat(0.0), F4::splat(1.0));
+        let c2 = F4::splat(self.tau * self.tau);
         // Multiplying by the reciprocal: a division per point was the refinement's bottleneck.
-        let inv_c = 1.0 / c;
+        let inv_c = F4::splat(1.0 / self.tau);
         gauss_newton(g, iterations, |g| {
             let (a, b, tx, ty) = self.coefficients(g);
+            let (a, b, nb) = (F4::splat(a), F4::splat(b), F4::splat(-b));
+            let (tx, ty) = (F4::splat(tx), F4::splat(ty));
             let mut acc = Lanes::default();
-            for_each4(&self.points, |p, live| {
-                let qx: [f32; 4] = std::array::from_fn(|k| a * p[k][0] + b * p[k][1]);
-                let qy: [f32; 4] = std::array::from_fn(|k| -b * p[k][0] + a * p[k][1]);
-                let x: [f32; 4] = std::array::from_fn(|k| tx + qx[k]);
-                let y: [f32; 4] = std::array::from_fn(|k| ty + qy[k]);
-                let (v, gx, gy) = self.test_sdf.sample_grad4(&x, &y);
-                let (mut r, mut w, mut cost) = ([0f32; 4], [0f32; 4], [0f32; 4]);
-                for k in 0..4 {
-                    r[k] = v[k] - p[k][2];
-                    // Tukey's biweight: points beyond c (occluded or clutter) do not pull.
-                    let u = r[k] * inv_c;
-                    let t = 1.0 - u * u;
-                    w[k] = if u.abs() < 1.0 { t * t } else { 0.0 } * live[k];
-                    let r2 = r[k] * r[k];
-                    cost[k] = if r2 < c * c { r2 } else { c * c } * live[k];
-                }
-                acc.add(&pose_jacobian4(&gx, &gy, &qx, &qy, f), &r, &w, &cost);
-            });
+            for q in self.points.groups() {
+                let qx = a * q.x + b * q.y;
+                let qy = nb * q.x + a * q.y;
+                let (v, gx, gy) = self.test_sdf.sample_grad_lanes(tx + qx, ty + qy);
+                let r = v - q.value;
+                // Tukey's biweight, (1 − u²)² for |u| < 1 and 0 beyond: points beyond τ (occluded or clutter)
+                // do not pull.
+                let u = r * inv_c;
+                let t = zero.pmax(one - u * u);
+                acc.add(
+                    &pose_jacobian(gx, gy, qx, qy, f),
+                    r,
+                    t * t * q.live,
+                    c2.pmin(r * r) * q.live,
+                );
+            }
             acc.normal()
         })
     }
@@ -184,38 +174,17 @@ impl Level {
 
 /// Jacobian of four residuals in the test field with gradients (`gx`, `gy`) at the transformed offsets (`qx`, `qy`)
 /// (working-frame offsets rotated and scaled) with respect to the genes: angle in degrees, ln scale, shift ×
-/// `factor` (level pixels). One row of four lanes per gene, in single precision.
+/// `factor` (level pixels). One row of lanes per gene, in single precision.
 #[inline(always)]
-fn pose_jacobian4(
-    gx: &[f32; 4],
-    gy: &[f32; 4],
-    qx: &[f32; 4],
-    qy: &[f32; 4],
-    factor: f32,
-) -> [[f32; 4]; 4] {
+fn pose_jacobian(gx: F4, gy: F4, qx: F4, qy: F4, factor: F4) -> [F4; 4] {
     // d q / d θ(rad) = (qy, −qx), and d/dθ° = d/dθrad · π/180; d q / d ln s = q; d / d shift = factor.
-    const DEG: f32 = std::f32::consts::PI / 180.0;
+    let deg = F4::splat(std::f32::consts::PI / 180.0);
     [
-        std::array::from_fn(|k| (gx[k] * qy[k] - gy[k] * qx[k]) * DEG),
-        std::array::from_fn(|k| gx[k] * qx[k] + gy[k] * qy[k]),
-        std::array::from_fn(|k| gx[k] * factor),
-        std::array::from_fn(|k| gy[k] * factor),
+        (gx * qy - gy * qx) * deg,
+        gx * qx + gy * qy,
+        gx * factor,
+        gy * factor,
     ]
-}
-
-/// Calls `f` on the points four at a time, with a 1/0 weight per lane: the last group is padded with copies of
-/// its first point whose weight is 0, so that every group has the same vectorisable shape. (One call site, so that
-/// `f` is inlined.)
-#[inline(always)]
-fn for_each4(points: &[[f32; 3]], mut f: impl FnMut(&[[f32; 3]; 4], [f32; 4])) {
-    for c in points.chunks(4) {
-        let (mut group, mut live) = ([c[0]; 4], [0f32; 4]);
-        for (k, &p) in c.iter().enumerate() {
-            group[k] = p;
-            live[k] = 1.0;
-        }
-        f(&group, live);
-    }
 }
 
 /// The normal equations of [`Normal`] accumulated four points at a time in single precision, one partial sum per
@@ -223,31 +192,25 @@ fn for_each4(points: &[[f32; 3]], mut f: impl FnMut(&[[f32; 3]; 4], [f32; 4])) {
 /// upper triangle of JᵀWJ is stored row by row.
 #[derive(Default)]
 struct Lanes {
-    jtj: [[f32; 4]; 10],
-    jtr: [[f32; 4]; 4],
-    cost: [f32; 4],
+    jtj: [F4; 10],
+    jtr: [F4; 4],
+    cost: F4,
 }
 
 impl Lanes {
     /// Adds four points: Jacobian rows `j` (one per gene), residuals, weights and costs per lane.
     #[inline(always)]
-    fn add(&mut self, j: &[[f32; 4]; 4], r: &[f32; 4], w: &[f32; 4], cost: &[f32; 4]) {
-        let wr: [f32; 4] = std::array::from_fn(|k| w[k] * r[k]);
-        for k in 0..4 {
-            self.cost[k] += cost[k];
-        }
+    fn add(&mut self, j: &[F4; 4], r: F4, w: F4, cost: F4) {
+        let wr = w * r;
+        self.cost = self.cost + cost;
         for a in 0..4 {
-            for k in 0..4 {
-                self.jtr[a][k] += j[a][k] * wr[k];
-            }
+            self.jtr[a] = self.jtr[a] + j[a] * wr;
         }
         let mut i = 0;
         for a in 0..4 {
-            let wa: [f32; 4] = std::array::from_fn(|k| w[k] * j[a][k]);
+            let wa = w * j[a];
             for b in a..4 {
-                for k in 0..4 {
-                    self.jtj[i][k] += wa[k] * j[b][k];
-                }
+                self.jtj[i] = self.jtj[i] + wa * j[b];
                 i += 1;
             }
         }
@@ -255,16 +218,15 @@ impl Lanes {
 
     /// The accumulated normal equations, lanes summed in double precision.
     fn normal(&self) -> Normal {
-        let sum = |l: &[f32; 4]| l.iter().map(|&v| v as f64).sum::<f64>();
         let mut n = Normal {
-            cost: sum(&self.cost),
+            cost: self.cost.sum_f64(),
             ..Normal::default()
         };
         let mut i = 0;
         for a in 0..4 {
-            n.jtr[a] = sum(&self.jtr[a]);
+            n.jtr[a] = self.jtr[a].sum_f64();
             for b in a..4 {
-                n.jtj[a][b] = sum(&self.jtj[i]);
+                n.jtj[a][b] = self.jtj[i].sum_f64();
                 i += 1;
             }
         }
@@ -357,7 +319,7 @@ pub struct SoftLevel {
     /// The test soft mask, blurred once (σ ≈ 1 px) to widen the basin of the intensity match.
     test: Field,
     /// Reference band points of the equally blurred reference: offset x, y from the pivot and value.
-    points: Vec<[f32; 3]>,
+    points: Quads,
 }
 
 impl SoftLevel {
@@ -376,7 +338,7 @@ impl SoftLevel {
             }
         }
         let stride = all.len().div_ceil(SOFT_POINTS).max(1);
-        let points = all.into_iter().step_by(stride).collect();
+        let points = Quads::new(&all.into_iter().step_by(stride).collect::<Vec<_>>());
         SoftLevel {
             factor,
             pivot,
@@ -390,31 +352,28 @@ impl SoftLevel {
         let f = self.factor;
         let (test, points) = (&self.test, &self.points);
         gauss_newton(g, iterations, |g| {
-            let (s, c) = g[0].to_radians().sin_cos();
-            let k = g[1].exp();
+            let (s, c) = math::sin_cos(g[0].to_radians());
+            let k = math::exp(g[1]);
             let (a, b) = ((c * k) as f32, (s * k) as f32);
             let (tx, ty) = (
                 (self.pivot.0 as f64 + f * g[2]) as f32,
                 (self.pivot.1 as f64 + f * g[3]) as f32,
             );
+            let (a, b, nb) = (F4::splat(a), F4::splat(b), F4::splat(-b));
+            let (tx, ty) = (F4::splat(tx), F4::splat(ty));
+            let (one, sixteen, fj) = (F4::splat(1.0), F4::splat(16.0), F4::splat(f as f32));
             let mut acc = Lanes::default();
-            for_each4(points, |p, live| {
-                let qx: [f32; 4] = std::array::from_fn(|k| a * p[k][0] + b * p[k][1]);
-                let qy: [f32; 4] = std::array::from_fn(|k| -b * p[k][0] + a * p[k][1]);
-                let x: [f32; 4] = std::array::from_fn(|k| tx + qx[k]);
-                let y: [f32; 4] = std::array::from_fn(|k| ty + qy[k]);
-                let (val, gx, gy) = test.sample_grad4(&x, &y);
-                let (mut r, mut w, mut spread) = ([0f32; 4], [0f32; 4], [0f32; 4]);
-                for k in 0..4 {
-                    r[k] = val[k] - p[k][2];
-                    // Cauchy weights: a hidden (occluded) part disagrees by ~0.5 and is down-weighted.
-                    spread[k] = 1.0 + 16.0 * r[k] * r[k];
-                    w[k] = live[k] / spread[k];
-                }
-                // The Cauchy loss only judges trial steps.
-                let cost: [f32; 4] = std::array::from_fn(|k| 0.0625 * spread[k].ln() * live[k]);
-                acc.add(&pose_jacobian4(&gx, &gy, &qx, &qy, f as f32), &r, &w, &cost);
-            });
+            for q in points.groups() {
+                let qx = a * q.x + b * q.y;
+                let qy = nb * q.x + a * q.y;
+                let (val, gx, gy) = test.sample_grad_lanes(tx + qx, ty + qy);
+                let r = val - q.value;
+                // Cauchy weights, 1 / (1 + (r / 0.25)²): a hidden (occluded) part disagrees by ~0.5 and is
+                // down-weighted. The Cauchy loss only judges trial steps.
+                let spread = one + sixteen * r * r;
+                let cost = F4::splat(0.0625) * spread.map(math::ln_f32) * q.live;
+                acc.add(&pose_jacobian(gx, gy, qx, qy, fj), r, q.live / spread, cost);
+            }
             acc.normal()
         })
     }
@@ -488,7 +447,7 @@ impl Problem {
             None => SoftLevel::new(&rw, &tw, pivot, 1.0),
         };
         let (rc, tc) = (reference.centroid(), test.centroid());
-        let ln_s = (0.5 * (test.area() as f64 / reference.area() as f64).ln()).clamp(-0.2, 0.2);
+        let ln_s = (0.5 * math::ln(test.area() as f64 / reference.area() as f64)).clamp(-0.2, 0.2);
         Problem {
             coarse,
             work,
@@ -522,8 +481,8 @@ impl Problem {
     /// [`Problem::two_way_score`] when the forward score `self.work.score(g)` is already known.
     pub fn two_way_score_with(&self, g: &Genes, forward: f64) -> f64 {
         let ((prx, pry), (ptx, pty)) = self.pivots;
-        let k = (-g[1]).exp();
-        let (s, c) = g[0].to_radians().sin_cos();
+        let k = math::exp(-g[1]);
+        let (s, c) = math::sin_cos(g[0].to_radians());
         // d' = P_r − P_t + (1/s)·R(−θ)(P_t − P_r − d): the inverse similarity about the test pivot.
         let (ox, oy) = crate::geometry::rotate_offset(c, -s, ptx - prx - g[2], pty - pry - g[3]);
         let inverse = [-g[0], -g[1], prx - ptx + k * ox, pry - pty + k * oy];
@@ -743,7 +702,7 @@ pub(crate) fn uniform(rng: &mut impl Rng) -> f64 {
 pub(crate) fn normal(rng: &mut impl Rng) -> f64 {
     let u1 = 1.0 - uniform(rng);
     let u2 = uniform(rng);
-    (-2.0 * u1.ln()).sqrt() * (std::f64::consts::TAU * u2).cos()
+    (-2.0 * math::ln(u1)).sqrt() * math::cos(std::f64::consts::TAU * u2)
 }
 
 #[cfg(test)]

@@ -625,3 +625,45 @@ fn the_module_stays_usable_after_errors() {
         assert!(angle_error(num(&ok(est.run()), "angleDeg"), 320.0) < 2.0);
     }
 }
+
+/// Same seed, same result: the JS API gives the native estimates of the sample pairs bit for bit (recorded by
+/// `tests/same_seed.rs` in `tests/fixtures/same_seed.tsv`), so the wasm build — SIMD lanes included — computes
+/// exactly what the native one does.
+#[wasm_bindgen_test]
+fn estimates_equal_the_native_ones_bit_for_bit() {
+    let sample = |name: &str| -> &'static [u8] {
+        match name {
+            "ocv_pca_part_b.png" => include_bytes!("../../samples/ocv_pca_part_b.png"),
+            "ocv_pca_part_b_rot330.png" => include_bytes!("../../samples/ocv_pca_part_b_rot330.png"),
+            "ocv_stuff_pencil.png" => include_bytes!("../../samples/ocv_stuff_pencil.png"),
+            "ocv_stuff_pencil_rot50.png" => include_bytes!("../../samples/ocv_stuff_pencil_rot50.png"),
+            "sil_apple.png" => include_bytes!("../../samples/sil_apple.png"),
+            "sil_apple_rot320.png" => include_bytes!("../../samples/sil_apple_rot320.png"),
+            "sil_bat.png" => include_bytes!("../../samples/sil_bat.png"),
+            "sil_bat_rot150.png" => include_bytes!("../../samples/sil_bat_rot150.png"),
+            "sil_car.png" => CAR,
+            "sil_car_rot190.png" => CAR_190,
+            "sil_key_a.png" => KEY,
+            "sil_key_a_rot320.png" => KEY_320,
+            other => panic!("the fixture names an unknown sample {other}"),
+        }
+    };
+    let fixture = include_str!("../fixtures/same_seed.tsv");
+    let mut checked = 0;
+    for line in fixture.lines().filter(|l| !l.starts_with('#')) {
+        let f: Vec<&str> = line.split('\t').collect();
+        let (mode, r, t) = (f[0], f[1], f[2]);
+        let bits = |s: &str| u64::from_str_radix(s, 16).expect("hex bits");
+        let o = obj(&[("mode", mode.into()), ("seed", 0.into())]);
+        let e = ok(wasm::estimate(image(sample(r)), image(sample(t)), Some(o)));
+        assert_eq!(
+            [num(&e, "angleDeg").to_bits(), num(&e, "fitness").to_bits()],
+            [bits(f[3]), bits(f[4])],
+            "{mode} {r} → {t}: wasm {} vs native {}",
+            num(&e, "angleDeg"),
+            f[5]
+        );
+        checked += 1;
+    }
+    assert_eq!(checked, 24);
+}

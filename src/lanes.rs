@@ -1,0 +1,337 @@
+//! Four `f32` lanes. The fitness and its linearisation take the reference points four at a time: on wasm32 with
+//! `simd128` a lane group is one `v128` and each operation one SIMD instruction (the compiler vectorised the plain
+//! arrays only in part); elsewhere it is an array the compiler may vectorise. Both do the same IEEE operations lane
+//! by lane in the same order — nothing fused, nothing relaxed — so results are bit-identical across targets, which
+//! same-seed-same-result needs.
+
+use std::ops::{Add, Div, Mul, Sub};
+
+#[cfg(all(target_arch = "wasm32", target_feature = "simd128"))]
+mod imp {
+    use core::arch::wasm32::*;
+
+    /// Four `f32` lanes in one `v128`.
+    #[derive(Clone, Copy)]
+    pub struct F4(pub(super) v128);
+
+    /// Four `i32` lanes in one `v128`.
+    #[derive(Clone, Copy)]
+    pub struct I4(v128);
+
+    impl F4 {
+        #[inline(always)]
+        pub fn splat(v: f32) -> Self {
+            F4(f32x4_splat(v))
+        }
+        #[inline(always)]
+        pub fn new(a: [f32; 4]) -> Self {
+            F4(f32x4(a[0], a[1], a[2], a[3]))
+        }
+        #[inline(always)]
+        pub fn to_array(self) -> [f32; 4] {
+            [
+                f32x4_extract_lane::<0>(self.0),
+                f32x4_extract_lane::<1>(self.0),
+                f32x4_extract_lane::<2>(self.0),
+                f32x4_extract_lane::<3>(self.0),
+            ]
+        }
+        /// Per lane `if o < self { o } else { self }` (wasm's `pmin`).
+        #[inline(always)]
+        pub fn pmin(self, o: Self) -> Self {
+            F4(f32x4_pmin(self.0, o.0))
+        }
+        /// Per lane `if self < o { o } else { self }` (wasm's `pmax`).
+        #[inline(always)]
+        pub fn pmax(self, o: Self) -> Self {
+            F4(f32x4_pmax(self.0, o.0))
+        }
+        /// Per lane `v as i32` (truncation, saturating).
+        #[inline(always)]
+        pub fn trunc(self) -> I4 {
+            I4(i32x4_trunc_sat_f32x4(self.0))
+        }
+        #[inline(always)]
+        pub(super) fn add(self, o: Self) -> Self {
+            F4(f32x4_add(self.0, o.0))
+        }
+        #[inline(always)]
+        pub(super) fn sub(self, o: Self) -> Self {
+            F4(f32x4_sub(self.0, o.0))
+        }
+        #[inline(always)]
+        pub(super) fn mul(self, o: Self) -> Self {
+            F4(f32x4_mul(self.0, o.0))
+        }
+        #[inline(always)]
+        pub(super) fn div(self, o: Self) -> Self {
+            F4(f32x4_div(self.0, o.0))
+        }
+    }
+
+    impl I4 {
+        /// Per lane `v as f32`.
+        #[inline(always)]
+        pub fn to_f4(self) -> F4 {
+            F4(f32x4_convert_i32x4(self.0))
+        }
+        /// Per lane `self · m + a` (wrapping; the callers' values are small).
+        #[inline(always)]
+        pub fn mul_add(self, m: i32, a: I4) -> I4 {
+            I4(i32x4_add(i32x4_mul(self.0, i32x4_splat(m)), a.0))
+        }
+        #[inline(always)]
+        pub fn to_array(self) -> [i32; 4] {
+            [
+                i32x4_extract_lane::<0>(self.0),
+                i32x4_extract_lane::<1>(self.0),
+                i32x4_extract_lane::<2>(self.0),
+                i32x4_extract_lane::<3>(self.0),
+            ]
+        }
+    }
+}
+
+#[cfg(not(all(target_arch = "wasm32", target_feature = "simd128")))]
+mod imp {
+    /// Four `f32` lanes.
+    #[derive(Clone, Copy)]
+    pub struct F4(pub(super) [f32; 4]);
+
+    /// Four `i32` lanes.
+    #[derive(Clone, Copy)]
+    pub struct I4([i32; 4]);
+
+    impl F4 {
+        #[inline(always)]
+        pub fn splat(v: f32) -> Self {
+            F4([v; 4])
+        }
+        #[inline(always)]
+        pub fn new(a: [f32; 4]) -> Self {
+            F4(a)
+        }
+        #[inline(always)]
+        pub fn to_array(self) -> [f32; 4] {
+            self.0
+        }
+        /// Per lane `if o < self { o } else { self }` (wasm's `pmin`).
+        #[inline(always)]
+        pub fn pmin(self, o: Self) -> Self {
+            F4(std::array::from_fn(|k| {
+                if o.0[k] < self.0[k] {
+                    o.0[k]
+                } else {
+                    self.0[k]
+                }
+            }))
+        }
+        /// Per lane `if self < o { o } else { self }` (wasm's `pmax`).
+        #[inline(always)]
+        pub fn pmax(self, o: Self) -> Self {
+            F4(std::array::from_fn(|k| {
+                if self.0[k] < o.0[k] {
+                    o.0[k]
+                } else {
+                    self.0[k]
+                }
+            }))
+        }
+        /// Per lane `v as i32` (truncation, saturating).
+        #[inline(always)]
+        pub fn trunc(self) -> I4 {
+            I4(self.0.map(|v| v as i32))
+        }
+        #[inline(always)]
+        pub(super) fn add(self, o: Self) -> Self {
+            F4(std::array::from_fn(|k| self.0[k] + o.0[k]))
+        }
+        #[inline(always)]
+        pub(super) fn sub(self, o: Self) -> Self {
+            F4(std::array::from_fn(|k| self.0[k] - o.0[k]))
+        }
+        #[inline(always)]
+        pub(super) fn mul(self, o: Self) -> Self {
+            F4(std::array::from_fn(|k| self.0[k] * o.0[k]))
+        }
+        #[inline(always)]
+        pub(super) fn div(self, o: Self) -> Self {
+            F4(std::array::from_fn(|k| self.0[k] / o.0[k]))
+        }
+    }
+
+    impl I4 {
+        /// Per lane `v as f32`.
+        #[inline(always)]
+        pub fn to_f4(self) -> F4 {
+            F4(self.0.map(|v| v as f32))
+        }
+        /// Per lane `self · m + a` (wrapping; the callers' values are small).
+        #[inline(always)]
+        pub fn mul_add(self, m: i32, a: I4) -> I4 {
+            I4(std::array::from_fn(|k| {
+                self.0[k].wrapping_mul(m).wrapping_add(a.0[k])
+            }))
+        }
+        #[inline(always)]
+        pub fn to_array(self) -> [i32; 4] {
+            self.0
+        }
+    }
+}
+
+pub use imp::F4;
+
+impl F4 {
+    /// The sum of the lanes, ((l0 + l1) + l2) + l3, in double precision.
+    #[inline(always)]
+    pub fn sum_f64(self) -> f64 {
+        let l = self.to_array();
+        ((l[0] as f64 + l[1] as f64) + l[2] as f64) + l[3] as f64
+    }
+
+    /// The sum of the lanes, ((l0 + l1) + l2) + l3.
+    #[inline(always)]
+    pub fn sum(self) -> f32 {
+        let l = self.to_array();
+        ((l[0] + l[1]) + l[2]) + l[3]
+    }
+
+    /// Per lane `f(v)`, one lane at a time (for what has no SIMD instruction).
+    #[inline(always)]
+    pub fn map(self, f: impl Fn(f32) -> f32) -> Self {
+        F4::new(self.to_array().map(f))
+    }
+}
+
+impl std::fmt::Debug for F4 {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        self.to_array().fmt(f)
+    }
+}
+
+impl Default for F4 {
+    fn default() -> Self {
+        F4::splat(0.0)
+    }
+}
+
+macro_rules! lane_op {
+    ($tr:ident, $f:ident) => {
+        impl $tr for F4 {
+            type Output = F4;
+            #[inline(always)]
+            fn $f(self, o: F4) -> F4 {
+                F4::$f(self, o)
+            }
+        }
+    };
+}
+lane_op!(Add, add);
+lane_op!(Sub, sub);
+lane_op!(Mul, mul);
+lane_op!(Div, div);
+
+/// Sample points in groups of four, lane by lane: x, y, a value, and a weight that is 1 for a point and 0 for the
+/// padding that fills the last group (a copy of its first point, so every lane stays finite).
+#[derive(Clone, Debug, Default)]
+pub struct Quads {
+    groups: Vec<Quad>,
+    len: usize,
+}
+
+/// Four sample points of [`Quads`].
+#[derive(Clone, Copy, Debug)]
+pub struct Quad {
+    pub x: F4,
+    pub y: F4,
+    pub value: F4,
+    pub live: F4,
+}
+
+impl Quads {
+    /// Groups `points` (x, y, value) by four, in order.
+    pub fn new(points: &[[f32; 3]]) -> Self {
+        let groups = points
+            .chunks(4)
+            .map(|c| {
+                let (mut g, mut live) = ([c[0]; 4], [0f32; 4]);
+                for (k, &p) in c.iter().enumerate() {
+                    g[k] = p;
+                    live[k] = 1.0;
+                }
+                Quad {
+                    x: F4::new(g.map(|p| p[0])),
+                    y: F4::new(g.map(|p| p[1])),
+                    value: F4::new(g.map(|p| p[2])),
+                    live: F4::new(live),
+                }
+            })
+            .collect();
+        Quads {
+            groups,
+            len: points.len(),
+        }
+    }
+
+    /// Number of points (not counting the padding).
+    pub fn len(&self) -> usize {
+        self.len
+    }
+
+    /// True when there are no points.
+    pub fn is_empty(&self) -> bool {
+        self.len == 0
+    }
+
+    /// The groups.
+    pub fn groups(&self) -> &[Quad] {
+        &self.groups
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn lanes_compute_what_the_scalar_expressions_do() {
+        let a = F4::new([1.5, -2.0, f32::NAN, 0.0]);
+        let b = F4::new([0.5, 3.0, 1.0, -0.0]);
+        let bits = |v: F4| v.to_array().map(f32::to_bits);
+        let each = |f: fn(f32, f32) -> f32| {
+            let (x, y) = (a.to_array(), b.to_array());
+            [0, 1, 2, 3].map(|k| f(x[k], y[k]).to_bits())
+        };
+        assert_eq!(bits(a + b), each(|x, y| x + y));
+        assert_eq!(bits(a - b), each(|x, y| x - y));
+        assert_eq!(bits(a * b), each(|x, y| x * y));
+        assert_eq!(bits(a / b), each(|x, y| x / y));
+        assert_eq!(bits(a.pmin(b)), each(|x, y| if y < x { y } else { x }));
+        assert_eq!(bits(a.pmax(b)), each(|x, y| if x < y { y } else { x }));
+        let t = F4::new([2.7, -1.5, 3e10, f32::NAN]).trunc();
+        assert_eq!(t.to_array(), [2, -1, i32::MAX, 0]);
+        assert_eq!(t.to_f4().to_array(), [2.0, -1.0, i32::MAX as f32, 0.0]);
+        assert_eq!(
+            F4::new([1.0, 2.0, 3.0, 0.0])
+                .trunc()
+                .mul_add(10, t)
+                .to_array()[..2],
+            [12, 19]
+        );
+        assert_eq!(F4::new([1.0, 2.0, 3.0, 4.5]).sum(), 10.5);
+    }
+
+    #[test]
+    fn quads_pad_the_last_group_with_dead_lanes() {
+        let points: Vec<[f32; 3]> = (0..6)
+            .map(|i| [i as f32, 10.0 + i as f32, -(i as f32)])
+            .collect();
+        let q = Quads::new(&points);
+        assert_eq!((q.len(), q.groups().len()), (6, 2));
+        let last = q.groups()[1];
+        assert_eq!(last.x.to_array(), [4.0, 5.0, 4.0, 4.0]);
+        assert_eq!(last.live.to_array(), [1.0, 1.0, 0.0, 0.0]);
+        assert_eq!(q.groups()[0].value.to_array(), [0.0, -1.0, -2.0, -3.0]);
+    }
+}

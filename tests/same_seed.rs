@@ -1,0 +1,71 @@
+//! Same seed, same result on every target: the native estimates of the bundled sample pairs, bit for bit, are
+//! recorded in `tests/fixtures/same_seed.tsv`, and the wasm tests (`tests/wasm_common/api.rs`, Node and Chromium)
+//! assert the same bits from the JS API. A change that alters the estimates on purpose re-records the file:
+//! `GA_ORIENT_BLESS=1 cargo test --release --test same_seed`.
+#![cfg(not(target_arch = "wasm32"))]
+
+use ga_orient::{decode, estimate, Mode, Options};
+
+/// (reference, test) sample pairs; every mode runs on every pair with seed 0 and the default options.
+const PAIRS: [(&str, &str); 6] = [
+    ("ocv_pca_part_b.png", "ocv_pca_part_b_rot330.png"),
+    ("ocv_stuff_pencil.png", "ocv_stuff_pencil_rot50.png"),
+    ("sil_apple.png", "sil_apple_rot320.png"),
+    ("sil_bat.png", "sil_bat_rot150.png"),
+    ("sil_car.png", "sil_car_rot190.png"),
+    ("sil_key_a.png", "sil_key_a_rot320.png"),
+];
+
+fn fixture_path() -> String {
+    format!(
+        "{}/tests/fixtures/same_seed.tsv",
+        env!("CARGO_MANIFEST_DIR")
+    )
+}
+
+/// The fixture's text for the current build: a header, then mode, reference, test, angle and fitness (f64 bits
+/// in hex, then the value for readers).
+fn record() -> String {
+    let load = |name: &str| {
+        let path = format!("{}/samples/{name}", env!("CARGO_MANIFEST_DIR"));
+        decode(&std::fs::read(path).expect("sample exists")).expect("sample decodes")
+    };
+    let mut out =
+        String::from("# mode\treference\ttest\tangle_bits\tfitness_bits\tangle_deg\tfitness\n");
+    for mode in [Mode::Robust, Mode::Paper, Mode::Exhaustive, Mode::Moments] {
+        for (r, t) in PAIRS {
+            let options = Options {
+                mode,
+                seed: 0,
+                ..Options::default()
+            };
+            let e = estimate(&load(r), &load(t), &options).expect("sample pairs estimate");
+            out += &format!(
+                "{mode}\t{r}\t{t}\t{:016x}\t{:016x}\t{:.9}\t{:.9}\n",
+                e.angle_deg.to_bits(),
+                e.fitness.to_bits(),
+                e.angle_deg,
+                e.fitness
+            );
+        }
+    }
+    out
+}
+
+#[test]
+fn native_estimates_match_the_recorded_bits() {
+    let now = record();
+    if std::env::var_os("GA_ORIENT_BLESS").is_some() {
+        std::fs::write(fixture_path(), &now).expect("fixture is writable");
+        return;
+    }
+    let recorded =
+        std::fs::read_to_string(fixture_path()).expect("tests/fixtures/same_seed.tsv exists");
+    for (want, got) in recorded.lines().zip(now.lines()) {
+        assert_eq!(
+            got, want,
+            "estimate changed; re-record with GA_ORIENT_BLESS=1 if on purpose"
+        );
+    }
+    assert_eq!(recorded.lines().count(), now.lines().count());
+}

@@ -301,15 +301,24 @@ fn grow(b: BBox, w: usize, h: usize) -> BBox {
 fn for_each_band_pixel(mask: &[bool], w: usize, h: usize, grown: BBox, mut f: impl FnMut(usize)) {
     let (x0, y0, x1, y1) = grown;
     for y in y0..=y1 {
+        // A missing neighbour (frame edge) stands in as the pixel itself, which never differs; the four tests are
+        // combined without short-circuits, so the scan does not branch per neighbour.
+        let row = &mask[y * w..(y + 1) * w];
+        let up = if y > 0 {
+            &mask[(y - 1) * w..y * w]
+        } else {
+            row
+        };
+        let down = if y + 1 < h {
+            &mask[(y + 1) * w..(y + 2) * w]
+        } else {
+            row
+        };
         for x in x0..=x1 {
-            let i = y * w + x;
-            let m = mask[i];
-            let differs = (x > 0 && mask[i - 1] != m)
-                || (x + 1 < w && mask[i + 1] != m)
-                || (y > 0 && mask[i - w] != m)
-                || (y + 1 < h && mask[i + w] != m);
-            if differs {
-                f(i);
+            let m = row[x];
+            let (l, r) = (row[x.saturating_sub(1)], row[(x + 1).min(w - 1)]);
+            if (l != m) | (r != m) | (up[x] != m) | (down[x] != m) {
+                f(y * w + x);
             }
         }
     }
@@ -327,75 +336,25 @@ pub fn main_components(mask: &[bool], w: usize, h: usize, share: f64) -> Vec<boo
 
 /// [`main_components`], and the bounding box of what it keeps.
 fn kept_components(mask: &[bool], w: usize, h: usize, share: f64) -> (Vec<bool>, Option<BBox>) {
-    // Labels live on a grid padded by one pixel, so the flood fill needs no bounds checks: an object pixel not yet
-    // labelled holds UNSEEN, background and padding hold 0.
-    const UNSEEN: u32 = u32::MAX;
-    let pw = w + 2;
-    let mut label = vec![0u32; pw * (h + 2)];
-    for (y, row) in mask.chunks_exact(w).enumerate() {
-        let out = &mut label[(y + 1) * pw + 1..(y + 1) * pw + 1 + w];
-        for (o, &m) in out.iter_mut().zip(row) {
-            *o = if m { UNSEEN } else { 0 };
-        }
+    let (runs, component) = run_components(mask, w, (0, 0, w - 1, h - 1), true, true);
+    // Per component (indexed by its first run): size and box.
+    let mut size = vec![0usize; runs.len()];
+    let mut boxes: Vec<BBox> = runs.iter().map(|r| (r.x0, r.y, r.x1, r.y)).collect();
+    for (r, &c) in runs.iter().zip(&component) {
+        size[c] += r.x1 - r.x0 + 1;
+        let b = &mut boxes[c];
+        *b = (b.0.min(r.x0), b.1.min(r.y), b.2.max(r.x1), b.3.max(r.y));
     }
-    // (offset in the padded grid, dx, dy) of the eight neighbours.
-    let pwi = pw as isize;
-    let neighbours = [
-        (-pwi - 1, -1, -1),
-        (-pwi, 0, -1),
-        (-pwi + 1, 1, -1),
-        (-1, -1, 0),
-        (1, 1, 0),
-        (pwi - 1, -1, 1),
-        (pwi, 0, 1),
-        (pwi + 1, 1, 1),
-    ];
-    // The stack holds the padded index and the padded coordinates (no division per visited pixel).
-    let mut stack: Vec<(usize, usize, usize)> = Vec::new();
-    let mut sizes = vec![0usize]; // sizes[label]
-    let mut boxes: Vec<BBox> = vec![(0, 0, 0, 0)]; // boxes[label], in frame coordinates
-    let mut next = 1u32;
-    for (y, row) in mask.chunks_exact(w).enumerate() {
-        let py = y + 1;
-        // Jump over background runs in the byte mask; only object pixels look at their label.
-        let mut x = 0;
-        while let Some(skip) = row[x..].iter().position(|&m| m) {
-            x += skip;
-            let px = x + 1;
-            x += 1;
-            let start = py * pw + px;
-            if label[start] != UNSEEN {
-                continue;
-            }
-            let mut size = 0;
-            let mut b = (px, py, px, py);
-            label[start] = next;
-            stack.push((start, px, py));
-            while let Some((p, x, y)) = stack.pop() {
-                size += 1;
-                b = (b.0.min(x), b.1.min(y), b.2.max(x), b.3.max(y));
-                for &(d, dx, dy) in &neighbours {
-                    // In range: p is an interior cell of the padded grid, so p + d is a cell of it.
-                    let j = p.wrapping_add_signed(d);
-                    if label[j] == UNSEEN {
-                        label[j] = next;
-                        stack.push((j, x.wrapping_add_signed(dx), y.wrapping_add_signed(dy)));
-                    }
-                }
-            }
-            sizes.push(size);
-            boxes.push((b.0 - 1, b.1 - 1, b.2 - 1, b.3 - 1));
-            next += 1;
-        }
-    }
-    let largest = sizes.iter().copied().max().unwrap_or(0);
-    // Ties in size keep the first-found component only when share = 1, as "the single largest".
-    let first_largest = sizes.iter().position(|&s| s == largest).unwrap_or(0);
-    let keep: Vec<bool> = sizes
+    let largest = size.iter().copied().max().unwrap_or(0);
+    // Components are numbered by their first run, i.e. in raster order of their first pixel: ties in size keep the
+    // first-found component only when share = 1, as "the single largest".
+    let first_largest = size.iter().position(|&s| s == largest && s > 0);
+    let keep: Vec<bool> = size
         .iter()
         .enumerate()
-        .map(|(l, &s)| {
-            l != 0 && (l == first_largest || (share < 1.0 && s as f64 >= share * largest as f64))
+        .map(|(c, &s)| {
+            s > 0
+                && (Some(c) == first_largest || (share < 1.0 && s as f64 >= share * largest as f64))
         })
         .collect();
     let bbox = boxes
@@ -405,15 +364,86 @@ fn kept_components(mask: &[bool], w: usize, h: usize, share: f64) -> (Vec<bool>,
         .map(|(b, _)| *b)
         .reduce(|a, b| (a.0.min(b.0), a.1.min(b.1), a.2.max(b.2), a.3.max(b.3)));
     let mut out = vec![false; w * h];
-    if let Some((x0, y0, x1, y1)) = bbox {
-        for y in y0..=y1 {
-            let labels = &label[(y + 1) * pw + 1 + x0..=(y + 1) * pw + 1 + x1];
-            for (o, &l) in out[y * w + x0..=y * w + x1].iter_mut().zip(labels) {
-                *o = keep[l as usize];
-            }
+    for (r, &c) in runs.iter().zip(&component) {
+        if keep[c] {
+            out[r.y * w + r.x0..=r.y * w + r.x1].fill(true);
         }
     }
     (out, bbox)
+}
+
+/// A horizontal run of equal pixels: row `y`, columns `x0..=x1`.
+#[derive(Clone, Copy, Debug)]
+struct Run {
+    y: usize,
+    x0: usize,
+    x1: usize,
+}
+
+/// The runs of `value` pixels inside `bbox` of a row-major mask `w` wide, in raster order, and their connected
+/// components (8-connected if `eight`, else 4-connected): `component[i]` is the index of the first run of run
+/// i's component. Labelling runs instead of pixels (union–find over the runs of consecutive rows) touches each
+/// pixel once, in a scan, instead of flooding it from eight neighbours.
+fn run_components(
+    mask: &[bool],
+    w: usize,
+    (bx0, by0, bx1, by1): BBox,
+    value: bool,
+    eight: bool,
+) -> (Vec<Run>, Vec<usize>) {
+    let mut runs: Vec<Run> = Vec::new();
+    // Union–find over run indices; a root is always the smallest index of its set (the larger root is linked
+    // under the smaller), so parent[i] ≤ i throughout.
+    let mut parent: Vec<usize> = Vec::new();
+    fn root(parent: &mut [usize], mut i: usize) -> usize {
+        while parent[i] != i {
+            parent[i] = parent[parent[i]];
+            i = parent[i];
+        }
+        i
+    }
+    let slack = usize::from(eight);
+    let mut previous = 0..0;
+    for y in by0..=by1 {
+        let row = &mask[y * w + bx0..=y * w + bx1];
+        let start = runs.len();
+        let mut x = 0;
+        while let Some(skip) = row[x..].iter().position(|&m| m == value) {
+            let s = x + skip;
+            let len = row[s..]
+                .iter()
+                .position(|&m| m != value)
+                .unwrap_or(row.len() - s);
+            parent.push(runs.len());
+            runs.push(Run {
+                y,
+                x0: bx0 + s,
+                x1: bx0 + s + len - 1,
+            });
+            x = s + len;
+        }
+        // Runs of the row above that touch (overlap, or meet at a corner when 8-connected): both rows are sorted,
+        // so one pointer walks the row above once.
+        let mut j = previous.start;
+        for i in start..runs.len() {
+            let r = runs[i];
+            while j < previous.end && runs[j].x1 + slack < r.x0 {
+                j += 1;
+            }
+            let mut k = j;
+            while k < previous.end && runs[k].x0 <= r.x1 + slack {
+                let (a, b) = (root(&mut parent, i), root(&mut parent, k));
+                parent[a.max(b)] = a.min(b);
+                k += 1;
+            }
+        }
+        previous = start..runs.len();
+    }
+    // parent[i] ≤ i, so in increasing order every parent already points at its root.
+    for i in 0..parent.len() {
+        parent[i] = parent[parent[i]];
+    }
+    (runs, parent)
 }
 
 /// Fills holes: background pixels not 4-connected to the frame border become object.
@@ -429,46 +459,21 @@ pub fn fill_holes(mask: &[bool], w: usize, h: usize) -> Vec<bool> {
 /// from its border.
 fn fill_holes_in(mask: &[bool], w: usize, grown: BBox) -> Vec<bool> {
     let (x0, y0, x1, y1) = grown;
-    let bw = x1 - x0 + 1;
-    let bh = y1 - y0 + 1;
-    let mut outside = vec![false; bw * bh];
-    let mut stack: Vec<(usize, usize)> = Vec::new();
-    let is_bg = |x: usize, y: usize| !mask[(y0 + y) * w + x0 + x];
-    let box_border = (0..bw)
-        .flat_map(|x| [(x, 0), (x, bh - 1)])
-        .chain((1..bh.saturating_sub(1)).flat_map(|y| [(0, y), (bw - 1, y)]));
-    for (x, y) in box_border {
-        if is_bg(x, y) && !outside[y * bw + x] {
-            outside[y * bw + x] = true;
-            stack.push((x, y));
-        }
-    }
-    while let Some((x, y)) = stack.pop() {
-        let mut visit = |x: usize, y: usize| {
-            let j = y * bw + x;
-            if !outside[j] && is_bg(x, y) {
-                outside[j] = true;
-                stack.push((x, y));
-            }
-        };
-        if x > 0 {
-            visit(x - 1, y);
-        }
-        if x + 1 < bw {
-            visit(x + 1, y);
-        }
-        if y > 0 {
-            visit(x, y - 1);
-        }
-        if y + 1 < bh {
-            visit(x, y + 1);
+    let (runs, component) = run_components(mask, w, grown, false, false);
+    // A background component that reaches the box's border is outside the object; the rest are holes.
+    let mut outside = vec![false; runs.len()];
+    for (r, &c) in runs.iter().zip(&component) {
+        if r.y == y0 || r.y == y1 || r.x0 == x0 || r.x1 == x1 {
+            outside[c] = true;
         }
     }
     let mut filled = vec![false; mask.len()];
-    for y in 0..bh {
-        let row = &mut filled[(y0 + y) * w + x0..(y0 + y) * w + x0 + bw];
-        for (x, o) in row.iter_mut().enumerate() {
-            *o = !outside[y * bw + x];
+    for y in y0..=y1 {
+        filled[y * w + x0..=y * w + x1].fill(true);
+    }
+    for (r, &c) in runs.iter().zip(&component) {
+        if outside[c] {
+            filled[r.y * w + r.x0..=r.y * w + r.x1].fill(false);
         }
     }
     filled

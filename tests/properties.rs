@@ -338,3 +338,97 @@ fn the_ga_keeps_its_population_and_never_loses_its_best() {
         })
         .expect("property holds");
 }
+
+/// Pixel-by-pixel flood fill, the plain definition the run-based labelling must reproduce: the components of
+/// `value` pixels (8- or 4-connected) as lists of pixel indices, in raster order of their first pixel.
+fn flood_components(
+    mask: &[bool],
+    w: usize,
+    h: usize,
+    value: bool,
+    eight: bool,
+) -> Vec<Vec<usize>> {
+    let mut seen = vec![false; w * h];
+    let mut out = Vec::new();
+    for start in 0..w * h {
+        if mask[start] != value || seen[start] {
+            continue;
+        }
+        let (mut comp, mut stack) = (Vec::new(), vec![start]);
+        seen[start] = true;
+        while let Some(p) = stack.pop() {
+            comp.push(p);
+            let (x, y) = ((p % w) as i64, (p / w) as i64);
+            for (dx, dy) in [
+                (-1, -1),
+                (0, -1),
+                (1, -1),
+                (-1, 0),
+                (1, 0),
+                (-1, 1),
+                (0, 1),
+                (1, 1),
+            ] {
+                if !eight && dx != 0 && dy != 0 {
+                    continue;
+                }
+                let (nx, ny) = (x + dx, y + dy);
+                if nx < 0 || ny < 0 || nx >= w as i64 || ny >= h as i64 {
+                    continue;
+                }
+                let j = ny as usize * w + nx as usize;
+                if mask[j] == value && !seen[j] {
+                    seen[j] = true;
+                    stack.push(j);
+                }
+            }
+        }
+        out.push(comp);
+    }
+    out
+}
+
+/// Random masks from sparse specks to nearly full, with enough structure (blobs, rings, diagonals) to exercise
+/// corner-only contacts and holes.
+fn random_mask() -> impl Strategy<Value = (usize, usize, Vec<bool>)> {
+    (1usize..30, 1usize..30, 0u32..100).prop_flat_map(|(w, h, density)| {
+        proptest::collection::vec(0u32..100, w * h)
+            .prop_map(move |v| (w, h, v.into_iter().map(|r| r < density).collect()))
+    })
+}
+
+#[test]
+fn component_clean_up_equals_the_pixel_flood_fill() {
+    runner(300)
+        .run(&(random_mask(), 0.0f64..1.0), |((w, h, mask), share)| {
+            // Largest component and fragments of at least `share` of it (8-connected).
+            let comps = flood_components(&mask, w, h, true, true);
+            let largest = comps.iter().map(Vec::len).max().unwrap_or(0);
+            let first = comps.iter().position(|c| c.len() == largest);
+            for share in [1.0, share] {
+                let mut want = vec![false; w * h];
+                for (k, c) in comps.iter().enumerate() {
+                    if Some(k) == first || (share < 1.0 && c.len() as f64 >= share * largest as f64)
+                    {
+                        c.iter().for_each(|&p| want[p] = true);
+                    }
+                }
+                prop_assert_eq!(
+                    ga_orient::silhouette::main_components(&mask, w, h, share),
+                    want
+                );
+            }
+            // Holes: background not 4-connected to the frame border becomes object.
+            let mut filled = vec![true; w * h];
+            for c in flood_components(&mask, w, h, false, false) {
+                let on_border =
+                    |p: usize| p % w == 0 || p % w == w - 1 || p / w == 0 || p / w == h - 1;
+                if c.iter().any(|&p| on_border(p)) {
+                    c.iter().for_each(|&p| filled[p] = false);
+                }
+            }
+            prop_assert_eq!(ga_orient::silhouette::fill_holes(&mask, w, h), filled);
+            Ok(())
+        })
+        .expect("property holds");
+}

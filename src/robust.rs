@@ -70,18 +70,7 @@ impl Level {
         tau: f32,
     ) -> Self {
         let pivot = ((pivot.0 * factor) as f32, (pivot.1 * factor) as f32);
-        let mut all: Vec<[f32; 3]> = Vec::new();
-        for (y, row) in ref_sdf.data.chunks_exact(ref_sdf.width).enumerate() {
-            let fy = y as f32 + 0.5 - pivot.1;
-            for (x, &d) in row.iter().enumerate() {
-                if d.abs() <= band {
-                    all.push([x as f32 + 0.5 - pivot.0, fy, d]);
-                }
-            }
-        }
-        // An even, deterministic subsample keeps the cost of one evaluation bounded.
-        let stride = all.len().div_ceil(max_points.max(1)).max(1);
-        let points = Quads::new(&all.into_iter().step_by(stride).collect::<Vec<_>>());
+        let points = band_points(ref_sdf, pivot, max_points, |d| d.abs() <= band);
         Level {
             factor,
             pivot,
@@ -170,6 +159,34 @@ impl Level {
             acc.normal()
         })
     }
+}
+
+/// An even, deterministic subsample of the samples of `field` for which `in_band` holds: every stride-th one in
+/// raster order, at most `max_points`, as (offset x, offset y from `pivot`, value). It keeps the cost of one
+/// evaluation bounded. The band is counted first, so that only the kept samples are stored.
+fn band_points(
+    field: &Field,
+    pivot: (f32, f32),
+    max_points: usize,
+    in_band: impl Fn(f32) -> bool,
+) -> Quads {
+    let total = field.data.iter().filter(|&&d| in_band(d)).count();
+    let stride = total.div_ceil(max_points.max(1)).max(1);
+    let mut points: Vec<[f32; 3]> = Vec::with_capacity(total.div_ceil(stride));
+    let mut skip = 0;
+    for (y, row) in field.data.chunks_exact(field.width).enumerate() {
+        let fy = y as f32 + 0.5 - pivot.1;
+        for (x, &d) in row.iter().enumerate() {
+            if in_band(d) {
+                if skip == 0 {
+                    points.push([x as f32 + 0.5 - pivot.0, fy, d]);
+                    skip = stride;
+                }
+                skip -= 1;
+            }
+        }
+    }
+    Quads::new(&points)
 }
 
 /// Jacobian of four residuals in the test field with gradients (`gx`, `gy`) at the transformed offsets (`qx`, `qy`)
@@ -328,17 +345,7 @@ impl SoftLevel {
         let pivot = ((pivot.0 * factor) as f32, (pivot.1 * factor) as f32);
         let r = ref_soft.blurred(1);
         let test = test_soft.blurred(1);
-        let mut all: Vec<[f32; 3]> = Vec::new();
-        for (y, row) in r.data.chunks_exact(r.width).enumerate() {
-            let fy = y as f32 + 0.5 - pivot.1;
-            for (x, &v) in row.iter().enumerate() {
-                if v > 0.01 && v < 0.99 {
-                    all.push([x as f32 + 0.5 - pivot.0, fy, v]);
-                }
-            }
-        }
-        let stride = all.len().div_ceil(SOFT_POINTS).max(1);
-        let points = Quads::new(&all.into_iter().step_by(stride).collect::<Vec<_>>());
+        let points = band_points(&r, pivot, SOFT_POINTS, |v| v > 0.01 && v < 0.99);
         SoftLevel {
             factor,
             pivot,

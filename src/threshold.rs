@@ -333,19 +333,81 @@ fn binarize_bytes(data: &[u8], w: usize, h: usize, mode: Thresholds) -> Result<B
             (255, 254 - l.level.min(254))
         };
     }
-    let mask = data
-        .chunks_exact(4)
-        .map(|px| {
-            let side = |c: usize| (px[c] ^ flip[c]) > over[c];
-            u8::from(side(0) | side(1) | side(2))
-        })
-        .collect();
+    let mask = object_bytes(data, flip, over);
     Ok(Binarization {
         width: w,
         height: h,
         levels,
         mask,
     })
+}
+
+/// The raw binary image of opaque RGBA bytes: 1 where some channel `c` has `(byte ^ flip[c]) > over[c]`, else 0.
+fn object_bytes(data: &[u8], flip: [u8; 3], over: [u8; 3]) -> Vec<u8> {
+    let one = |px: &[u8]| {
+        let side = |c: usize| (px[c] ^ flip[c]) > over[c];
+        u8::from(side(0) | side(1) | side(2))
+    };
+    #[cfg(all(target_arch = "wasm32", target_feature = "simd128"))]
+    {
+        let mut mask = Vec::with_capacity(data.len() / 4);
+        let mut blocks = data.chunks_exact(64);
+        let (flip, over) = simd::pixel_constants(flip, over);
+        for b in &mut blocks {
+            mask.extend_from_slice(&simd::object_bytes16(b, flip, over));
+        }
+        mask.extend(blocks.remainder().chunks_exact(4).map(one));
+        mask
+    }
+    #[cfg(not(all(target_arch = "wasm32", target_feature = "simd128")))]
+    data.chunks_exact(4).map(one).collect()
+}
+
+/// [`object_bytes`] sixteen pixels at a time with wasm SIMD: the compiler vectorised the per-pixel form only two
+/// pixels at a time. Integer operations only, so the bytes are those of the per-pixel form.
+#[cfg(all(target_arch = "wasm32", target_feature = "simd128"))]
+mod simd {
+    use core::arch::wasm32::*;
+
+    /// The flip and level bytes repeated for four RGBA pixels; alpha is never flipped and never above 255.
+    #[inline(always)]
+    pub(super) fn pixel_constants(flip: [u8; 3], over: [u8; 3]) -> (v128, v128) {
+        let (f, o) = (flip, over);
+        (
+            u8x16(
+                f[0], f[1], f[2], 0, f[0], f[1], f[2], 0, f[0], f[1], f[2], 0, f[0], f[1], f[2], 0,
+            ),
+            u8x16(
+                o[0], o[1], o[2], 255, o[0], o[1], o[2], 255, o[0], o[1], o[2], 255, o[0], o[1],
+                o[2], 255,
+            ),
+        )
+    }
+
+    /// The 0/1 bytes of sixteen RGBA pixels (64 bytes).
+    #[inline(always)]
+    pub(super) fn object_bytes16(b: &[u8], flip: v128, over: v128) -> [u8; 16] {
+        let quad = |k: usize| {
+            let q = &b[16 * k..16 * k + 16];
+            let px = u8x16(
+                q[0], q[1], q[2], q[3], q[4], q[5], q[6], q[7], q[8], q[9], q[10], q[11], q[12],
+                q[13], q[14], q[15],
+            );
+            // A byte per channel that is 0xFF on the object side; a pixel is object when its word is not 0.
+            let side = u8x16_gt(v128_xor(px, flip), over);
+            v128_and(i32x4_ne(side, i32x4_splat(0)), i32x4_splat(1))
+        };
+        let r = u8x16_narrow_i16x8(
+            i16x8_narrow_i32x4(quad(0), quad(1)),
+            i16x8_narrow_i32x4(quad(2), quad(3)),
+        );
+        // Two 64-bit lanes out (eight bytes each): extracting sixteen byte lanes did not fold into one store.
+        let (lo, hi) = (u64x2_extract_lane::<0>(r), u64x2_extract_lane::<1>(r));
+        let mut out = [0u8; 16];
+        out[..8].copy_from_slice(&lo.to_le_bytes());
+        out[8..].copy_from_slice(&hi.to_le_bytes());
+        out
+    }
 }
 
 /// Whether every alpha byte is 255: an AND over the pixels as 32-bit words (alpha is the top byte), which

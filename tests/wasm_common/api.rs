@@ -367,6 +367,42 @@ fn binarize_returns_the_papers_binary_image_at_full_size() {
 }
 
 #[wasm_bindgen_test]
+fn binarize_follows_the_definition_on_every_pixel_of_an_odd_sized_image() {
+    // 37 × 11 = 407 pixels: 25 blocks of sixteen and a remainder of seven. All three channels separate (so all
+    // are used), at different levels and with the blue object brighter than its background, and the noise has no
+    // period of 16: a lane that used another channel's level or polarity would mark background pixels.
+    let (w, h) = (37u32, 11u32);
+    let data: Vec<u8> = (0..w * h)
+        .flat_map(|i| {
+            let (x, y) = (i % w, i / w);
+            let object = (x as i32 - 18).pow(2) + 3 * (y as i32 - 5).pow(2) < 60;
+            let v = |k: u32| ((i * (7 + 4 * k) + 13 * k) % 91) as u8;
+            if object {
+                [10 + v(0), 60 + v(1), 150 + v(2), 255]
+            } else {
+                [125 + v(0), 165 + v(1) / 2, 20 + v(2), 255]
+            }
+        })
+        .collect();
+    let b = ok(wasm::binarize(rgba(w, h, &data), None));
+    let levels: Vec<u8> = numbers(&b, "levels").iter().map(|&l| l as u8).collect();
+    let flags = |key: &str| -> Vec<bool> {
+        let a = get(&b, key).dyn_into::<Array>().unwrap();
+        a.iter().map(|v| v.as_bool().unwrap()).collect()
+    };
+    let (above, used) = (flags("objectAbove"), flags("used"));
+    assert_eq!((above.clone(), used.clone()), (vec![false, false, true], vec![true; 3]));
+    let mask = get(&b, "mask").dyn_into::<Uint8Array>().unwrap().to_vec();
+    assert_eq!(mask.len(), (w * h) as usize);
+    for (i, px) in data.chunks_exact(4).enumerate() {
+        let side = (0..3).any(|c| used[c] && (px[c] > levels[c]) == above[c]);
+        assert_eq!(mask[i], u8::from(side), "pixel {i}");
+    }
+    let area = mask.iter().filter(|&&m| m == 1).count();
+    assert!(area > 40 && area < 300, "area {area}");
+}
+
+#[wasm_bindgen_test]
 fn binarize_handles_transparency_and_refuses_blank_or_malformed_images() {
     // A dark square on a half-transparent white frame goes through the matte, like the pipeline.
     let (w, h) = (20u32, 16u32);

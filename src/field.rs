@@ -43,36 +43,6 @@ pub fn grown((x0, y0, x1, y1): PixelBox, m: usize, w: usize, h: usize) -> PixelB
     )
 }
 
-/// [`Field::cell`] for four positions in a `width` × `height` frame: the top-left sample indices and the fractions.
-#[inline(always)]
-fn cells4(
-    width: usize,
-    height: usize,
-    x: &[f32; 4],
-    y: &[f32; 4],
-) -> ([usize; 4], [f32; 4], [f32; 4]) {
-    let xmax = (width - 1) as f32 - 1e-3;
-    let ymax = (height - 1) as f32 - 1e-3;
-    let mut fx = [0f32; 4];
-    let mut fy = [0f32; 4];
-    for k in 0..4 {
-        let (mut a, mut b) = (x[k] - 0.5, y[k] - 0.5);
-        a = if a > 0.0 { a } else { 0.0 };
-        a = if a < xmax { a } else { xmax };
-        b = if b > 0.0 { b } else { 0.0 };
-        b = if b < ymax { b } else { ymax };
-        fx[k] = a;
-        fy[k] = b;
-    }
-    let i: [i32; 4] = fx.map(|v| v as i32);
-    let j: [i32; 4] = fy.map(|v| v as i32);
-    (
-        std::array::from_fn(|k| j[k] as usize * width + i[k] as usize),
-        std::array::from_fn(|k| fx[k] - i[k] as f32),
-        std::array::from_fn(|k| fy[k] - j[k] as f32),
-    )
-}
-
 impl Field {
     /// Value at continuous position (x, y).
     #[inline(always)]
@@ -92,19 +62,6 @@ impl Field {
         top + ay * (bot - top)
     }
 
-    /// [`Field::sample`] at four positions at once (the same arithmetic, laid out so that it vectorises).
-    #[inline(always)]
-    pub fn sample4(&self, x: &[f32; 4], y: &[f32; 4]) -> [f32; 4] {
-        let (idx, ax, ay) = self.cells4(x, y);
-        std::array::from_fn(|k| self.bilinear(idx[k], ax[k], ay[k]))
-    }
-
-    /// [`Field::cell`] for four positions.
-    #[inline(always)]
-    fn cells4(&self, x: &[f32; 4], y: &[f32; 4]) -> ([usize; 4], [f32; 4], [f32; 4]) {
-        cells4(self.width, self.height, x, y)
-    }
-
     /// Value and gradient (d/dx, d/dy) of the bilinear interpolant at (x, y).
     #[inline(always)]
     pub fn sample_grad(&self, x: f32, y: f32) -> (f32, f32, f32) {
@@ -118,28 +75,7 @@ impl Field {
         (top + ay * (bot - top), gx, bot - top)
     }
 
-    /// [`Field::sample_grad`] at four positions at once: values, d/dx and d/dy per lane (the same arithmetic, laid
-    /// out so that it vectorises).
-    #[inline(always)]
-    pub fn sample_grad4(&self, x: &[f32; 4], y: &[f32; 4]) -> ([f32; 4], [f32; 4], [f32; 4]) {
-        let (idx, ax, ay) = self.cells4(x, y);
-        let (w, d) = (self.width, &self.data);
-        let v00: [f32; 4] = std::array::from_fn(|k| d[idx[k]]);
-        let v10: [f32; 4] = std::array::from_fn(|k| d[idx[k] + 1]);
-        let v01: [f32; 4] = std::array::from_fn(|k| d[idx[k] + w]);
-        let v11: [f32; 4] = std::array::from_fn(|k| d[idx[k] + w + 1]);
-        let mut out = ([0f32; 4], [0f32; 4], [0f32; 4]);
-        for k in 0..4 {
-            let top = v00[k] + ax[k] * (v10[k] - v00[k]);
-            let bot = v01[k] + ax[k] * (v11[k] - v01[k]);
-            out.0[k] = top + ay[k] * (bot - top);
-            out.1[k] = (v10[k] - v00[k]) + ay[k] * ((v11[k] - v01[k]) - (v10[k] - v00[k]));
-            out.2[k] = bot - top;
-        }
-        out
-    }
-
-    /// [`Field::sample4`] on lane groups, bit for bit.
+    /// [`Field::sample`] on each lane of a group, bit for bit.
     #[inline(always)]
     pub(crate) fn sample_lanes(&self, x: F4, y: F4) -> F4 {
         let ([v00, v10, v01, v11], ax, ay) = self.corners(x, y);
@@ -148,7 +84,7 @@ impl Field {
         top + ay * (bot - top)
     }
 
-    /// [`Field::sample_grad4`] on lane groups, bit for bit: value, d/dx, d/dy.
+    /// [`Field::sample_grad`] on each lane of a group, bit for bit: value, d/dx, d/dy.
     #[inline(always)]
     pub(crate) fn sample_grad_lanes(&self, x: F4, y: F4) -> (F4, F4, F4) {
         let ([v00, v10, v01, v11], ax, ay) = self.corners(x, y);
@@ -672,7 +608,7 @@ mod tests {
     }
 
     #[test]
-    fn four_samples_and_gradients_at_once_equal_four_single_ones() {
+    fn lane_samples_and_gradients_equal_single_ones() {
         let f = Field {
             width: 13,
             height: 9,
@@ -682,8 +618,10 @@ mod tests {
         let xs = [[0.7f32, 5.25, 12.9, -3.0], [6.5, 20.0, 0.5, 3.3]];
         let ys = [[0.2f32, 4.75, 8.9, 11.0], [-7.0, 3.5, 8.5, 1.1]];
         for (x, y) in xs.iter().zip(&ys) {
-            let v = f.sample4(x, y);
-            let (g, gx, gy) = f.sample_grad4(x, y);
+            let (lx, ly) = (F4::new(*x), F4::new(*y));
+            let v = f.sample_lanes(lx, ly).to_array();
+            let (g, gx, gy) = f.sample_grad_lanes(lx, ly);
+            let (g, gx, gy) = (g.to_array(), gx.to_array(), gy.to_array());
             for k in 0..4 {
                 assert_eq!(v[k].to_bits(), f.sample(x[k], y[k]).to_bits());
                 let one = f.sample_grad(x[k], y[k]);

@@ -336,6 +336,9 @@ pub fn main_components(mask: &[bool], w: usize, h: usize, share: f64) -> Vec<boo
 
 /// [`main_components`], and the bounding box of what it keeps.
 fn kept_components(mask: &[bool], w: usize, h: usize, share: f64) -> (Vec<bool>, Option<BBox>) {
+    if w == 0 || h == 0 {
+        return (Vec::new(), None);
+    }
     let (runs, component) = run_components(mask, w, (0, 0, w - 1, h - 1), true, true);
     // Per component (indexed by its first run): size and box.
     let mut size = vec![0usize; runs.len()];
@@ -503,6 +506,7 @@ mod tests {
             "........", "........", "..###...", "..###...", "..###...", "........",
         ]);
         assert_eq!(largest_component(&m, w, h), want);
+        assert!(largest_component(&[], 0, 0).is_empty());
     }
 
     #[test]

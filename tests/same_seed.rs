@@ -6,14 +6,17 @@
 
 use ga_orient::{decode, estimate, Mode, Options};
 
-/// (reference, test) sample pairs; every mode runs on every pair with seed 0 and the default options.
-const PAIRS: [(&str, &str); 6] = [
+/// (reference, test) sample pairs; every mode runs on every pair with seed 0 and the default options. The last
+/// pair has a 400-px reference and a 100-px test: the test is brought to the reference's frame, and the final
+/// refinement runs at 400 px.
+const PAIRS: [(&str, &str); 7] = [
     ("ocv_pca_part_b.png", "ocv_pca_part_b_rot330.png"),
     ("ocv_stuff_pencil.png", "ocv_stuff_pencil_rot50.png"),
     ("sil_apple.png", "sil_apple_rot320.png"),
     ("sil_bat.png", "sil_bat_rot150.png"),
     ("sil_car.png", "sil_car_rot190.png"),
     ("sil_key_a.png", "sil_key_a_rot320.png"),
+    ("sil_key_a_400.png", "sil_key_a_rot320.png"),
 ];
 
 fn fixture_path() -> String {

@@ -681,6 +681,7 @@ fn estimates_equal_the_native_ones_bit_for_bit() {
             "sil_car_rot190.png" => CAR_190,
             "sil_key_a.png" => KEY,
             "sil_key_a_rot320.png" => KEY_320,
+            "sil_key_a_400.png" => include_bytes!("../../samples/sil_key_a_400.png"),
             other => panic!("the fixture names an unknown sample {other}"),
         }
     };
@@ -701,5 +702,5 @@ fn estimates_equal_the_native_ones_bit_for_bit() {
         );
         checked += 1;
     }
-    assert_eq!(checked, 24);
+    assert_eq!(checked, 28);
 }

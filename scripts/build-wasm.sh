@@ -72,7 +72,7 @@ cat >"$OUT/package.json" <<EOF
     "./ga_orient_bg.wasm": "./ga_orient_bg.wasm",
     "./package.json": "./package.json"
   },
-  "files": ["ga_orient.js", "ga_orient.d.ts", "ga_orient_bg.wasm", "ga_orient_bg.wasm.d.ts", "node.js", "README.md"],
+  "files": ["ga_orient.js", "ga_orient.d.ts", "ga_orient_bg.wasm", "ga_orient_bg.wasm.d.ts", "snippets/", "node.js", "README.md"],
   "sideEffects": false,
   "keywords": ["orientation", "genetic-algorithm", "image", "webassembly", "wasm"]
 }

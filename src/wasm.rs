@@ -434,18 +434,52 @@ pub fn binarize(
     let image = image_from_js(&image, "image")?;
     let options = options_from_js(options.as_deref(), &BINARIZE_KEYS)?;
     let b = crate::threshold::binarize(&image, options.thresholds).map_err(js_err)?;
-    let o = Object::new();
-    set(&o, "width", b.width as u32)?;
-    set(&o, "height", b.height as u32)?;
-    let each = |f: fn(&crate::threshold::ChannelLevel) -> JsValue| {
-        let [r, g, b] = b.levels.each_ref().map(f);
-        Array::of3(&r, &g, &b)
+    let [l0, l1, l2] = b.levels.map(|l| l.level);
+    let bits = |f: fn(&crate::threshold::ChannelLevel) -> bool| {
+        b.levels
+            .iter()
+            .enumerate()
+            .map(|(c, l)| u8::from(f(l)) << c)
+            .sum::<u8>()
     };
-    set(&o, "levels", each(|l| JsValue::from(l.level)))?;
-    set(&o, "objectAbove", each(|l| JsValue::from(l.object_above)))?;
-    set(&o, "used", each(|l| JsValue::from(l.used)))?;
-    set(&o, "mask", Uint8Array::from(b.mask.as_slice()))?;
-    Ok(o.into())
+    Ok(binarization(
+        b.width as u32,
+        b.height as u32,
+        l0,
+        l1,
+        l2,
+        bits(|l| l.object_above),
+        bits(|l| l.used),
+        &b.mask,
+    ))
+}
+
+// The binarize() result built in one call on the JS side: an object literal there costs a fraction of eleven
+// crossings (an object, six keyed sets, three arrays, a typed array), which were a quarter of the call at 100².
+// The mask arrives as a view of wasm memory and is copied once, by `slice`.
+#[wasm_bindgen(
+    inline_js = "export function binarization(width, height, l0, l1, l2, above, used, mask) {
+  const bit = (v, c) => ((v >> c) & 1) === 1;
+  return {
+    width, height, levels: [l0, l1, l2],
+    objectAbove: [bit(above, 0), bit(above, 1), bit(above, 2)],
+    used: [bit(used, 0), bit(used, 1), bit(used, 2)],
+    mask: mask.slice(),
+  };
+}"
+)]
+extern "C" {
+    #[allow(clippy::too_many_arguments)]
+    fn binarization(
+        width: u32,
+        height: u32,
+        l0: u8,
+        l1: u8,
+        l2: u8,
+        above: u8,
+        used: u8,
+        mask: &[u8],
+    ) -> JsValue;
 }
 
 /// Estimates in one call: the angle of the object in `test` relative to `reference`.

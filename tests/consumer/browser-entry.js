@@ -1,6 +1,6 @@
 // The browser consumer: bundled by esbuild from `import … from "ga-orient"` (the package's browser condition),
 // served with the .wasm next to the bundle. Results go to window.__results for run.mjs (Playwright) to check.
-import init, { decodeImage, estimate, threshold, Estimator } from "ga-orient";
+import init, { decodeImage, estimate, threshold, binarize, Estimator } from "ga-orient";
 
 async function bytes(url) {
   const res = await fetch(url);
@@ -26,6 +26,8 @@ async function main() {
   const ref = await load(cases[0].reference);
   const th = threshold(ref);
   out.thresholdEdgesOk = new ImageData(th.edges, th.width, th.height).width === th.width;
+  const b = binarize(ref);
+  out.binarizeOk = b.mask instanceof Uint8Array && b.mask.length === ref.width * ref.height && b.mask.some((v) => v === 1);
   try {
     new Estimator(ref, ref, { populationSize: Number.NaN });
   } catch (e) {

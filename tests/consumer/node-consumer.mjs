@@ -6,7 +6,7 @@ const [samples, casesJson] = process.argv.slice(2);
 const cases = JSON.parse(casesJson);
 // Importing the package reads, compiles and instantiates the wasm (the node entry calls initSync).
 const t0 = performance.now();
-const { default: init, decodeImage, estimate, threshold, rotateImage, Estimator } = await import("ga-orient");
+const { default: init, decodeImage, estimate, threshold, binarize, rotateImage, Estimator } = await import("ga-orient");
 await init(); // a no-op in Node, there for code shared with browsers
 const out = { initMs: performance.now() - t0, estimates: [], errors: [] };
 
@@ -18,6 +18,16 @@ for (const c of cases) {
 
 // Errors are JS Errors with useful messages, and the module keeps working afterwards.
 const ref = load(cases[0].reference);
+// binarize() builds its result in a JS snippet the package ships (snippets/): its levels equal threshold()'s at
+// full size, and its mask is a copy, not a view of wasm memory that a later call could overwrite.
+const b = binarize(ref);
+const maskCopy = Array.from(b.mask);
+estimate(ref, rotateImage(ref, 40), { seed: 1 });
+out.binarize = {
+  levelsMatch: JSON.stringify(b.levels) === JSON.stringify(threshold(ref, { workingSize: 0 }).levels),
+  shape: b.mask instanceof Uint8Array && b.mask.length === b.width * b.height && b.used.length === 3,
+  stable: b.mask.every((v, i) => v === maskCopy[i]) && maskCopy.some((v) => v === 1),
+};
 const tryIt = (f) => {
   try {
     f();

@@ -97,6 +97,7 @@ try {
     checkEstimates("node", out.estimates);
     const expect = ["399 bytes", "seed", "decode", "unknown option `wrkingSize`", "null pointer"];
     out.errors.forEach((e, i) => check(e && e.isError && e.message.includes(expect[i]), `node: thrown Error mentions "${expect[i]}": ${e && e.message}`));
+    check(out.binarize.levelsMatch && out.binarize.shape && out.binarize.stable, `node: binarize() levels, mask shape, mask is a copy ${JSON.stringify(out.binarize)}`);
     check(out.stepped.generation === 3 && typeof out.stepped.best === "number" && !out.stepped.done, "node: Estimator.stepMany(3), .generation, .best, .done");
     check(angleError(out.afterErrors, 40) < 0.5 && angleError(out.afterFree, 40) < 0.5, `node: usable after errors and free() (${out.afterErrors}°, ${out.afterFree}°)`);
     console.log(`     node: import + init ${out.initMs.toFixed(2)} ms`);
@@ -127,6 +128,7 @@ try {
   } else {
     checkEstimates("chromium (esbuild bundle, ImageData)", results.estimates);
     check(results.thresholdEdgesOk, "chromium: threshold edges go straight into new ImageData");
+    check(results.binarizeOk, "chromium: binarize() from the bundle (its JS snippet included) gives a full-size mask");
     check(results.errors.length === 1 && results.errors[0].isError && results.errors[0].message.includes("populationSize"), `chromium: thrown Error names the field: ${results.errors[0]?.message}`);
     check(angleError(results.afterError, CASES[0].truth) < MODES[CASES[0].mode], "chromium: usable after an error");
     check(!results.workerError, `chromium: worker loaded ${results.workerError ?? ""}`);

@@ -89,6 +89,57 @@ fn otsu_level_f64(hist: &[f64; 256]) -> (u8, f32) {
     (best_k as u8, sep.clamp(0.0, 1.0))
 }
 
+/// [`otsu_level_f64`] of three histograms at once, bit for bit: the same sums in the same order, but the three
+/// channels advance together, so that their serial f64 sums overlap instead of each waiting on its own previous
+/// addition (those latency chains, not the arithmetic, were the cost). Empty bins are not skipped: they add exact
+/// zeros and repeat the previous variance, which never beats it, and an empty class gives NaN, which never wins.
+// Bins and channels in lock-step read best with explicit indices.
+#[allow(clippy::needless_range_loop)]
+fn otsu_levels3(hists: &[[f64; 256]; 3]) -> [(u8, f32); 3] {
+    let (mut total, mut sum) = ([0f64; 3], [0f64; 3]);
+    for k in 0..256 {
+        for c in 0..3 {
+            total[c] += hists[c][k];
+            sum[c] += k as f64 * hists[c][k];
+        }
+    }
+    let mean: [f64; 3] = std::array::from_fn(|c| sum[c] / total[c]);
+    let mut var = [0f64; 3];
+    for k in 0..256 {
+        for c in 0..3 {
+            let d = k as f64 - mean[c];
+            var[c] += d * d * hists[c][k];
+        }
+    }
+    let (mut w0, mut s0) = ([0f64; 3], [0f64; 3]);
+    let (mut best, mut best_k) = ([-1f64; 3], [127usize; 3]);
+    for k in 0..255 {
+        for c in 0..3 {
+            w0[c] += hists[c][k];
+            s0[c] += k as f64 * hists[c][k];
+            let w1 = total[c] - w0[c];
+            let d = s0[c] / w0[c] - (sum[c] - s0[c]) / w1;
+            let between = w0[c] * w1 * d * d;
+            if between > best[c] {
+                best[c] = between;
+                best_k[c] = k;
+            }
+        }
+    }
+    std::array::from_fn(|c| {
+        if total[c] == 0.0 {
+            return (127, 0.0);
+        }
+        let var_t = var[c] / total[c];
+        let sep = if var_t > 0.0 {
+            (best[c] / (total[c] * total[c]) / var_t) as f32
+        } else {
+            0.0
+        };
+        (best_k[c] as u8, sep.clamp(0.0, 1.0))
+    })
+}
+
 /// Bin of a plane value: values are in 0..=255 by construction; anything else saturates into range (NaN → 0).
 #[inline(always)]
 fn bin(v: f32) -> usize {
@@ -171,10 +222,10 @@ fn levels_from(
     border_above: impl FnOnce([u8; 3]) -> [usize; 3],
 ) -> Result<[ChannelLevel; 3]> {
     let n_border = 2 * w + 2 * h - 4;
-    let chosen = [0, 1, 2].map(|c| match mode {
-        Thresholds::Otsu => otsu_level_f64(&hists[c]),
-        Thresholds::Fixed(l) => (l[c], 1.0),
-    });
+    let chosen = match mode {
+        Thresholds::Otsu => otsu_levels3(hists),
+        Thresholds::Fixed(l) => l.map(|l| (l, 1.0)),
+    };
     let above = border_above(chosen.map(|(level, _)| level));
     let mut out = [ChannelLevel {
         level: 0,
@@ -519,6 +570,46 @@ mod tests {
             channel_levels(&p, Thresholds::Otsu),
             Err(Error::NoObject(_))
         ));
+    }
+
+    #[test]
+    fn three_otsu_levels_at_once_equal_one_at_a_time() {
+        // Sparse, dense, single-bin, empty and two-spike histograms from a fixed LCG, bit for bit.
+        let mut x = 12345u64;
+        let mut next = || {
+            x = x
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (x >> 33) as u32
+        };
+        let mut make = |kind: u32| -> [f64; 256] {
+            let mut h = [0f64; 256];
+            match kind % 5 {
+                0 => h.iter_mut().for_each(|v| *v = f64::from(next() % 50)),
+                1 => (0..40).for_each(|_| h[(next() % 256) as usize] += f64::from(next() % 1000)),
+                2 => h[(next() % 256) as usize] = 77.0,
+                3 => {}
+                _ => {
+                    h[(next() % 128) as usize] = 500.0;
+                    h[128 + (next() % 128) as usize] = 300.0;
+                }
+            }
+            h
+        };
+        for round in 0..200 {
+            let third = round * 7 + 3;
+            let hists = [make(round), make(round / 5), make(third)];
+            let one = hists.each_ref().map(otsu_level_f64);
+            let three = otsu_levels3(&hists);
+            for c in 0..3 {
+                assert_eq!(three[c].0, one[c].0, "round {round} channel {c}");
+                assert_eq!(
+                    three[c].1.to_bits(),
+                    one[c].1.to_bits(),
+                    "round {round} channel {c}"
+                );
+            }
+        }
     }
 
     #[test]

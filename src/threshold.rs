@@ -444,14 +444,17 @@ mod simd {
                 q[0], q[1], q[2], q[3], q[4], q[5], q[6], q[7], q[8], q[9], q[10], q[11], q[12],
                 q[13], q[14], q[15],
             );
-            // A byte per channel that is 0xFF on the object side; a pixel is object when its word is not 0.
+            // A byte per channel that is 0xFF on the object side (alpha never is); OR the three into the
+            // pixel's low byte.
             let side = u8x16_gt(v128_xor(px, flip), over);
-            v128_and(i32x4_ne(side, i32x4_splat(0)), i32x4_splat(1))
+            v128_or(side, v128_or(u32x4_shr(side, 8), u32x4_shr(side, 16)))
         };
-        let r = u8x16_narrow_i16x8(
-            i16x8_narrow_i32x4(quad(0), quad(1)),
-            i16x8_narrow_i32x4(quad(2), quad(3)),
+        // The low byte of each of the sixteen pixels, in order, then 0xFF → 1.
+        let (a, b) = (
+            i8x16_shuffle::<0, 4, 8, 12, 16, 20, 24, 28, 0, 0, 0, 0, 0, 0, 0, 0>(quad(0), quad(1)),
+            i8x16_shuffle::<0, 4, 8, 12, 16, 20, 24, 28, 0, 0, 0, 0, 0, 0, 0, 0>(quad(2), quad(3)),
         );
+        let r = v128_and(i64x2_shuffle::<0, 2>(a, b), u8x16_splat(1));
         // Two 64-bit lanes out (eight bytes each): extracting sixteen byte lanes did not fold into one store.
         let (lo, hi) = (u64x2_extract_lane::<0>(r), u64x2_extract_lane::<1>(r));
         let mut out = [0u8; 16];

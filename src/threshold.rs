@@ -346,12 +346,23 @@ pub fn binarize(image: &RgbaImage, mode: Thresholds) -> Result<Binarization> {
 /// [`binarize`] for an opaque image, straight from its bytes; `None` when some pixel is not opaque.
 pub(crate) fn binarize_opaque(image: &RgbaImage, mode: Thresholds) -> Option<Result<Binarization>> {
     let data = image.data();
-    opaque(data)
-        .then(|| binarize_bytes(data, image.width() as usize, image.height() as usize, mode))
+    // Opacity is learnt on the way: the binary image's pass reads every alpha byte anyway. An image with
+    // transparency then takes the matte path, and its bytes-path work is wasted; that is the price of not reading
+    // the bytes once more for the common, opaque image.
+    match binarize_bytes(data, image.width() as usize, image.height() as usize, mode) {
+        Ok((b, true)) => Some(Ok(b)),
+        Ok((_, false)) => None,
+        Err(e) => opaque(data).then_some(Err(e)),
+    }
 }
 
-/// The bytes path of [`binarize_opaque`], once opacity is known.
-fn binarize_bytes(data: &[u8], w: usize, h: usize, mode: Thresholds) -> Result<Binarization> {
+/// The bytes path of [`binarize_opaque`], and whether every alpha byte was 255 (if not, the result is void).
+fn binarize_bytes(
+    data: &[u8],
+    w: usize,
+    h: usize,
+    mode: Thresholds,
+) -> Result<(Binarization, bool)> {
     let hists = rgba_histograms(data);
     let levels = levels_from(&hists, mode, w, h, |levels| {
         // The same border pixels as `border_indices`: top and bottom rows, then both ends of the rows between.
@@ -384,18 +395,22 @@ fn binarize_bytes(data: &[u8], w: usize, h: usize, mode: Thresholds) -> Result<B
             (255, 254 - l.level.min(254))
         };
     }
-    let mask = object_bytes(data, flip, over);
-    Ok(Binarization {
+    let (mask, alpha) = object_bytes(data, flip, over);
+    let b = Binarization {
         width: w,
         height: h,
         levels,
         mask,
-    })
+    };
+    Ok((b, alpha == 255))
 }
 
-/// The raw binary image of opaque RGBA bytes: 1 where some channel `c` has `(byte ^ flip[c]) > over[c]`, else 0.
-fn object_bytes(data: &[u8], flip: [u8; 3], over: [u8; 3]) -> Vec<u8> {
-    let one = |px: &[u8]| {
+/// The raw binary image of opaque RGBA bytes: 1 where some channel `c` has `(byte ^ flip[c]) > over[c]`, else 0;
+/// and the AND of all alpha bytes.
+fn object_bytes(data: &[u8], flip: [u8; 3], over: [u8; 3]) -> (Vec<u8>, u8) {
+    let mut alpha = 255u8;
+    let mut one = |px: &[u8]| {
+        alpha &= px[3];
         let side = |c: usize| (px[c] ^ flip[c]) > over[c];
         u8::from(side(0) | side(1) | side(2))
     };
@@ -404,14 +419,18 @@ fn object_bytes(data: &[u8], flip: [u8; 3], over: [u8; 3]) -> Vec<u8> {
         let mut mask = Vec::with_capacity(data.len() / 4);
         let mut blocks = data.chunks_exact(64);
         let (flip, over) = simd::pixel_constants(flip, over);
+        let mut all = core::arch::wasm32::u8x16_splat(255);
         for b in &mut blocks {
-            mask.extend_from_slice(&simd::object_bytes16(b, flip, over));
+            mask.extend_from_slice(&simd::object_bytes16(b, flip, over, &mut all));
         }
-        mask.extend(blocks.remainder().chunks_exact(4).map(one));
-        mask
+        mask.extend(blocks.remainder().chunks_exact(4).map(&mut one));
+        (mask, alpha & simd::alpha_of(all))
     }
     #[cfg(not(all(target_arch = "wasm32", target_feature = "simd128")))]
-    data.chunks_exact(4).map(one).collect()
+    {
+        let mask = data.chunks_exact(4).map(&mut one).collect();
+        (mask, alpha)
+    }
 }
 
 /// [`object_bytes`] sixteen pixels at a time with wasm SIMD: the compiler vectorised the per-pixel form only two
@@ -435,15 +454,25 @@ mod simd {
         )
     }
 
-    /// The 0/1 bytes of sixteen RGBA pixels (64 bytes).
+    /// The AND of the alpha bytes of the pixels ANDed into `all`.
     #[inline(always)]
-    pub(super) fn object_bytes16(b: &[u8], flip: v128, over: v128) -> [u8; 16] {
-        let quad = |k: usize| {
+    pub(super) fn alpha_of(all: v128) -> u8 {
+        u8x16_extract_lane::<3>(all)
+            & u8x16_extract_lane::<7>(all)
+            & u8x16_extract_lane::<11>(all)
+            & u8x16_extract_lane::<15>(all)
+    }
+
+    /// The 0/1 bytes of sixteen RGBA pixels (64 bytes); their bytes are ANDed into `all`.
+    #[inline(always)]
+    pub(super) fn object_bytes16(b: &[u8], flip: v128, over: v128, all: &mut v128) -> [u8; 16] {
+        let mut quad = |k: usize| {
             let q = &b[16 * k..16 * k + 16];
             let px = u8x16(
                 q[0], q[1], q[2], q[3], q[4], q[5], q[6], q[7], q[8], q[9], q[10], q[11], q[12],
                 q[13], q[14], q[15],
             );
+            *all = v128_and(*all, px);
             // A byte per channel that is 0xFF on the object side (alpha never is); OR the three into the
             // pixel's low byte.
             let side = u8x16_gt(v128_xor(px, flip), over);
@@ -663,5 +692,17 @@ mod tests {
             assert_eq!(b.mask, raw);
             assert!((1..200).contains(&b.mask.iter().filter(|&&m| m == 1).count()));
         }
+        // White everywhere, the object only in the alpha: the bytes alone separate nothing, yet the image is not
+        // opaque, so the matte path must decide (the object, a transparent square, composites to black).
+        let (w, h) = (12usize, 10usize);
+        let data: Vec<u8> = (0..w * h)
+            .flat_map(|i| {
+                let inside = (3..8).contains(&(i % w)) && (2..7).contains(&(i / w));
+                [255, 255, 255, if inside { 0 } else { 255 }]
+            })
+            .collect();
+        let img = RgbaImage::from_rgba(w as u32, h as u32, data).unwrap();
+        let b = binarize(&img, Thresholds::Otsu).unwrap();
+        assert_eq!(b.mask.iter().filter(|&&m| m == 1).count(), 25);
     }
 }

@@ -519,11 +519,13 @@ fn rgba_histograms(data: &[u8]) -> [[f64; 256]; 3] {
         sub[1][0][px[1] as usize] += 1;
         sub[2][0][px[2] as usize] += 1;
     }
-    // Summed in f64 (exact): four u32 counts may exceed u32, and u64 → f64 is slow in wasm.
+    // The four sub-counts of a bin count disjoint pixels, so their sum is at most the image's pixel count, which
+    // `RgbaImage` bounds far below 2^32: summed as u32 (vectorised), then converted once (u32 → f64 is one
+    // instruction in wasm, unlike u64 → f64).
     let mut h = [[0f64; 256]; 3];
-    for (hc, sc) in h.iter_mut().zip(&sub) {
+    for (hc, [a, b, c, d]) in h.iter_mut().zip(&sub) {
         for (i, o) in hc.iter_mut().enumerate() {
-            *o = sc.iter().map(|t| f64::from(t[i])).sum();
+            *o = f64::from(a[i] + b[i] + c[i] + d[i]);
         }
     }
     h

@@ -505,19 +505,34 @@ fn opaque(data: &[u8]) -> bool {
 /// The R, G and B histograms of RGBA bytes in one pass. Four sub-histograms per channel (pixels 4k, 4k+1, …),
 /// because a flat background hits one bin and a single counter would serialise every increment on the previous one.
 fn rgba_histograms(data: &[u8]) -> [[f64; 256]; 3] {
-    let mut sub = [[[0u32; 256]; 4]; 3];
+    // A sub-table counts at most a quarter of the pixels (plus the remainder's three): u16 counters while that
+    // fits, which halves the tables to zero and to sum.
+    if data.len() / 4 <= 4 * usize::from(u16::MAX) - 3 {
+        sub_histograms::<u16>(data)
+    } else {
+        sub_histograms::<u32>(data)
+    }
+}
+
+/// [`rgba_histograms`] with counters of type `T`, which the caller has checked cannot overflow.
+fn sub_histograms<T>(data: &[u8]) -> [[f64; 256]; 3]
+where
+    T: Copy + Default + std::ops::AddAssign + From<u8> + Into<u32>,
+{
+    let one = T::from(1u8);
+    let mut sub = [[[T::default(); 256]; 4]; 3];
     let mut quads = data.chunks_exact(16);
     for q in &mut quads {
         for k in 0..4 {
-            sub[0][k][q[4 * k] as usize] += 1;
-            sub[1][k][q[4 * k + 1] as usize] += 1;
-            sub[2][k][q[4 * k + 2] as usize] += 1;
+            sub[0][k][q[4 * k] as usize] += one;
+            sub[1][k][q[4 * k + 1] as usize] += one;
+            sub[2][k][q[4 * k + 2] as usize] += one;
         }
     }
     for px in quads.remainder().chunks_exact(4) {
-        sub[0][0][px[0] as usize] += 1;
-        sub[1][0][px[1] as usize] += 1;
-        sub[2][0][px[2] as usize] += 1;
+        sub[0][0][px[0] as usize] += one;
+        sub[1][0][px[1] as usize] += one;
+        sub[2][0][px[2] as usize] += one;
     }
     // The four sub-counts of a bin count disjoint pixels, so their sum is at most the image's pixel count, which
     // `RgbaImage` bounds far below 2^32: summed as u32 (vectorised), then converted once (u32 → f64 is one
@@ -525,7 +540,7 @@ fn rgba_histograms(data: &[u8]) -> [[f64; 256]; 3] {
     let mut h = [[0f64; 256]; 3];
     for (hc, [a, b, c, d]) in h.iter_mut().zip(&sub) {
         for (i, o) in hc.iter_mut().enumerate() {
-            *o = f64::from(a[i] + b[i] + c[i] + d[i]);
+            *o = f64::from(a[i].into() + b[i].into() + c[i].into() + d[i].into());
         }
     }
     h
@@ -643,6 +658,18 @@ mod tests {
                     "round {round} channel {c}"
                 );
             }
+        }
+    }
+
+    #[test]
+    fn histograms_count_exactly_at_the_narrow_counters_limit() {
+        // One value everywhere, so a single sub-count per table takes a quarter of the pixels: the largest image
+        // on 16-bit counters fills them exactly, the next one takes the 32-bit path.
+        let limit = 4 * usize::from(u16::MAX) - 3;
+        for n in [limit, limit + 1] {
+            let data = [7u8, 9, 11, 255].repeat(n);
+            let h = rgba_histograms(&data);
+            assert_eq!([h[0][7], h[1][9], h[2][11]], [n as f64; 3], "{n} pixels");
         }
     }
 

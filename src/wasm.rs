@@ -185,6 +185,19 @@ fn option_integer(v: &JsValue, field: &str, hi: f64) -> Result<f64, JsError> {
     integer(v, format_args!("invalid option `{field}`:"), 0.0, hi)
 }
 
+thread_local! {
+    /// The keys of an image object as JS strings, made once: every call reads them, and making a JS string from
+    /// Rust text decodes it anew each time.
+    static IMAGE_KEYS: [JsValue; 3] = ["width", "height", "data"].map(JsValue::from_str);
+}
+
+/// [`get`] for the keys of an image object, by index into [`IMAGE_KEYS`].
+fn get_image_key(obj: &JsValue, k: usize) -> Result<JsValue, JsError> {
+    IMAGE_KEYS
+        .with(|keys| Reflect::get(obj, &keys[k]))
+        .map_err(|_| JsError::new(&format!("cannot read `{}`", ["width", "height", "data"][k])))
+}
+
 /// Reads `{ width, height, data }` (an `ImageData` or a plain object) into an [`RgbaImage`], copying the pixels.
 fn image_from_js(v: &JsValue, name: &str) -> Result<RgbaImage, JsError> {
     if !v.is_object() {
@@ -194,18 +207,18 @@ fn image_from_js(v: &JsValue, name: &str) -> Result<RgbaImage, JsError> {
         )));
     }
     let width = integer(
-        &get(v, "width")?,
+        &get_image_key(v, 0)?,
         format_args!("{name}.width"),
         1.0,
         u32::MAX as f64,
     )? as u32;
     let height = integer(
-        &get(v, "height")?,
+        &get_image_key(v, 1)?,
         format_args!("{name}.height"),
         1.0,
         u32::MAX as f64,
     )? as u32;
-    let data = get(v, "data")?;
+    let data = get_image_key(v, 2)?;
     let bytes = if let Some(a) = data.dyn_ref::<Uint8ClampedArray>() {
         a.to_vec()
     } else if let Some(a) = data.dyn_ref::<Uint8Array>() {

@@ -12,7 +12,7 @@ mod imp {
 
     /// Four `f32` lanes in one `v128`.
     #[derive(Clone, Copy)]
-    pub struct F4(pub(super) v128);
+    pub struct F4(v128);
 
     /// Four `i32` lanes in one `v128`.
     #[derive(Clone, Copy)]
@@ -96,7 +96,7 @@ mod imp {
 mod imp {
     /// Four `f32` lanes.
     #[derive(Clone, Copy)]
-    pub struct F4(pub(super) [f32; 4]);
+    pub struct F4([f32; 4]);
 
     /// Four `i32` lanes.
     #[derive(Clone, Copy)]
@@ -115,27 +115,20 @@ mod imp {
         pub fn to_array(self) -> [f32; 4] {
             self.0
         }
+        /// `f` on each pair of lanes.
+        #[inline(always)]
+        fn zip(self, o: Self, f: impl Fn(f32, f32) -> f32) -> Self {
+            F4(std::array::from_fn(|k| f(self.0[k], o.0[k])))
+        }
         /// Per lane `if o < self { o } else { self }` (wasm's `pmin`).
         #[inline(always)]
         pub fn pmin(self, o: Self) -> Self {
-            F4(std::array::from_fn(|k| {
-                if o.0[k] < self.0[k] {
-                    o.0[k]
-                } else {
-                    self.0[k]
-                }
-            }))
+            self.zip(o, |a, b| if b < a { b } else { a })
         }
         /// Per lane `if self < o { o } else { self }` (wasm's `pmax`).
         #[inline(always)]
         pub fn pmax(self, o: Self) -> Self {
-            F4(std::array::from_fn(|k| {
-                if self.0[k] < o.0[k] {
-                    o.0[k]
-                } else {
-                    self.0[k]
-                }
-            }))
+            self.zip(o, |a, b| if a < b { b } else { a })
         }
         /// Per lane `v as i32` (truncation, saturating).
         #[inline(always)]
@@ -144,19 +137,19 @@ mod imp {
         }
         #[inline(always)]
         pub(super) fn add(self, o: Self) -> Self {
-            F4(std::array::from_fn(|k| self.0[k] + o.0[k]))
+            self.zip(o, |a, b| a + b)
         }
         #[inline(always)]
         pub(super) fn sub(self, o: Self) -> Self {
-            F4(std::array::from_fn(|k| self.0[k] - o.0[k]))
+            self.zip(o, |a, b| a - b)
         }
         #[inline(always)]
         pub(super) fn mul(self, o: Self) -> Self {
-            F4(std::array::from_fn(|k| self.0[k] * o.0[k]))
+            self.zip(o, |a, b| a * b)
         }
         #[inline(always)]
         pub(super) fn div(self, o: Self) -> Self {
-            F4(std::array::from_fn(|k| self.0[k] / o.0[k]))
+            self.zip(o, |a, b| a / b)
         }
     }
 

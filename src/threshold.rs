@@ -43,53 +43,12 @@ impl ChannelLevel {
 
 /// Otsu's threshold of a 256-bin histogram: returns (level, separability) where class 0 is `bin <= level`.
 pub fn otsu_level(hist: &[u64; 256]) -> (u8, f32) {
-    otsu_level_f64(&hist.map(|h| h as f64))
+    let h = hist.map(|h| h as f64);
+    otsu_levels3(&[h, h, h])[0]
 }
 
-/// [`otsu_level`] on counts already converted to `f64` (exact below 2^53): in wasm a `u64` → `f64` conversion is
-/// a branchy sequence, so each count is converted once, not in every pass.
-fn otsu_level_f64(hist: &[f64; 256]) -> (u8, f32) {
-    let total: f64 = hist.iter().sum();
-    if total == 0.0 {
-        return (127, 0.0);
-    }
-    let sum: f64 = hist.iter().enumerate().map(|(i, &h)| i as f64 * h).sum();
-    let mean = sum / total;
-    let var_t: f64 = hist
-        .iter()
-        .enumerate()
-        .map(|(i, &h)| (i as f64 - mean).powi(2) * h)
-        .sum::<f64>()
-        / total;
-    let (mut w0, mut s0) = (0f64, 0f64);
-    let (mut best, mut best_k) = (-1f64, 127usize);
-    for (k, &h) in hist.iter().enumerate().take(255) {
-        if h == 0.0 {
-            // Same classes as at k − 1, so the same between-class variance, which cannot beat `best` (≥ it).
-            continue;
-        }
-        w0 += h;
-        s0 += k as f64 * h;
-        let w1 = total - w0;
-        if w0 == 0.0 || w1 == 0.0 {
-            continue;
-        }
-        let d = s0 / w0 - (sum - s0) / w1;
-        let between = w0 * w1 * d * d;
-        if between > best {
-            best = between;
-            best_k = k;
-        }
-    }
-    let sep = if var_t > 0.0 {
-        (best / (total * total) / var_t) as f32
-    } else {
-        0.0
-    };
-    (best_k as u8, sep.clamp(0.0, 1.0))
-}
-
-/// [`otsu_level_f64`] of three histograms at once, bit for bit: the same sums in the same order, but the three
+/// Otsu's levels of three histograms (counts as `f64`, exact below 2^53; in wasm a `u64` → `f64` conversion is a
+/// branchy sequence, so the counts are converted once, not in every pass), with each one's separability. The three
 /// channels advance together, so that their serial f64 sums overlap instead of each waiting on its own previous
 /// addition (those latency chains, not the arithmetic, were the cost). Empty bins are not skipped: they add exact
 /// zeros and repeat the previous variance, which never beats it, and an empty class gives NaN, which never wins.
@@ -619,6 +578,48 @@ mod tests {
             channel_levels(&p, Thresholds::Otsu),
             Err(Error::NoObject(_))
         ));
+    }
+
+    /// One channel at a time, skipping empty bins: the plain form `otsu_levels3` must reproduce bit for bit.
+    fn otsu_level_f64(hist: &[f64; 256]) -> (u8, f32) {
+        let total: f64 = hist.iter().sum();
+        if total == 0.0 {
+            return (127, 0.0);
+        }
+        let sum: f64 = hist.iter().enumerate().map(|(i, &h)| i as f64 * h).sum();
+        let mean = sum / total;
+        let var_t: f64 = hist
+            .iter()
+            .enumerate()
+            .map(|(i, &h)| (i as f64 - mean).powi(2) * h)
+            .sum::<f64>()
+            / total;
+        let (mut w0, mut s0) = (0f64, 0f64);
+        let (mut best, mut best_k) = (-1f64, 127usize);
+        for (k, &h) in hist.iter().enumerate().take(255) {
+            if h == 0.0 {
+                // Same classes as at k − 1, so the same between-class variance, which cannot beat `best` (≥ it).
+                continue;
+            }
+            w0 += h;
+            s0 += k as f64 * h;
+            let w1 = total - w0;
+            if w0 == 0.0 || w1 == 0.0 {
+                continue;
+            }
+            let d = s0 / w0 - (sum - s0) / w1;
+            let between = w0 * w1 * d * d;
+            if between > best {
+                best = between;
+                best_k = k;
+            }
+        }
+        let sep = if var_t > 0.0 {
+            (best / (total * total) / var_t) as f32
+        } else {
+            0.0
+        };
+        (best_k as u8, sep.clamp(0.0, 1.0))
     }
 
     #[test]

@@ -185,17 +185,20 @@ fn option_integer(v: &JsValue, field: &str, hi: f64) -> Result<f64, JsError> {
     integer(v, format_args!("invalid option `{field}`:"), 0.0, hi)
 }
 
+/// The keys of an image object.
+const IMAGE_KEY_NAMES: [&str; 3] = ["width", "height", "data"];
+
 thread_local! {
-    /// The keys of an image object as JS strings, made once: every call reads them, and making a JS string from
-    /// Rust text decodes it anew each time.
-    static IMAGE_KEYS: [JsValue; 3] = ["width", "height", "data"].map(JsValue::from_str);
+    /// [`IMAGE_KEY_NAMES`] as JS strings, made once: every call reads them, and making a JS string from Rust text
+    /// decodes it anew each time.
+    static IMAGE_KEYS: [JsValue; 3] = IMAGE_KEY_NAMES.map(JsValue::from_str);
 }
 
-/// [`get`] for the keys of an image object, by index into [`IMAGE_KEYS`].
+/// [`get`] for the keys of an image object, by index into [`IMAGE_KEY_NAMES`].
 fn get_image_key(obj: &JsValue, k: usize) -> Result<JsValue, JsError> {
     IMAGE_KEYS
         .with(|keys| Reflect::get(obj, &keys[k]))
-        .map_err(|_| JsError::new(&format!("cannot read `{}`", ["width", "height", "data"][k])))
+        .map_err(|_| JsError::new(&format!("cannot read `{}`", IMAGE_KEY_NAMES[k])))
 }
 
 /// Reads `{ width, height, data }` (an `ImageData` or a plain object) into an [`RgbaImage`], copying the pixels.

@@ -284,6 +284,9 @@ impl ColorPlanes {
 
     /// Area-averaging resize to exactly `nw × nh` (each output pixel is the mean of the input area it covers).
     pub fn resized(&self, nw: usize, nh: usize) -> Self {
+        if (nw, nh) == (self.width, self.height) {
+            return self.clone();
+        }
         let xs = box_weights(self.width, nw);
         let ys = box_weights(self.height, nh);
         // `each_ref`: resizing a 24-megapixel image must not first copy its three full-size planes.

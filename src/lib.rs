@@ -9,11 +9,13 @@
 pub mod baselines;
 pub mod cases;
 mod decoders;
+pub mod edges;
 pub mod error;
 pub mod field;
 pub mod geometry;
 pub mod imageio;
 mod lanes;
+pub mod locate;
 mod math;
 pub mod orientation;
 pub mod paper;
@@ -26,6 +28,7 @@ pub mod wasm;
 
 pub use error::{Error, Result};
 pub use imageio::{decode, RgbaImage};
+pub use locate::{Location, Roi};
 pub use orientation::{estimate, Candidate, Estimate, Evolution, GenerationReport, Mode, Options};
 pub use silhouette::{EdgeMap, Silhouette};
 pub use threshold::Thresholds;

@@ -7,7 +7,7 @@ use ga_orient::cases::{parse_cases, Case};
 use ga_orient::geometry::{angle_error, rotate_image};
 use ga_orient::imageio::{decode_with_limit, encode_png, DEFAULT_MAX_PIXELS};
 use ga_orient::orientation::{segment, Estimate, Evolution, Mode, Options};
-use ga_orient::{Error, RgbaImage, Thresholds};
+use ga_orient::{Error, Location, RgbaImage, Roi, Thresholds};
 use serde_json::{json, Map, Value};
 use std::collections::BTreeMap;
 use std::io::Write;
@@ -18,6 +18,7 @@ use std::time::Instant;
 const USAGE: &str = "usage:
   ga-orient estimate REFERENCE TEST [--mode robust|paper|exhaustive|moments] [--seed N] [--size PX]
                      [--population N] [--generations N] [--thresholds otsu|R,G,B] [--fold] [--json] [--trace]
+                     [--roi X,Y,W,H] [--reference-roi X,Y,W,H] [--test-roi X,Y,W,H]
   ga-orient threshold IMAGE --out EDGES.png [--mask MASK.png] [--size PX] [--thresholds otsu|R,G,B]
   ga-orient rotate IMAGE ANGLE --out TEST.png [--fill R,G,B]
   ga-orient eval CASES.csv [--mode …] [--seed N] [--size PX] [--json] [--predictions OUT.csv] [--quiet]";
@@ -167,8 +168,42 @@ fn options_from(args: &Args) -> Result<Options, Fail> {
         };
     }
     o.fold_symmetry = args.has("fold");
+    if let Some(r) = args.get("roi") {
+        let roi = parse_roi("roi", r)?;
+        (o.reference_roi, o.test_roi) = (Some(roi), Some(roi));
+    }
+    if let Some(r) = args.get("reference-roi") {
+        o.reference_roi = Some(parse_roi("reference-roi", r)?);
+    }
+    if let Some(r) = args.get("test-roi") {
+        o.test_roi = Some(parse_roi("test-roi", r)?);
+    }
     o.validate()?;
     Ok(o)
+}
+
+/// `X,Y,W,H` in pixels.
+fn parse_roi(flag: &str, s: &str) -> Result<Roi, Fail> {
+    let parts: Vec<&str> = s.split(',').map(str::trim).collect();
+    let values: Option<Vec<u32>> = parts.iter().map(|p| p.parse().ok()).collect();
+    match values.as_deref() {
+        Some(&[x, y, width, height]) => Ok(Roi {
+            x,
+            y,
+            width,
+            height,
+        }),
+        _ => Err(Fail(format!(
+            "--{flag} must be X,Y,W,H (four whole numbers of pixels), got `{s}`"
+        ))),
+    }
+}
+
+fn location_json(l: &Location) -> Value {
+    json!({
+        "centroid": [l.centroid.0, l.centroid.1],
+        "bbox": {"x": l.bbox.0, "y": l.bbox.1, "width": l.bbox.2, "height": l.bbox.3},
+    })
 }
 
 fn estimate_json(e: &Estimate, seed: u64, elapsed_ms: f64) -> Value {
@@ -184,6 +219,8 @@ fn estimate_json(e: &Estimate, seed: u64, elapsed_ms: f64) -> Value {
         "generations": e.generations,
         "evaluations": e.evaluations,
         "mode": e.mode.as_str(),
+        "location": location_json(&e.location),
+        "reference_location": location_json(&e.reference_location),
         "seed": seed,
         "elapsed_ms": elapsed_ms,
     })
@@ -197,6 +234,9 @@ const ESTIMATION_FLAGS: &[&str] = &[
     "population",
     "generations",
     "thresholds",
+    "roi",
+    "reference-roi",
+    "test-roi",
 ];
 
 fn cmd_estimate(rest: &[String]) -> Result<(), Fail> {
@@ -212,8 +252,8 @@ fn cmd_estimate(rest: &[String]) -> Result<(), Fail> {
     let reference = read_image(Path::new(ref_path))?;
     let test = read_image(Path::new(test_path))?;
     let start = Instant::now();
-    let mut evolution = Evolution::new(&reference, &test, &options)
-        .map_err(|e| blame(e, &reference, ref_path, test_path, &options))?;
+    let mut evolution =
+        Evolution::new(&reference, &test, &options).map_err(|e| blame(e, ref_path, test_path))?;
     if args.has("trace") {
         // The same stream of reports the page animates.
         for r in evolution.by_ref() {
@@ -233,25 +273,18 @@ fn cmd_estimate(rest: &[String]) -> Result<(), Fail> {
     Ok(())
 }
 
-/// Names the image an estimate failed on: segmentation errors do not say whether the reference or the test had no
-/// object, so the reference is segmented again on its own (only on this error path).
-fn blame(
-    e: Error,
-    reference: &RgbaImage,
-    ref_path: &str,
-    test_path: &str,
-    options: &Options,
-) -> Fail {
-    match e {
-        Error::NoObject(_) | Error::TooSmall { .. } => {
-            let culprit = if segment(reference, options.working_size, options.thresholds).is_err() {
+/// Names the image an estimate failed on: a "no object" error says which image it is about.
+fn blame(e: Error, ref_path: &str, test_path: &str) -> Fail {
+    match &e {
+        Error::NoObject(m) => {
+            let culprit = if m.starts_with("in the reference image") {
                 ref_path
             } else {
                 test_path
             };
             Fail(format!("{culprit}: {e}"))
         }
-        e => Fail::from(e),
+        _ => Fail::from(e),
     }
 }
 

@@ -2,10 +2,12 @@
 //! [`Estimate`]. Every mode streams [`GenerationReport`]s, which is what the CLI prints and the page animates.
 
 use crate::baselines::{moments_angle, Exhaustive};
+use crate::edges::EdgePair;
 use crate::error::{Error, Result};
 use crate::field::Field;
 use crate::geometry::{angle_error, wrap_deg};
 use crate::imageio::{check_dimensions, ColorPlanes, RgbaImage, DEFAULT_MAX_PIXELS};
+use crate::locate::{locate, Framed, Framing, Located, Location, Roi, CROP_SIDE};
 use crate::math;
 use crate::paper::{OverlapFitness, PaperGa};
 use crate::robust::{Genes, Level, Problem, RobustGa};
@@ -87,6 +89,10 @@ pub struct Options {
     pub max_pixels: u64,
     /// Return the angle in [0, 360/k) when the reference has k-fold rotational symmetry.
     pub fold_symmetry: bool,
+    /// Only this region of the reference image is looked at (None: all of it).
+    pub reference_roi: Option<Roi>,
+    /// Only this region of the test image is looked at (None: all of it).
+    pub test_roi: Option<Roi>,
 }
 
 impl Default for Options {
@@ -101,7 +107,89 @@ impl Default for Options {
             generations: None,
             max_pixels: DEFAULT_MAX_PIXELS,
             fold_symmetry: false,
+            reference_roi: None,
+            test_roi: None,
         }
+    }
+}
+
+/// Where the working silhouettes come from, for the finer refinement level.
+#[derive(Clone, Copy)]
+enum Sources<'a> {
+    /// Only the silhouettes (no finer level).
+    None,
+    /// Whole planes, resized.
+    Planes(&'a ColorPlanes, &'a ColorPlanes),
+    /// Squares cut around the objects.
+    Framed(&'a Framed, &'a Framed),
+}
+
+/// The edge-direction levels for a pair cut from camera frames (either found on flattened channels), at the
+/// resolution of `silhouettes` (the refinement level's when it has one, else the working level's).
+fn edge_level(
+    sources: Sources,
+    (reference, test): (&Silhouette, &Silhouette),
+    pivots: ((f64, f64), (f64, f64)),
+    options: &Options,
+) -> Option<EdgePair> {
+    let Sources::Framed(fr, ft) = sources else {
+        return None;
+    };
+    if !(fr.flattened() || ft.flattened()) {
+        return None;
+    }
+    let n = reference.width();
+    let work = options.working_size.max(1);
+    let factor = if options.working_size == 0 {
+        1.0
+    } else {
+        n as f64 / work as f64
+    };
+    let pair = EdgePair::new(
+        (&fr.planes.resized(n, n), &ft.planes.resized(n, n)),
+        (reference, test),
+        pivots,
+        factor,
+    );
+    (!pair.is_empty()).then_some(pair)
+}
+
+/// The test object may be up to this many times larger or smaller than the reference's (in input pixels).
+const SCALE_SPAN: f64 = 4.0;
+
+/// An object whose square ([`CROP_SIDE`] × its radius) spans less than this share of its image's longer side is
+/// cut out before the working-size resize.
+const LARGE_OBJECT: f64 = 0.75;
+
+/// The image's planes, or only its region of interest's, and the region's offset.
+fn region_planes(
+    image: &RgbaImage,
+    roi: Option<Roi>,
+    field: &'static str,
+) -> Result<(ColorPlanes, (f64, f64))> {
+    let planes = ColorPlanes::from_rgba(image);
+    match roi {
+        None => Ok((planes, (0.0, 0.0))),
+        Some(r) => {
+            r.check(image.width(), image.height(), field)?;
+            Ok((r.crop(&planes), (f64::from(r.x), f64::from(r.y))))
+        }
+    }
+}
+
+/// Names the image in a "no object" error.
+fn in_image(which: &str, e: Error) -> Error {
+    match e {
+        Error::NoObject(m) => Error::NoObject(format!("in the {which} image: {m}")),
+        other => other,
+    }
+}
+
+/// The identity framing of a silhouette given as it is.
+fn whole_frame(_: &Silhouette) -> Framing {
+    Framing {
+        origin: (0.0, 0.0),
+        step: (1.0, 1.0),
     }
 }
 
@@ -271,6 +359,10 @@ pub struct Estimate {
     pub mode: Mode,
     /// Best and mean fitness per generation.
     pub history: Vec<GenerationSummary>,
+    /// Where the object was found in the test image, in its pixels.
+    pub location: Location,
+    /// Where the object was found in the reference image, in its pixels.
+    pub reference_location: Location,
 }
 
 enum Engine {
@@ -307,42 +399,82 @@ pub struct Evolution {
     started: bool,
     limit: usize,
     extra_evaluations: usize,
+    /// Working → input pixels, reference and test.
+    framings: (Framing, Framing),
 }
 
 impl Evolution {
-    /// Segments both images and prepares the search.
+    /// Finds the object in both images, segments them and prepares the search.
     pub fn new(reference: &RgbaImage, test: &RgbaImage, options: &Options) -> Result<Self> {
         options.validate()?;
         for img in [reference, test] {
             check_dimensions(img.width(), img.height(), options.max_pixels)?;
         }
-        let (mut rp, mut tp) = (
-            ColorPlanes::from_rgba(reference),
-            ColorPlanes::from_rgba(test),
-        );
-        // The images the planes were made from, while the planes are still exactly them.
-        let mut sources = (Some(reference), Some(test));
-        if (rp.width as u64) * (tp.height as u64) != (tp.width as u64) * (rp.height as u64) {
-            // Different aspect ratios: stretching the test onto the reference's frame would distort the object, so
-            // both are padded to a square with their background colour (once shrunk to the finest level used).
-            let side = if options.working_size == 0 {
-                0
-            } else {
-                options.working_size.max(options.refine_size)
+        let (rp, r_off) = region_planes(reference, options.reference_roi, "referenceRoi")?;
+        let (tp, t_off) = region_planes(test, options.test_roi, "testRoi")?;
+        let lr = locate(&rp, options.thresholds).map_err(|e| in_image("reference", e))?;
+        let lt = locate(&tp, options.thresholds).map_err(|e| in_image("test", e))?;
+        // Each object's own size sets its working frame, so the search covers any scale in this range.
+        let ratio = lt.radius / lr.radius.max(f64::MIN_POSITIVE);
+        if !(1.0 / SCALE_SPAN..=SCALE_SPAN).contains(&ratio) {
+            return Err(Error::NoObject(format!(
+                "in the test image: the object found is {ratio:.2}x the size of the reference's, outside the \
+                 1/{SCALE_SPAN}..{SCALE_SPAN}x the search covers, so it is not the same object: set a region of \
+                 interest around it"
+            )));
+        }
+        let small = |p: &ColorPlanes, l: &Located| {
+            CROP_SIDE * l.radius < LARGE_OBJECT * p.width.max(p.height) as f64
+        };
+        let crop = lr.background.is_some()
+            || lt.background.is_some()
+            || (rp.width, rp.height) != (tp.width, tp.height)
+            || small(&rp, &lr)
+            || small(&tp, &lt);
+        if !crop {
+            // The paper's frame: one object filling two frames of one size, segmented as they are.
+            let whole = |p: &ColorPlanes, s: &Silhouette, off: (f64, f64)| Framing {
+                origin: off,
+                step: (
+                    p.width as f64 / s.width() as f64,
+                    p.height as f64 / s.height() as f64,
+                ),
             };
-            rp = rp.resized_to_fit(side).padded_to_square();
-            tp = tp.resized_to_fit(side).padded_to_square();
-            sources = (None, None);
+            let roi_free = (options.reference_roi.is_none(), options.test_roi.is_none());
+            let r = at_working_size(
+                &rp,
+                roi_free.0.then_some(reference),
+                options.working_size,
+                options.thresholds,
+            )?;
+            let t = at_working_size(
+                &tp,
+                roi_free.1.then_some(test),
+                options.working_size,
+                options.thresholds,
+            )?;
+            let framings = (whole(&rp, &r, r_off), whole(&tp, &t, t_off));
+            return Self::prepare(r, t, Sources::Planes(&rp, &tp), framings, options);
         }
-        let r = at_working_size(&rp, sources.0, options.working_size, options.thresholds)?;
-        let t = at_working_size(&tp, sources.1, options.working_size, options.thresholds)?;
-        if (r.width(), r.height()) != (t.width(), t.height()) {
-            // Different frames: bring the test to the reference's working frame so that pixels are comparable.
-            let t =
-                Silhouette::from_planes(&tp.resized(r.width(), r.height()), options.thresholds)?;
-            return Self::prepare(r, t, Some((&rp, &tp)), options);
-        }
-        Self::prepare(r, t, Some((&rp, &tp)), options)
+        // Resolution follows the object: each image is cut to a square about its object, and both squares are
+        // brought to the same working size, so the two objects are about the same size in working pixels however
+        // differently the images frame them.
+        let (fr, ft) = (
+            Framed::around(&rp, &lr, r_off),
+            Framed::around(&tp, &lt, t_off),
+        );
+        let n = match options.working_size {
+            0 => fr.side().max(ft.side()),
+            w => w,
+        };
+        let r = fr
+            .silhouette(n, options.thresholds)
+            .map_err(|e| in_image("reference", e))?;
+        let t = ft
+            .silhouette(n, options.thresholds)
+            .map_err(|e| in_image("test", e))?;
+        let framings = (fr.framing(n), ft.framing(n));
+        Self::prepare(r, t, Sources::Framed(&fr, &ft), framings, options)
     }
 
     /// Prepares the search from silhouettes that are already segmented (same frame size).
@@ -361,37 +493,58 @@ impl Evolution {
                 test.height()
             )));
         }
-        Self::prepare(reference, test, None, options)
+        let framings = (whole_frame(&reference), whole_frame(&test));
+        Self::prepare(reference, test, Sources::None, framings, options)
     }
 
     fn prepare(
         reference: Silhouette,
         test: Silhouette,
-        planes: Option<(&ColorPlanes, &ColorPlanes)>,
+        sources: Sources,
+        framings: (Framing, Framing),
         options: &Options,
     ) -> Result<Self> {
         let mut rng = Pcg64Mcg::seed_from_u64(options.seed);
         let limit = options.generation_limit();
-        let fine = |planes: Option<(&ColorPlanes, &ColorPlanes)>| -> Result<Option<(Silhouette, Silhouette)>> {
-            let Some((rp, tp)) = planes else { return Ok(None) };
-            let long = rp.width.max(rp.height);
-            if long <= reference.width().max(reference.height()) {
-                return Ok(None);
-            }
-            let rf = rp.resized_to_fit(options.refine_size);
-            let tf = tp.resized(rf.width, rf.height);
-            // A finer level that fails to segment is not fatal: refine at the working level instead.
-            match (Silhouette::from_planes(&rf, options.thresholds), Silhouette::from_planes(&tf, options.thresholds)) {
-                (Ok(a), Ok(b)) => Ok(Some((a, b))),
-                _ => Ok(None),
+        let work = reference.width().max(reference.height());
+        // A finer level that fails to segment is not fatal: refine at the working level instead.
+        let fine = |sources: Sources| -> Result<Option<(Silhouette, Silhouette)>> {
+            match sources {
+                Sources::None => Ok(None),
+                Sources::Planes(rp, tp) => {
+                    if rp.width.max(rp.height) <= work {
+                        return Ok(None);
+                    }
+                    let rf = rp.resized_to_fit(options.refine_size);
+                    let tf = tp.resized(rf.width, rf.height);
+                    Ok(Silhouette::from_planes(&rf, options.thresholds)
+                        .and_then(|a| Ok((a, Silhouette::from_planes(&tf, options.thresholds)?)))
+                        .ok())
+                }
+                Sources::Framed(fr, ft) => {
+                    let n = options.refine_size.min(fr.side().max(ft.side()));
+                    if n <= work {
+                        return Ok(None);
+                    }
+                    Ok(fr
+                        .silhouette(n, options.thresholds)
+                        .and_then(|a| Ok((a, ft.silhouette(n, options.thresholds)?)))
+                        .ok())
+                }
             }
         };
         let problem = |fine: Option<(Silhouette, Silhouette)>| {
-            Box::new(Problem::new(
+            let mut p = Box::new(Problem::new(
                 &reference,
                 &test,
                 fine.as_ref().map(|(a, b)| (a, b)),
-            ))
+            ));
+            let silhouettes = match &fine {
+                Some((a, b)) => (a, b),
+                None => (&reference, &test),
+            };
+            p.edges = edge_level(sources, silhouettes, p.pivots, options);
+            p
         };
         let engine = match options.mode {
             Mode::Paper => {
@@ -400,12 +553,12 @@ impl Evolution {
                 Engine::Paper { fitness, ga }
             }
             Mode::Robust => {
-                let problem = problem(fine(planes)?);
+                let problem = problem(fine(sources)?);
                 let ga = RobustGa::new(&problem, options.population(), &mut rng);
                 Engine::Robust { problem, ga }
             }
             Mode::Exhaustive => Engine::Exhaustive {
-                problem: problem(fine(planes)?),
+                problem: problem(fine(sources)?),
                 search: Exhaustive::new(),
             },
             Mode::Moments => Engine::Moments {
@@ -425,6 +578,7 @@ impl Evolution {
             started: false,
             limit,
             extra_evaluations: 0,
+            framings,
         })
     }
 
@@ -590,6 +744,7 @@ impl Evolution {
         if self.options.fold_symmetry && symmetry.order >= 2 {
             angle = angle.rem_euclid(360.0 / symmetry.order as f64);
         }
+        let (fr, ft) = self.framings;
         Estimate {
             angle_deg: angle,
             fitness: best.fitness,
@@ -597,7 +752,10 @@ impl Evolution {
             symmetry_order: symmetry.order,
             equivalent_angles_deg: equivalent,
             ambiguous,
-            scale: best.scale,
+            // Working pixels of the two frames may differ in size (each frame is cut around its object).
+            scale: best.scale * ft.step.0 / fr.step.0,
+            location: ft.locate(&self.test),
+            reference_location: fr.locate(&self.reference),
             shift: best.shift,
             generations: self.generations,
             evaluations: evaluations + self.extra_evaluations,
@@ -660,6 +818,9 @@ fn refine_leaders(
     leaders: &[Genes],
     symmetry: &Symmetry,
 ) -> (Candidate, f64, usize) {
+    if let Some(edges) = &problem.edges {
+        return refine_leaders_on_edges(problem, edges, leaders, symmetry);
+    }
     // Every leader is polished at the GA level and ranked by its two-way agreement at the working level, which a
     // partly hidden or near-symmetric object needs to tell its ends apart; the best WORK_POLISHED are polished at
     // the working level too and ranked again.
@@ -696,6 +857,36 @@ fn refine_leaders(
     // Per leader: 4 + 1 linearisations at the GA level and a two-way score; 5 + 2 at the working level for the
     // best ones; then the soft refinement.
     let evaluations = leaders.len() * (5 + 2) + leaders.len().min(WORK_POLISHED) * (5 + 2) + 9;
+    (candidate(&g, score), second, evaluations)
+}
+
+/// [`refine_leaders`] for camera frames: each leader, polished on the silhouettes at the GA level, is polished
+/// again on the edge-direction similarity of the images, which ranks them and gives the fitness.
+fn refine_leaders_on_edges(
+    problem: &Problem,
+    edges: &EdgePair,
+    leaders: &[Genes],
+    symmetry: &Symmetry,
+) -> (Candidate, f64, usize) {
+    let mut evaluations = 0;
+    let mut polished: Vec<(Genes, f64)> = leaders
+        .iter()
+        .map(|g| {
+            let (g, s, n) = edges.refine(&problem.polish_coarse(g).0);
+            evaluations += n + 5;
+            (g, s)
+        })
+        .collect();
+    polished.sort_by(|a, b| b.1.total_cmp(&a.1));
+    let Some(&(g, score)) = polished.first() else {
+        return (candidate(&problem.init, 0.0), 0.0, 0);
+    };
+    let second = polished
+        .iter()
+        .skip(1)
+        .filter(|(o, _)| !symmetry.equivalent(o[0], g[0], 10.0))
+        .map(|p| p.1)
+        .fold(0.0, f64::max);
     (candidate(&g, score), second, evaluations)
 }
 

@@ -10,6 +10,7 @@
 // Small fixed-size linear algebra reads best with explicit indices.
 #![allow(clippy::needless_range_loop)]
 
+use crate::edges::EdgePair;
 use crate::field::{signed_distance, Field};
 use crate::lanes::{Quads, F4};
 use crate::math;
@@ -408,6 +409,9 @@ pub struct Problem {
     pub reverse: Level,
     /// Reference and test centroids (pivots of the forward and reverse levels).
     pub pivots: ((f64, f64), (f64, f64)),
+    /// Edge-direction similarity on the images ([`crate::edges`]), when the silhouettes came from camera frames:
+    /// it ranks the leaders and gives the last polish.
+    pub edges: Option<EdgePair>,
 }
 
 impl Problem {
@@ -464,6 +468,7 @@ impl Problem {
             init: [0.0, ln_s, tc.0 - rc.0, tc.1 - rc.1],
             frame,
             reference_sdf,
+            edges: None,
         }
     }
 

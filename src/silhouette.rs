@@ -4,7 +4,9 @@
 
 use crate::error::{Error, Result};
 use crate::imageio::{ColorPlanes, RgbaImage};
-use crate::threshold::{binarize_opaque, channel_levels, object_side, ChannelLevel, Thresholds};
+use crate::threshold::{
+    binarize_opaque, channel_levels, deviation_levels, object_side, ChannelLevel, Thresholds,
+};
 
 /// Smallest object we accept, in pixels of the working frame.
 pub const MIN_OBJECT_PIXELS: usize = 12;
@@ -30,6 +32,22 @@ impl Silhouette {
         Self::from_raw(planes, levels, raw)
     }
 
+    /// The silhouette of flattened planes ([`crate::locate::Background::flatten`]) of a frame cut around an
+    /// object found by [`crate::locate`], thresholded per channel ([`deviation_levels`]): the object is the
+    /// component with the most pixels near the frame centre (not the largest: a shadow band or a stain cut by the
+    /// frame may be larger), plus fragments of at least [`FRAGMENT_SHARE`] of it that reach into the object's
+    /// circle, `radius` pixels about the centre.
+    pub fn from_planes_centred(planes: &ColorPlanes, radius: f64) -> Result<Self> {
+        let levels = deviation_levels(planes)?;
+        let raw = object_side(planes, &levels);
+        let focus = Focus {
+            centre: (0.5 * planes.width as f64, 0.5 * planes.height as f64),
+            core: 0.35 * radius,
+            reach: radius,
+        };
+        Self::from_raw_focused(planes, levels, raw, Some(focus))
+    }
+
     /// [`Silhouette::from_planes`] for planes made from an opaque `image` unchanged: the levels and the raw binary
     /// image come from its bytes ([`crate::threshold::binarize`], the same values), which is cheaper than from the
     /// planes; other images take the planes path.
@@ -49,6 +67,15 @@ impl Silhouette {
 
     /// The clean-up from the raw binary image (`raw`, made by `levels` from `planes`).
     fn from_raw(planes: &ColorPlanes, levels: [ChannelLevel; 3], raw: Vec<bool>) -> Result<Self> {
+        Self::from_raw_focused(planes, levels, raw, None)
+    }
+
+    fn from_raw_focused(
+        planes: &ColorPlanes,
+        levels: [ChannelLevel; 3],
+        raw: Vec<bool>,
+        focus: Option<Focus>,
+    ) -> Result<Self> {
         let (w, h) = (planes.width, planes.height);
         let used: Vec<(&ChannelLevel, &[f32])> = levels
             .iter()
@@ -57,7 +84,7 @@ impl Silhouette {
             .map(|(l, p)| (l, p.as_slice()))
             .collect();
         // Every stage after labelling works inside the object's box, grown by one pixel.
-        let (kept, bbox) = kept_components(&raw, w, h, FRAGMENT_SHARE);
+        let (kept, bbox) = kept_components(&raw, w, h, FRAGMENT_SHARE, focus);
         let grown = bbox.map(|b| grow(b, w, h));
         let mask = match grown {
             Some(g) => fill_holes_in(&kept, w, g),
@@ -331,11 +358,27 @@ pub fn largest_component(mask: &[bool], w: usize, h: usize) -> Vec<bool> {
 
 /// Keeps the largest 8-connected component and every component at least `share` of its size.
 pub fn main_components(mask: &[bool], w: usize, h: usize, share: f64) -> Vec<bool> {
-    kept_components(mask, w, h, share).0
+    kept_components(mask, w, h, share, None).0
 }
 
-/// [`main_components`], and the bounding box of what it keeps.
-fn kept_components(mask: &[bool], w: usize, h: usize, share: f64) -> (Vec<bool>, Option<BBox>) {
+/// Where the object of a frame cut around it lies: the main component is the one with the most pixels within
+/// `core` of `centre`; fragments count only when they reach within `reach` of it.
+#[derive(Clone, Copy, Debug)]
+struct Focus {
+    centre: (f64, f64),
+    core: f64,
+    reach: f64,
+}
+
+/// [`main_components`] (or, with a focus, the main component near its centre and its fragments), and the
+/// bounding box of what it keeps.
+fn kept_components(
+    mask: &[bool],
+    w: usize,
+    h: usize,
+    share: f64,
+    focus: Option<Focus>,
+) -> (Vec<bool>, Option<BBox>) {
     if w == 0 || h == 0 {
         return (Vec::new(), None);
     }
@@ -348,16 +391,39 @@ fn kept_components(mask: &[bool], w: usize, h: usize, share: f64) -> (Vec<bool>,
         let b = &mut boxes[c];
         *b = (b.0.min(r.x0), b.1.min(r.y), b.2.max(r.x1), b.3.max(r.y));
     }
-    let largest = size.iter().copied().max().unwrap_or(0);
-    // Components are numbered by their first run, i.e. in raster order of their first pixel: ties in size keep the
-    // first-found component only when share = 1, as "the single largest".
-    let first_largest = size.iter().position(|&s| s == largest && s > 0);
+    // With a focus: pixels of each component within its core, and whether it reaches into its circle.
+    let mut near = vec![(0usize, false); runs.len()];
+    if let Some(f) = focus {
+        for (r, &c) in runs.iter().zip(&component) {
+            let dy = r.y as f64 + 0.5 - f.centre.1;
+            for x in r.x0..=r.x1 {
+                let d = (x as f64 + 0.5 - f.centre.0).hypot(dy);
+                near[c].0 += usize::from(d <= f.core);
+                near[c].1 |= d <= f.reach;
+            }
+        }
+    }
+    let main = match focus {
+        // Ties keep the first-found component (components are numbered in raster order of their first pixel).
+        None => {
+            let largest = size.iter().copied().max().unwrap_or(0);
+            size.iter().position(|&s| s == largest && s > 0)
+        }
+        Some(_) => {
+            let most = near.iter().map(|n| n.0).max().unwrap_or(0);
+            near.iter().position(|n| n.0 == most && most > 0)
+        }
+    };
+    let main_size = main.map_or(0, |c| size[c]);
     let keep: Vec<bool> = size
         .iter()
         .enumerate()
         .map(|(c, &s)| {
             s > 0
-                && (Some(c) == first_largest || (share < 1.0 && s as f64 >= share * largest as f64))
+                && (Some(c) == main
+                    || (share < 1.0
+                        && s as f64 >= share * main_size as f64
+                        && (focus.is_none() || near[c].1)))
         })
         .collect();
     let bbox = boxes
@@ -377,17 +443,17 @@ fn kept_components(mask: &[bool], w: usize, h: usize, share: f64) -> (Vec<bool>,
 
 /// A horizontal run of equal pixels: row `y`, columns `x0..=x1`.
 #[derive(Clone, Copy, Debug)]
-struct Run {
-    y: usize,
-    x0: usize,
-    x1: usize,
+pub(crate) struct Run {
+    pub(crate) y: usize,
+    pub(crate) x0: usize,
+    pub(crate) x1: usize,
 }
 
 /// The runs of `value` pixels inside `bbox` of a row-major mask `w` wide, in raster order, and their connected
 /// components (8-connected if `eight`, else 4-connected): `component[i]` is the index of the first run of run
 /// i's component. Labelling runs instead of pixels (union–find over the runs of consecutive rows) touches each
 /// pixel once, in a scan, instead of flooding it from eight neighbours.
-fn run_components(
+pub(crate) fn run_components(
     mask: &[bool],
     w: usize,
     (bx0, by0, bx1, by1): BBox,

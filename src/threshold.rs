@@ -170,6 +170,20 @@ pub fn channel_levels(planes: &ColorPlanes, mode: Thresholds) -> Result<[Channel
     })
 }
 
+/// Levels for flattened channels (absolute deviations from the background, [`crate::locate`]): the object is
+/// always above its level, so the polarity is not read off the border, which in a camera frame may be clutter.
+pub fn deviation_levels(planes: &ColorPlanes) -> Result<[ChannelLevel; 3]> {
+    let hists =
+        histograms(planes.channels.each_ref().map(|p| p.as_slice())).map(|h| h.map(|n| n as f64));
+    levels_from(
+        &hists,
+        Thresholds::Otsu,
+        planes.width,
+        planes.height,
+        |_| [0; 3],
+    )
+}
+
 /// The levels from the three histograms (counts as `f64`, exact below 2^53). `border_above(levels)` counts, per
 /// channel, the border pixels above its level (the polarity test), so that planes and raw RGBA bytes share one
 /// decision.

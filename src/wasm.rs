@@ -6,6 +6,7 @@
 use crate::error::Error;
 use crate::geometry::rotate_image;
 use crate::imageio::{decode, RgbaImage};
+use crate::locate::{Location, Roi};
 use crate::orientation::{
     segment, Candidate, Estimate, Evolution, GenerationReport, Mode, Options,
 };
@@ -58,6 +59,26 @@ export interface EstimateOptions extends ThresholdOptions {
   foldSymmetry?: boolean;
   /** Pixel limit for each input image (default 40 000 000). */
   maxPixels?: number;
+  /** Only this region of the reference image is looked at (input pixels). */
+  referenceRoi?: Roi;
+  /** Only this region of the test image is looked at (input pixels). */
+  testRoi?: Roi;
+}
+
+/** A rectangle of an image in its pixels: whole numbers, inside the image, each side at least 8. */
+export interface Roi {
+  x: number;
+  y: number;
+  width: number;
+  height: number;
+}
+
+/** Where the object was found, in the input image's pixels (the whole image, not the region of interest). */
+export interface Location {
+  centroidX: number;
+  centroidY: number;
+  /** The object's bounding box. */
+  bbox: { x: number; y: number; width: number; height: number };
 }
 
 /** What `threshold()` sees: the working-frame silhouette and its edge map. */
@@ -130,6 +151,10 @@ export interface EstimateResult {
   scale: number;
   shiftX: number;
   shiftY: number;
+  /** Where the object is in the test image. */
+  location: Location;
+  /** Where the object is in the reference image. */
+  referenceLocation: Location;
 }
 "#;
 
@@ -272,7 +297,9 @@ fn triplet(v: &JsValue, message: &str) -> Result<[u8; 3], JsError> {
     Ok(out)
 }
 
-const ESTIMATE_KEYS: [&str; 9] = [
+const ESTIMATE_KEYS: [&str; 11] = [
+    "referenceRoi",
+    "testRoi",
     "mode",
     "seed",
     "workingSize",
@@ -332,6 +359,8 @@ fn options_from_js(v: Option<&JsValue>, allowed: &[&'static str]) -> Result<Opti
             }
             "maxPixels" => o.max_pixels = option_integer(&value, field, usize_max)? as u64,
             "thresholds" => o.thresholds = thresholds_from_js(&value)?,
+            "referenceRoi" => o.reference_roi = Some(roi_from_js(&value, field)?),
+            "testRoi" => o.test_roi = Some(roi_from_js(&value, field)?),
             "foldSymmetry" => {
                 o.fold_symmetry = value.as_bool().ok_or_else(|| {
                     JsError::new(&format!(
@@ -345,6 +374,39 @@ fn options_from_js(v: Option<&JsValue>, allowed: &[&'static str]) -> Result<Opti
     }
     o.validate().map_err(js_err)?;
     Ok(o)
+}
+
+/// `{x, y, width, height}`, whole numbers of pixels (checked against the image by the core).
+fn roi_from_js(v: &JsValue, field: &str) -> Result<Roi, JsError> {
+    if !v.is_object() || v.is_array() {
+        return Err(JsError::new(&format!(
+            "invalid option `{field}`: must be {{x, y, width, height}}, got {}",
+            type_name(v)
+        )));
+    }
+    let part = |k: &str| -> Result<u32, JsError> {
+        let x = get(v, k)?;
+        Ok(option_integer(&x, field, u32::MAX as f64)? as u32)
+    };
+    Ok(Roi {
+        x: part("x")?,
+        y: part("y")?,
+        width: part("width")?,
+        height: part("height")?,
+    })
+}
+
+fn location_to_js(l: &Location) -> Result<JsValue, JsError> {
+    let o = Object::new();
+    set(&o, "centroidX", l.centroid.0)?;
+    set(&o, "centroidY", l.centroid.1)?;
+    let b = Object::new();
+    set(&b, "x", l.bbox.0)?;
+    set(&b, "y", l.bbox.1)?;
+    set(&b, "width", l.bbox.2)?;
+    set(&b, "height", l.bbox.3)?;
+    set(&o, "bbox", b)?;
+    Ok(o.into())
 }
 
 fn estimate_to_js(e: &Estimate) -> Result<JsValue, JsError> {
@@ -366,6 +428,12 @@ fn estimate_to_js(e: &Estimate) -> Result<JsValue, JsError> {
     set(&o, "scale", e.scale)?;
     set(&o, "shiftX", e.shift.0)?;
     set(&o, "shiftY", e.shift.1)?;
+    set(&o, "location", location_to_js(&e.location)?)?;
+    set(
+        &o,
+        "referenceLocation",
+        location_to_js(&e.reference_location)?,
+    )?;
     Ok(o.into())
 }
 

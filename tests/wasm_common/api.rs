@@ -682,6 +682,8 @@ fn estimates_equal_the_native_ones_bit_for_bit() {
             "sil_key_a.png" => KEY,
             "sil_key_a_rot320.png" => KEY_320,
             "sil_key_a_400.png" => include_bytes!("../../samples/sil_key_a_400.png"),
+            "real_20231102150041.jpg" => include_bytes!("../../samples/real_20231102150041.jpg"),
+            "real_20231102150047.jpg" => include_bytes!("../../samples/real_20231102150047.jpg"),
             other => panic!("the fixture names an unknown sample {other}"),
         }
     };
@@ -702,5 +704,5 @@ fn estimates_equal_the_native_ones_bit_for_bit() {
         );
         checked += 1;
     }
-    assert_eq!(checked, 28);
+    assert_eq!(checked, 32);
 }

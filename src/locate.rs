@@ -1,0 +1,741 @@
+//! Finding the object in a real camera frame before the paper's pipeline runs on it.
+//!
+//! The paper's frame (§VI.B) holds one object on a plain background, so one global gray level per channel
+//! (§III.A) separates it. A camera frame over a workbench has a shadow band, vignetting, stains and clutter at the
+//! border, and the object may be a small part of it. Three steps make the paper's thresholding hold there:
+//!
+//! 1. **Flattening**: the background is estimated per channel by a median at a scale larger than the object
+//!    ([`Background`]); each channel becomes its absolute deviation from it, so uneven light drops out and an
+//!    object darker *or* brighter than the bench (a black handle, a chrome shaft) stands out the same way.
+//! 2. **The paper's thresholds on the flattened channels**: one Otsu level per channel, OR-combined, as in §III.A.
+//! 3. **Choosing the object among the candidate regions** by the image edges along its boundary (a shadow or a
+//!    stain has a soft or weak boundary, a tool a sharp one) times the root of its size, so that a large soft shadow
+//!    band loses to a smaller sharp tool; regions touching the frame border (clutter cut by the frame) are
+//!    discounted.
+//!
+//! The global (unflattened) thresholds are kept whenever they find the same object: a studio photo segments as it
+//! always did. [`locate`] returns where the object is ([`Located`]), so that the working frame can be cut around
+//! it and resolution follows the object rather than the frame.
+
+use crate::error::{Error, Result};
+use crate::imageio::ColorPlanes;
+use crate::silhouette::{run_components, Silhouette};
+use crate::threshold::{deviation_levels, object_side, Thresholds};
+
+/// Longest side at which an image is searched for its object.
+pub const LOCATE_SIZE: usize = 256;
+/// Longest side of the background grid; the median window below spans about a third of it, so an object up to
+/// roughly a sixth of the frame across leaves the background estimate untouched.
+const BACKGROUND_GRID: usize = 16;
+/// Radius of the background median in grid cells (a 5 × 5 window).
+const BACKGROUND_RADIUS: usize = 2;
+/// A region touching the frame border scores this share of its plain score.
+const BORDER_DISCOUNT: f64 = 0.1;
+/// Regions smaller than this many pixels at [`LOCATE_SIZE`] are specks, never the object.
+const MIN_REGION: usize = 12;
+/// The global thresholds are trusted when their object's box overlaps the flattened one's by at least this IoU.
+const AGREEMENT_IOU: f64 = 0.5;
+
+/// The global thresholds' object is kept when it scores at least this share of the best flattened region: on a
+/// clean background the two score alike (a partial region of a thin object can edge ahead), while a shadow band or
+/// stain the global thresholds pick up in a camera frame scores a few per cent of the tool.
+const GLOBAL_PREFERENCE: f64 = 0.5;
+
+/// A per-channel background estimate on a coarse grid, sampled bilinearly in the input image's pixels.
+#[derive(Clone, Debug)]
+pub struct Background {
+    grid: ColorPlanes,
+    /// Input pixels per grid cell, x and y.
+    cell: (f64, f64),
+}
+
+impl Background {
+    /// Median of each channel over a window about a third of the frame, on a grid of area averages of `planes`
+    /// (the image, or a smaller copy of it: positions are in the pixels of an image `size` = (width, height)).
+    pub fn estimate(planes: &ColorPlanes, size: (usize, usize)) -> Self {
+        let small = planes.resized_to_fit(BACKGROUND_GRID);
+        let (w, h) = (small.width, small.height);
+        let mut window = Vec::with_capacity((2 * BACKGROUND_RADIUS + 1).pow(2));
+        let channels = small.channels.each_ref().map(|plane| {
+            let mut out = vec![0f32; w * h];
+            for y in 0..h {
+                let (y0, y1) = (
+                    y.saturating_sub(BACKGROUND_RADIUS),
+                    (y + BACKGROUND_RADIUS).min(h - 1),
+                );
+                for x in 0..w {
+                    let (x0, x1) = (
+                        x.saturating_sub(BACKGROUND_RADIUS),
+                        (x + BACKGROUND_RADIUS).min(w - 1),
+                    );
+                    window.clear();
+                    for yy in y0..=y1 {
+                        window.extend_from_slice(&plane[yy * w + x0..=yy * w + x1]);
+                    }
+                    let mid = window.len() / 2;
+                    out[y * w + x] = *window.select_nth_unstable_by(mid, f32::total_cmp).1;
+                }
+            }
+            out
+        });
+        Background {
+            cell: (size.0 as f64 / w as f64, size.1 as f64 / h as f64),
+            grid: ColorPlanes {
+                width: w,
+                height: h,
+                channels,
+            },
+        }
+    }
+
+    /// Channel `c` of the background at input position (x, y) (pixel centres at i + 0.5), bilinear, clamped.
+    pub fn sample(&self, c: usize, x: f64, y: f64) -> f32 {
+        let (w, h) = (self.grid.width, self.grid.height);
+        let gx = (x / self.cell.0 - 0.5).clamp(0.0, (w - 1) as f64);
+        let gy = (y / self.cell.1 - 0.5).clamp(0.0, (h - 1) as f64);
+        let (ix, iy) = (
+            (gx as usize).min(w.saturating_sub(2)),
+            (gy as usize).min(h.saturating_sub(2)),
+        );
+        let (ax, ay) = ((gx - ix as f64) as f32, (gy - iy as f64) as f32);
+        let p = &self.grid.channels[c];
+        let at = |x: usize, y: usize| p[y.min(h - 1) * w + x.min(w - 1)];
+        let top = at(ix, iy) + ax * (at(ix + 1, iy) - at(ix, iy));
+        let bottom = at(ix, iy + 1) + ax * (at(ix + 1, iy + 1) - at(ix, iy + 1));
+        top + ay * (bottom - top)
+    }
+
+    /// The flattened planes of `region`, whose pixel (i, j) covers input pixels from `origin + (i, j) · step` on:
+    /// each channel's absolute deviation from the background.
+    pub fn flatten(
+        &self,
+        region: &ColorPlanes,
+        origin: (f64, f64),
+        step: (f64, f64),
+    ) -> ColorPlanes {
+        let (w, h) = (region.width, region.height);
+        let (gw, gh) = (self.grid.width, self.grid.height);
+        // The bilinear taps of each column and row, found once.
+        let taps = |n: usize, o: f64, st: f64, cell: f64, g: usize| -> Vec<(usize, usize, f32)> {
+            (0..n)
+                .map(|i| {
+                    let t = ((o + (i as f64 + 0.5) * st) / cell - 0.5).clamp(0.0, (g - 1) as f64);
+                    let i0 = t as usize;
+                    let i1 = (i0 + 1).min(g - 1);
+                    (i0, i1, (t - i0 as f64) as f32)
+                })
+                .collect()
+        };
+        let cols = taps(w, origin.0, step.0, self.cell.0, gw);
+        let rows = taps(h, origin.1, step.1, self.cell.1, gh);
+        let channels = [0, 1, 2].map(|c| {
+            let grid = &self.grid.channels[c];
+            let plane = &region.channels[c];
+            let mut out = vec![0f32; w * h];
+            let mut line = vec![0f32; gw];
+            for (y, &(r0, r1, ay)) in rows.iter().enumerate() {
+                for (gx, l) in line.iter_mut().enumerate() {
+                    let (top, bottom) = (grid[r0 * gw + gx], grid[r1 * gw + gx]);
+                    *l = top + ay * (bottom - top);
+                }
+                let (src, dst) = (&plane[y * w..(y + 1) * w], &mut out[y * w..(y + 1) * w]);
+                for ((d, &v), &(c0, c1, ax)) in dst.iter_mut().zip(src).zip(&cols) {
+                    let b = line[c0] + ax * (line[c1] - line[c0]);
+                    *d = (v - b).abs();
+                }
+            }
+            out
+        });
+        ColorPlanes {
+            width: w,
+            height: h,
+            channels,
+        }
+    }
+}
+
+/// Where an image's object is, in the image's own pixels.
+#[derive(Clone, Debug)]
+pub struct Located {
+    /// Centroid (x, y).
+    pub centroid: (f64, f64),
+    /// Bounding box: x0, y0, x1, y1 (exclusive ends).
+    pub bbox: (f64, f64, f64, f64),
+    /// Largest distance of an object pixel from the centroid: a square of side 2 × radius about the centroid holds
+    /// the object at any turn.
+    pub radius: f64,
+    /// The background the object was found against, when the flattened channels found it (None: the global
+    /// thresholds did, as in the paper).
+    pub background: Option<Background>,
+}
+
+/// A candidate region of the flattened binary image.
+struct Region {
+    score: f64,
+    bbox: (usize, usize, usize, usize),
+    pixels: Vec<usize>,
+}
+
+/// Finds the object of `planes` (see the module documentation). Errors when neither the global nor the flattened
+/// thresholds find one; the message says what was tried.
+pub fn locate(planes: &ColorPlanes, thresholds: Thresholds) -> Result<Located> {
+    let coarse = planes.resized_to_fit(LOCATE_SIZE);
+    let step = (
+        planes.width as f64 / coarse.width as f64,
+        planes.height as f64 / coarse.height as f64,
+    );
+    let global = Silhouette::from_planes(&coarse, thresholds).and_then(|g| {
+        match crate::field::bounding_box(g.mask(), coarse.width, |m| m) {
+            Some(b) if !spans_frame(b, coarse.width, coarse.height) => Ok(g),
+            _ => Err(Error::NoObject(
+                "the one region the gray levels find spans the whole frame (a band or an edge of the scene)".into(),
+            )),
+        }
+    });
+    if let Thresholds::Fixed(_) = thresholds {
+        // Fixed levels are gray values of the image itself: they mean nothing on flattened channels.
+        return global.map(|s| from_mask(s.mask(), coarse.width, step, None));
+    }
+    let background = Background::estimate(&coarse, (planes.width, planes.height));
+    let flat = background.flatten(&coarse, (0.0, 0.0), step);
+    let edges = gradient_magnitude(&coarse);
+    let region = best_region(&flat, &edges);
+    match (global, region) {
+        (Ok(g), Some(r)) => {
+            let gb = crate::field::bounding_box(g.mask(), coarse.width, |m| m);
+            let pixels: Vec<usize> = (0..g.mask().len()).filter(|&i| g.mask()[i]).collect();
+            let global = scored(pixels, g.mask(), &edges, coarse.width, coarse.height);
+            // The paper's thresholds stand when they find the same object, or an object nearly as clear.
+            if gb.is_some_and(|gb| box_iou(gb, r.bbox) >= AGREEMENT_IOU)
+                || global.score >= GLOBAL_PREFERENCE * r.score
+            {
+                Ok(from_pixels(&global.pixels, coarse.width, step, None))
+            } else {
+                Ok(from_pixels(&r.pixels, coarse.width, step, Some(background)))
+            }
+        }
+        (Ok(g), None) => Ok(from_mask(g.mask(), coarse.width, step, None)),
+        (Err(_), Some(r)) => Ok(from_pixels(&r.pixels, coarse.width, step, Some(background))),
+        (Err(e), None) => Err(Error::NoObject(format!(
+            "tried one gray level per colour channel on the whole image ({}) and on the image with its uneven \
+             light flattened (no region with sharp edges stands out): set a region of interest around the \
+             object, or give fixed thresholds",
+            match e {
+                Error::NoObject(m) => m,
+                other => other.to_string(),
+            }
+        ))),
+    }
+}
+
+/// The best-scoring region of the flattened binary image (module documentation, step 3); `edges` is the
+/// image's gradient magnitude.
+fn best_region(flat: &ColorPlanes, edges: &[f32]) -> Option<Region> {
+    let (w, h) = (flat.width, flat.height);
+    let levels = deviation_levels(flat).ok()?;
+    let raw = object_side(flat, &levels);
+    // Fragments of one tool (a chrome shaft between a dark head and handle) are joined across a one-pixel gap.
+    let joined = dilated(&raw, w, h);
+    let (runs, component) = run_components(&joined, w, (0, 0, w - 1, h - 1), true, true);
+    let mut members: Vec<Vec<usize>> = vec![Vec::new(); runs.len()];
+    for (r, &c) in runs.iter().zip(&component) {
+        let row = r.y * w;
+        members[c].extend((r.x0..=r.x1).map(|x| row + x).filter(|&i| raw[i]));
+    }
+    members
+        .into_iter()
+        .filter(|p| p.len() >= MIN_REGION)
+        .map(|pixels| scored(pixels, &raw, edges, w, h))
+        .filter(|r| !spans_frame(r.bbox, w, h))
+        .max_by(|a, b| a.score.total_cmp(&b.score))
+}
+
+/// Scores a region (its `pixels`, all set in `inside`): the mean gradient along its boundary, squared, times the
+/// root of its size, discounted when it touches the frame border.
+fn scored(pixels: Vec<usize>, inside: &[bool], edges: &[f32], w: usize, h: usize) -> Region {
+    let (mut boundary, mut support) = (0usize, 0f64);
+    let mut bbox = (w, h, 0, 0);
+    for &i in &pixels {
+        let (x, y) = (i % w, i / w);
+        bbox = (bbox.0.min(x), bbox.1.min(y), bbox.2.max(x), bbox.3.max(y));
+        let out = |j: usize| !inside[j];
+        if x == 0
+            || y == 0
+            || x + 1 == w
+            || y + 1 == h
+            || out(i - 1)
+            || out(i + 1)
+            || out(i - w)
+            || out(i + w)
+        {
+            boundary += 1;
+            support += edges[i] as f64;
+        }
+    }
+    let sharpness = support / boundary.max(1) as f64;
+    let touches = bbox.0 == 0 || bbox.1 == 0 || bbox.2 == w - 1 || bbox.3 == h - 1;
+    let score = sharpness
+        * sharpness
+        * (pixels.len() as f64).sqrt()
+        * if touches { BORDER_DISCOUNT } else { 1.0 };
+    Region {
+        score,
+        bbox,
+        pixels,
+    }
+}
+
+/// Whether a region's inclusive box runs from one side of a `w` × `h` frame to the other: a band across the
+/// whole frame (a bench edge, tape, a shadow band) is background, not an object.
+fn spans_frame(b: (usize, usize, usize, usize), w: usize, h: usize) -> bool {
+    (b.0 == 0 && b.2 + 1 == w) || (b.1 == 0 && b.3 + 1 == h)
+}
+
+/// Largest channel gradient magnitude (central differences) at each pixel.
+fn gradient_magnitude(p: &ColorPlanes) -> Vec<f32> {
+    let (w, h) = (p.width, p.height);
+    let mut out = vec![0f32; w * h];
+    for plane in &p.channels {
+        for y in 0..h {
+            let (yu, yd) = (y.saturating_sub(1), (y + 1).min(h - 1));
+            for x in 0..w {
+                let (xl, xr) = (x.saturating_sub(1), (x + 1).min(w - 1));
+                let gx = plane[y * w + xr] - plane[y * w + xl];
+                let gy = plane[yd * w + x] - plane[yu * w + x];
+                let m = 0.5 * (gx * gx + gy * gy).sqrt();
+                let o = &mut out[y * w + x];
+                *o = o.max(m);
+            }
+        }
+    }
+    out
+}
+
+/// The mask dilated by one pixel (3 × 3).
+fn dilated(mask: &[bool], w: usize, h: usize) -> Vec<bool> {
+    let mut out = vec![false; w * h];
+    for y in 0..h {
+        for x in 0..w {
+            if mask[y * w + x] {
+                for yy in y.saturating_sub(1)..=(y + 1).min(h - 1) {
+                    out[yy * w + x.saturating_sub(1)..=yy * w + (x + 1).min(w - 1)].fill(true);
+                }
+            }
+        }
+    }
+    out
+}
+
+fn box_iou(a: (usize, usize, usize, usize), b: (usize, usize, usize, usize)) -> f64 {
+    let ix = (a.2.min(b.2) + 1).saturating_sub(a.0.max(b.0));
+    let iy = (a.3.min(b.3) + 1).saturating_sub(a.1.max(b.1));
+    let area = |r: (usize, usize, usize, usize)| (r.2 + 1 - r.0) * (r.3 + 1 - r.1);
+    let inter = ix * iy;
+    inter as f64 / (area(a) + area(b) - inter) as f64
+}
+
+fn from_mask(mask: &[bool], w: usize, step: (f64, f64), bg: Option<Background>) -> Located {
+    let pixels: Vec<usize> = (0..mask.len()).filter(|&i| mask[i]).collect();
+    from_pixels(&pixels, w, step, bg)
+}
+
+/// The location of a set of coarse pixels, in input pixels.
+fn from_pixels(
+    pixels: &[usize],
+    w: usize,
+    step: (f64, f64),
+    background: Option<Background>,
+) -> Located {
+    let n = pixels.len().max(1) as f64;
+    let (mut sx, mut sy) = (0f64, 0f64);
+    let mut bbox = (f64::INFINITY, f64::INFINITY, 0f64, 0f64);
+    for &i in pixels {
+        let (x, y) = ((i % w) as f64, (i / w) as f64);
+        sx += x + 0.5;
+        sy += y + 0.5;
+        bbox = (
+            bbox.0.min(x),
+            bbox.1.min(y),
+            bbox.2.max(x + 1.0),
+            bbox.3.max(y + 1.0),
+        );
+    }
+    let c = (sx / n, sy / n);
+    let radius = pixels
+        .iter()
+        .map(|&i| {
+            // The far corner of the pixel, so that the square about the centroid holds it whole.
+            let dx = ((i % w) as f64 + 0.5 - c.0).abs() + 0.5;
+            let dy = ((i / w) as f64 + 0.5 - c.1).abs() + 0.5;
+            ((dx * step.0).powi(2) + (dy * step.1).powi(2)).sqrt()
+        })
+        .fold(0.0, f64::max);
+    Located {
+        centroid: (c.0 * step.0, c.1 * step.1),
+        bbox: (
+            bbox.0 * step.0,
+            bbox.1 * step.1,
+            bbox.2 * step.0,
+            bbox.3 * step.1,
+        ),
+        radius,
+        background,
+    }
+}
+
+/// A rectangle of an input image, in its pixels: only this part of the image is looked at.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Roi {
+    /// Left column.
+    pub x: u32,
+    /// Top row.
+    pub y: u32,
+    /// Width in pixels.
+    pub width: u32,
+    /// Height in pixels.
+    pub height: u32,
+}
+
+impl Roi {
+    /// Checks that the region lies inside a `width` × `height` image and is at least the minimum image side;
+    /// `field` names the option in the error.
+    pub fn check(&self, width: u32, height: u32, field: &'static str) -> Result<()> {
+        let min = crate::imageio::MIN_SIDE;
+        if self.width < min || self.height < min {
+            return Err(Error::option(
+                field,
+                format!(
+                    "must be at least {min} x {min} pixels, got {} x {}",
+                    self.width, self.height
+                ),
+            ));
+        }
+        let (x1, y1) = (
+            u64::from(self.x) + u64::from(self.width),
+            u64::from(self.y) + u64::from(self.height),
+        );
+        if x1 > u64::from(width) || y1 > u64::from(height) {
+            return Err(Error::option(
+                field,
+                format!(
+                    "{} x {} at ({}, {}) reaches outside the {width} x {height} image",
+                    self.width, self.height, self.x, self.y
+                ),
+            ));
+        }
+        Ok(())
+    }
+
+    /// The region's planes.
+    pub fn crop(&self, planes: &ColorPlanes) -> ColorPlanes {
+        let (x, y, w, h) = (
+            self.x as usize,
+            self.y as usize,
+            self.width as usize,
+            self.height as usize,
+        );
+        let channels = planes.channels.each_ref().map(|p| {
+            (y..y + h)
+                .flat_map(|row| {
+                    p[row * planes.width + x..row * planes.width + x + w]
+                        .iter()
+                        .copied()
+                })
+                .collect()
+        });
+        ColorPlanes {
+            width: w,
+            height: h,
+            channels,
+        }
+    }
+}
+
+/// Where the object was found, in the input image's pixels (the whole image, not the region of interest).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Location {
+    /// Centroid (x, y) of the object's silhouette.
+    pub centroid: (f64, f64),
+    /// Bounding box (x, y, width, height) of the silhouette.
+    pub bbox: (f64, f64, f64, f64),
+}
+
+/// How working-frame pixels map to input pixels: input = origin + working × step.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Framing {
+    /// Input position of the working frame's corner.
+    pub origin: (f64, f64),
+    /// Input pixels per working pixel, x and y.
+    pub step: (f64, f64),
+}
+
+impl Framing {
+    /// The silhouette's location in input pixels.
+    pub fn locate(&self, s: &Silhouette) -> Location {
+        let (cx, cy) = s.centroid();
+        let b = crate::field::bounding_box(s.mask(), s.width(), |m| m).unwrap_or((0, 0, 0, 0));
+        let (x0, y0) = (
+            self.origin.0 + b.0 as f64 * self.step.0,
+            self.origin.1 + b.1 as f64 * self.step.1,
+        );
+        Location {
+            centroid: (
+                self.origin.0 + cx * self.step.0,
+                self.origin.1 + cy * self.step.1,
+            ),
+            bbox: (
+                x0,
+                y0,
+                (b.2 + 1 - b.0) as f64 * self.step.0,
+                (b.3 + 1 - b.1) as f64 * self.step.1,
+            ),
+        }
+    }
+}
+
+/// Side of the square cut around a found object, in units of its radius: 2 would just hold it at any turn.
+pub const CROP_SIDE: f64 = 2.3;
+
+/// A square cut around a found object, at input resolution: the working frame follows the object, not the frame.
+#[derive(Clone, Debug)]
+pub struct Framed {
+    /// The square's planes (parts outside the image filled with the background).
+    pub planes: ColorPlanes,
+    /// Input position of the square's corner (the region of interest's offset included).
+    pub origin: (f64, f64),
+    background: Option<Background>,
+    /// Where `planes` sits in the planes the object was located in (for the background).
+    local: (f64, f64),
+}
+
+impl Framed {
+    /// Cuts the square of side [`CROP_SIDE`] × radius about the object's centroid out of `planes` (the image, or
+    /// its region of interest, which starts at `offset` in the input).
+    pub fn around(planes: &ColorPlanes, at: &Located, offset: (f64, f64)) -> Self {
+        let side =
+            ((CROP_SIDE * at.radius).ceil() as usize).max(2 * crate::imageio::MIN_SIDE as usize);
+        let x0 = (at.centroid.0 - 0.5 * side as f64).round() as i64;
+        let y0 = (at.centroid.1 - 0.5 * side as f64).round() as i64;
+        let (w, h) = (planes.width as i64, planes.height as i64);
+        let fill = border_medians(planes);
+        let mut channels = [
+            vec![0f32; side * side],
+            vec![0f32; side * side],
+            vec![0f32; side * side],
+        ];
+        for (c, out) in channels.iter_mut().enumerate() {
+            for j in 0..side {
+                let y = y0 + j as i64;
+                for i in 0..side {
+                    let x = x0 + i as i64;
+                    out[j * side + i] = if x >= 0 && y >= 0 && x < w && y < h {
+                        planes.channels[c][(y * w + x) as usize]
+                    } else {
+                        match &at.background {
+                            Some(b) => b.sample(c, x as f64 + 0.5, y as f64 + 0.5),
+                            None => fill[c],
+                        }
+                    };
+                }
+            }
+        }
+        Framed {
+            planes: ColorPlanes {
+                width: side,
+                height: side,
+                channels,
+            },
+            origin: (offset.0 + x0 as f64, offset.1 + y0 as f64),
+            background: at.background.clone(),
+            local: (x0 as f64, y0 as f64),
+        }
+    }
+
+    /// Whether the object was found on flattened channels (a camera frame) rather than by the global thresholds.
+    pub fn flattened(&self) -> bool {
+        self.background.is_some()
+    }
+
+    /// Side of the square in input pixels.
+    pub fn side(&self) -> usize {
+        self.planes.width
+    }
+
+    /// The framing of the square at `n` × `n` working pixels.
+    pub fn framing(&self, n: usize) -> Framing {
+        let step = self.side() as f64 / n as f64;
+        Framing {
+            origin: self.origin,
+            step: (step, step),
+        }
+    }
+
+    /// The object's silhouette at `n` × `n` pixels: the paper's thresholds on the square as it is when they found
+    /// the object, else on its flattened channels, keeping the region at the centre.
+    pub fn silhouette(&self, n: usize, thresholds: Thresholds) -> Result<Silhouette> {
+        let p = self.planes.resized(n, n);
+        match &self.background {
+            None => Silhouette::from_planes(&p, thresholds),
+            Some(b) => {
+                let step = self.side() as f64 / n as f64;
+                let flat = b.flatten(&p, self.local, (step, step));
+                Silhouette::from_planes_centred(&flat, n as f64 / CROP_SIDE)
+            }
+        }
+    }
+}
+
+/// Each channel's median over the frame border.
+fn border_medians(p: &ColorPlanes) -> [f32; 3] {
+    p.channels.each_ref().map(|plane| {
+        let mut v: Vec<f32> = crate::threshold::border_indices(p.width, p.height)
+            .filter_map(|i| plane.get(i).copied())
+            .collect();
+        let mid = v.len() / 2;
+        if v.is_empty() {
+            255.0
+        } else {
+            *v.select_nth_unstable_by(mid, f32::total_cmp).1
+        }
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A `w` × `h` bench: light, with a soft dark band across it (a shadow) and light falling off to the right.
+    fn bench(w: usize, h: usize) -> ColorPlanes {
+        let mut p = vec![0f32; w * h];
+        for y in 0..h {
+            for x in 0..w {
+                let band = 110.0 * (-((y as f32 - 0.25 * h as f32) / 6.0).powi(2)).exp();
+                p[y * w + x] = 215.0 - band - 30.0 * x as f32 / w as f32;
+            }
+        }
+        ColorPlanes {
+            width: w,
+            height: h,
+            channels: [p.clone(), p.clone(), p],
+        }
+    }
+
+    fn paint(p: &mut ColorPlanes, x0: usize, y0: usize, x1: usize, y1: usize, v: f32) {
+        for y in y0..y1 {
+            for x in x0..x1 {
+                for c in &mut p.channels {
+                    c[y * p.width + x] = v;
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn a_dark_tool_on_a_shadowed_bench_is_found_and_the_band_is_not() {
+        let mut p = bench(240, 140);
+        // An L-shaped tool below the band, and a faint stain.
+        paint(&mut p, 120, 70, 190, 80, 40.0);
+        paint(&mut p, 120, 80, 130, 110, 40.0);
+        paint(&mut p, 40, 100, 44, 104, 170.0);
+        let l = locate(&p, Thresholds::Otsu).expect("found");
+        assert!(
+            l.background.is_some(),
+            "a frame like this needs the flattened channels"
+        );
+        let (x0, y0, x1, y1) = l.bbox;
+        assert!(
+            (x0 - 120.0).abs() <= 2.0 && (y0 - 70.0).abs() <= 2.0,
+            "box {:?}",
+            l.bbox
+        );
+        assert!(
+            (x1 - 190.0).abs() <= 2.0 && (y1 - 110.0).abs() <= 2.0,
+            "box {:?}",
+            l.bbox
+        );
+        let far = (70.0f64.powi(2) + 40.0f64.powi(2)).sqrt();
+        assert!(l.radius < far, "radius {} of an object 70 × 40", l.radius);
+    }
+
+    #[test]
+    fn flattening_removes_uneven_light_but_keeps_the_object() {
+        let mut p = bench(240, 140);
+        paint(&mut p, 100, 90, 140, 100, 40.0);
+        let b = Background::estimate(&p, (p.width, p.height));
+        let flat = b.flatten(&p, (0.0, 0.0), (1.0, 1.0));
+        // Away from the band and the object the deviation is a few gray levels; on the object it is large.
+        let at = |x: usize, y: usize| flat.channels[0][y * 240 + x];
+        assert!(
+            at(20, 120) < 8.0 && at(220, 120) < 8.0,
+            "{} {}",
+            at(20, 120),
+            at(220, 120)
+        );
+        assert!(at(120, 95) > 120.0, "{}", at(120, 95));
+    }
+
+    #[test]
+    fn a_studio_photo_keeps_the_global_thresholds() {
+        let mut p = ColorPlanes {
+            width: 100,
+            height: 100,
+            channels: [
+                vec![230.0; 10_000],
+                vec![230.0; 10_000],
+                vec![230.0; 10_000],
+            ],
+        };
+        paint(&mut p, 15, 30, 85, 70, 30.0);
+        let l = locate(&p, Thresholds::Otsu).expect("found");
+        assert!(l.background.is_none());
+        assert_eq!(l.bbox, (15.0, 30.0, 85.0, 70.0));
+    }
+
+    #[test]
+    fn a_blank_bench_or_a_band_across_the_frame_is_no_object() {
+        let p = bench(240, 140);
+        let e = locate(&p, Thresholds::Otsu).expect_err("nothing on it");
+        assert!(e.to_string().contains("set a region of interest"), "{e}");
+    }
+
+    #[test]
+    fn regions_of_interest_are_checked_and_cut() {
+        let r = Roi {
+            x: 10,
+            y: 5,
+            width: 20,
+            height: 8,
+        };
+        assert!(r.check(30, 13, "roi").is_ok());
+        assert!(matches!(
+            r.check(29, 13, "roi"),
+            Err(Error::InvalidOption { .. })
+        ));
+        assert!(Roi { width: 4, ..r }.check(100, 100, "roi").is_err());
+        let mut p = bench(40, 20);
+        paint(&mut p, 10, 5, 11, 6, 7.0);
+        let c = r.crop(&p);
+        assert_eq!((c.width, c.height, c.channels[1][0]), (20, 8, 7.0));
+    }
+
+    #[test]
+    fn a_framed_square_is_filled_with_background_beyond_the_image() {
+        let mut p = bench(240, 140);
+        paint(&mut p, 200, 110, 236, 136, 40.0);
+        let l = locate(&p, Thresholds::Otsu).expect("found");
+        let f = Framed::around(&p, &l, (5.0, 7.0));
+        assert!(f.flattened());
+        let side = f.side();
+        assert!(
+            f.origin.0 + side as f64 > 245.0,
+            "the square reaches past the right edge"
+        );
+        // Past the image the square holds the background estimate: light, never the tool's 40.
+        let last = f.planes.channels[0][side * side / 2 + side - 1];
+        assert!(last > 100.0, "{last}");
+        let s = f.silhouette(64, Thresholds::Otsu).expect("segments");
+        let loc = f.framing(64).locate(&s);
+        assert!((loc.centroid.0 - 5.0 - 218.0).abs() < 3.0, "{:?}", loc);
+        assert!((loc.centroid.1 - 7.0 - 123.0).abs() < 3.0, "{:?}", loc);
+    }
+}

@@ -1,0 +1,178 @@
+//! Real camera frames (workbench, fixed camera, the tool turned by hand; CC BY 4.0, `samples/README.md`): the bundled
+//! pairs always, and the 90 shared real cases (`../shared/data/real`) when they are beside the checkout.
+#![cfg(not(target_arch = "wasm32"))]
+
+use ga_orient::cases::parse_cases;
+use ga_orient::geometry::angle_error;
+use ga_orient::imageio::RgbaImage;
+use ga_orient::{decode, estimate, Error, Options, Roi};
+use std::path::Path;
+
+fn sample(name: &str) -> RgbaImage {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("samples")
+        .join(name);
+    decode(&std::fs::read(path).expect("sample exists")).expect("sample decodes")
+}
+
+/// A `w` × `h` window of an image.
+fn cut(img: &RgbaImage, x: u32, y: u32, w: u32, h: u32) -> RgbaImage {
+    let mut data = Vec::with_capacity((w * h * 4) as usize);
+    for row in y..y + h {
+        let start = ((row * img.width() + x) * 4) as usize;
+        data.extend_from_slice(&img.data()[start..start + (w * 4) as usize]);
+    }
+    RgbaImage::from_rgba(w, h, data).expect("valid window")
+}
+
+/// Nearest-neighbour enlargement by an integer factor (the same object, framed by a camera twice as close).
+fn enlarged(img: &RgbaImage, k: u32) -> RgbaImage {
+    let (w, h) = (img.width() * k, img.height() * k);
+    let mut data = Vec::with_capacity((w * h * 4) as usize);
+    for y in 0..h {
+        for x in 0..w {
+            let i = (((y / k) * img.width() + x / k) * 4) as usize;
+            data.extend_from_slice(&img.data()[i..i + 4]);
+        }
+    }
+    RgbaImage::from_rgba(w, h, data).expect("valid image")
+}
+
+/// Truth of the bundled pairs (`../shared/data/real/cases.csv`) and the objects' boxes (`object_boxes.csv`).
+const RATCHET: (&str, &str, f64) = ("real_20231102150041.jpg", "real_20231102150047.jpg", 185.34);
+const SPANNER: (&str, &str, f64) = ("real_20231102150218.jpg", "real_20231102150225.jpg", 299.96);
+const RATCHET_BOXES: [(f64, f64, f64, f64); 2] =
+    [(384.0, 235.0, 125.0, 142.0), (359.0, 160.0, 136.0, 128.0)];
+
+#[test]
+fn whole_frames_give_the_angle_and_where_the_tool_is() {
+    for (r, t, truth) in [RATCHET, SPANNER] {
+        let e = estimate(&sample(r), &sample(t), &Options::default()).expect("estimates");
+        assert!(
+            angle_error(e.angle_deg, truth, 360.0) < 3.0,
+            "{r} → {t}: {} vs {truth}",
+            e.angle_deg
+        );
+        assert!(
+            (e.scale - 1.0).abs() < 0.05,
+            "one camera: scale {}",
+            e.scale
+        );
+    }
+    let e = estimate(&sample(RATCHET.0), &sample(RATCHET.1), &Options::default()).unwrap();
+    for (loc, truth) in [e.reference_location, e.location].iter().zip(RATCHET_BOXES) {
+        let (x, y, w, h) = loc.bbox;
+        // The polygon boxes are hand-drawn: a few pixels either way.
+        for (got, want) in [
+            (x, truth.0),
+            (y, truth.1),
+            (x + w, truth.0 + truth.2),
+            (y + h, truth.1 + truth.3),
+        ] {
+            assert!((got - want).abs() < 12.0, "box {:?} vs {truth:?}", loc.bbox);
+        }
+        let (cx, cy) = loc.centroid;
+        assert!(cx > x && cx < x + w && cy > y && cy < y + h);
+    }
+}
+
+#[test]
+fn a_region_of_interest_is_honoured_and_locations_stay_in_frame_pixels() {
+    let roi = Roi {
+        x: 0,
+        y: 110,
+        width: 853,
+        height: 370,
+    };
+    let options = Options {
+        reference_roi: Some(roi),
+        test_roi: Some(roi),
+        ..Options::default()
+    };
+    let e = estimate(&sample(RATCHET.0), &sample(RATCHET.1), &options).expect("estimates");
+    assert!(
+        angle_error(e.angle_deg, RATCHET.2, 360.0) < 3.0,
+        "{}",
+        e.angle_deg
+    );
+    assert!(
+        (e.location.bbox.1 - RATCHET_BOXES[1].1).abs() < 12.0,
+        "{:?}",
+        e.location
+    );
+    // A region holding only bench (and a stain a fifth of the tool's size): no object, and the message says what
+    // to do.
+    let empty = Options {
+        test_roi: Some(Roi {
+            x: 600,
+            y: 300,
+            width: 200,
+            height: 150,
+        }),
+        ..Options::default()
+    };
+    match estimate(&sample(RATCHET.0), &sample(RATCHET.1), &empty) {
+        Err(Error::NoObject(m)) => {
+            assert!(m.starts_with("in the test image"), "{m}");
+            assert!(m.contains("region of interest"), "{m}");
+        }
+        other => panic!("expected no object, got {other:?}"),
+    }
+    let outside = Options {
+        reference_roi: Some(Roi { y: 400, ..roi }),
+        ..Options::default()
+    };
+    assert!(matches!(
+        estimate(&sample(RATCHET.0), &sample(RATCHET.1), &outside),
+        Err(Error::InvalidOption {
+            field: "referenceRoi",
+            ..
+        })
+    ));
+}
+
+#[test]
+fn a_hand_cut_crop_matches_a_whole_frame_at_another_scale() {
+    // The reference cut by hand around the ratchet; the test frame enlarged twice (a closer camera).
+    let reference = cut(&sample(RATCHET.0), 316, 176, 260, 260);
+    let test = enlarged(&sample(RATCHET.1), 2);
+    let e = estimate(&reference, &test, &Options::default()).expect("estimates");
+    assert!(
+        angle_error(e.angle_deg, RATCHET.2, 360.0) < 5.0,
+        "{}",
+        e.angle_deg
+    );
+    assert!((e.scale - 2.0).abs() < 0.1, "scale {}", e.scale);
+    let (x, y, _, _) = e.location.bbox;
+    assert!(
+        (x - 2.0 * RATCHET_BOXES[1].0).abs() < 24.0 && (y - 2.0 * RATCHET_BOXES[1].1).abs() < 24.0
+    );
+}
+
+#[test]
+fn shared_real_cases_meet_their_floor_when_present() {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/data/real");
+    let Ok(text) = std::fs::read_to_string(dir.join("cases.csv")) else {
+        eprintln!("skipped: ../shared/data/real is not beside the checkout");
+        return;
+    };
+    let cases = parse_cases(&text, &dir).expect("cases.csv parses");
+    let mut by_variant: std::collections::BTreeMap<String, Vec<f64>> = Default::default();
+    for c in &cases {
+        let load = |p: &Path| decode(&std::fs::read(p).expect("readable")).expect("decodes");
+        let err = match estimate(&load(&c.reference), &load(&c.test), &Options::default()) {
+            Ok(e) => angle_error(e.angle_deg, c.true_angle_deg, 360.0),
+            Err(_) => 180.0,
+        };
+        by_variant.entry(c.variant.clone()).or_default().push(err);
+    }
+    // Regression floors: what the current build measures, less a margin (README "Real camera frames").
+    for (variant, floor) in [("frame", 0.85), ("roi", 0.80), ("crop", 0.60)] {
+        let errs = &by_variant[variant];
+        let within = errs.iter().filter(|&&e| e <= 5.0).count() as f64 / errs.len() as f64;
+        assert!(
+            within >= floor,
+            "{variant}: {within:.2} within 5° (floor {floor})"
+        );
+    }
+}

@@ -163,6 +163,31 @@ mod native {
         }
     }
 
+    /// A pair of real 853 × 480 camera frames (bundled, CC BY 4.0): locate, crop, search, edge polish.
+    fn real_frames(c: &mut Criterion) {
+        let sample = |name: &str| {
+            load(
+                &Path::new(env!("CARGO_MANIFEST_DIR"))
+                    .join("samples")
+                    .join(name),
+            )
+        };
+        let (r, t) = (
+            sample("real_20231102150041.jpg"),
+            sample("real_20231102150047.jpg"),
+        );
+        let o = Options::default();
+        let mut g = c.benchmark_group("estimate_real_853x480");
+        g.bench_function("robust", |b| {
+            b.iter(|| {
+                estimate(black_box(&r), black_box(&t), &o)
+                    .map(|e| e.angle_deg)
+                    .unwrap_or(f64::NAN)
+            })
+        });
+        g.finish();
+    }
+
     fn median(v: &mut [f64]) -> f64 {
         v.sort_by(f64::total_cmp);
         let n = v.len();
@@ -235,6 +260,7 @@ mod native {
         thresholding(&mut c, &cases);
         fitness(&mut c, &cases);
         estimates(&mut c, &cases);
+        real_frames(&mut c);
         c.final_summary();
         let n = std::env::var("GA_ORIENT_BENCH_CASES")
             .ok()

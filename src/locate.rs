@@ -186,7 +186,10 @@ pub fn locate(planes: &ColorPlanes, thresholds: Thresholds) -> Result<Located> {
     );
     let global = Silhouette::from_planes(&coarse, thresholds).and_then(|g| {
         match crate::field::bounding_box(g.mask(), coarse.width, |m| m) {
-            Some(b) if !spans_frame(b, coarse.width, coarse.height) => Ok(g),
+            // A band from one side to the other that does not fill the frame (an object may touch all four sides).
+            Some(b) if !spans_frame(b, coarse.width, coarse.height) || fills_frame(b, coarse.width, coarse.height) => {
+                Ok(g)
+            }
             _ => Err(Error::NoObject(
                 "the one region the gray levels find spans the whole frame (a band or an edge of the scene)".into(),
             )),
@@ -289,6 +292,11 @@ fn scored(pixels: Vec<usize>, inside: &[bool], edges: &[f32], w: usize, h: usize
 /// whole frame (a bench edge, tape, a shadow band) is background, not an object.
 fn spans_frame(b: (usize, usize, usize, usize), w: usize, h: usize) -> bool {
     (b.0 == 0 && b.2 + 1 == w) || (b.1 == 0 && b.3 + 1 == h)
+}
+
+/// Whether a region's inclusive box touches all four sides of a `w` × `h` frame.
+fn fills_frame(b: (usize, usize, usize, usize), w: usize, h: usize) -> bool {
+    b.0 == 0 && b.1 == 0 && b.2 + 1 == w && b.3 + 1 == h
 }
 
 /// Largest channel gradient magnitude (central differences) at each pixel.

@@ -154,9 +154,6 @@ fn edge_level(
     (!pair.is_empty()).then_some(pair)
 }
 
-/// The test object may be up to this many times larger or smaller than the reference's (in input pixels).
-const SCALE_SPAN: f64 = 4.0;
-
 /// An object whose square ([`CROP_SIDE`] × its radius) spans less than this share of its image's longer side is
 /// cut out before the working-size resize.
 const LARGE_OBJECT: f64 = 0.75;
@@ -414,15 +411,6 @@ impl Evolution {
         let (tp, t_off) = region_planes(test, options.test_roi, "testRoi")?;
         let lr = locate(&rp, options.thresholds).map_err(|e| in_image("reference", e))?;
         let lt = locate(&tp, options.thresholds).map_err(|e| in_image("test", e))?;
-        // Each object's own size sets its working frame, so the search covers any scale in this range.
-        let ratio = lt.radius / lr.radius.max(f64::MIN_POSITIVE);
-        if !(1.0 / SCALE_SPAN..=SCALE_SPAN).contains(&ratio) {
-            return Err(Error::NoObject(format!(
-                "in the test image: the object found is {ratio:.2}x the size of the reference's, outside the \
-                 1/{SCALE_SPAN}..{SCALE_SPAN}x the search covers, so it is not the same object: set a region of \
-                 interest around it"
-            )));
-        }
         let small = |p: &ColorPlanes, l: &Located| {
             CROP_SIDE * l.radius < LARGE_OBJECT * p.width.max(p.height) as f64
         };

@@ -384,7 +384,7 @@ fn roi_from_js(v: &JsValue, field: &str) -> Result<Roi, JsError> {
             type_name(v)
         )));
     }
-    let part = |k: &str| -> Result<u32, JsError> {
+    let part = |k: &'static str| -> Result<u32, JsError> {
         let x = get(v, k)?;
         Ok(option_integer(&x, field, u32::MAX as f64)? as u32)
     };

@@ -182,13 +182,11 @@ fn in_image(which: &str, e: Error) -> Error {
     }
 }
 
-/// The identity framing of a silhouette given as it is.
-fn whole_frame(_: &Silhouette) -> Framing {
-    Framing {
-        origin: (0.0, 0.0),
-        step: (1.0, 1.0),
-    }
-}
+/// The identity framing, for silhouettes given as they are.
+const IDENTITY: Framing = Framing {
+    origin: (0.0, 0.0),
+    step: (1.0, 1.0),
+};
 
 /// Upper bounds on options, so that a typo cannot make a run take hours.
 const MAX_POPULATION: usize = 1000;
@@ -481,7 +479,7 @@ impl Evolution {
                 test.height()
             )));
         }
-        let framings = (whole_frame(&reference), whole_frame(&test));
+        let framings = (IDENTITY, IDENTITY);
         Self::prepare(reference, test, Sources::None, framings, options)
     }
 

@@ -46,11 +46,12 @@ impl EdgeLevel {
         let pivot = (pivot.0 * factor, pivot.1 * factor);
         let (rgx, rgy) = gradient(reference);
         let (w, h) = (reference.width, reference.height);
-        // Candidates: pixels near the silhouette, strongest gradients first.
+        // Candidates: pixels near the silhouette, strongest gradients first. (Magnitudes by sqrt, which is
+        // IEEE-exact, not hypot, which is the platform's libm: see `crate::math`.)
         let near = near_mask(silhouette, MODEL_REACH);
         let mut candidates: Vec<(f32, usize)> = (0..w * h)
             .filter(|&i| near[i])
-            .map(|i| (rgx[i].hypot(rgy[i]), i))
+            .map(|i| ((rgx[i] * rgx[i] + rgy[i] * rgy[i]).sqrt(), i))
             .filter(|&(m, _)| m > 1.0)
             .collect();
         candidates.sort_by(|a, b| b.0.total_cmp(&a.0).then(a.1.cmp(&b.1)));
@@ -73,7 +74,11 @@ impl EdgeLevel {
             .collect();
         let (tgx, tgy) = gradient(test);
         // τ: the test's typical gradient, so that noise and soft shadows count for little.
-        let mut mags: Vec<f32> = tgx.iter().zip(&tgy).map(|(x, y)| x.hypot(*y)).collect();
+        let mut mags: Vec<f32> = tgx
+            .iter()
+            .zip(&tgy)
+            .map(|(x, y)| (x * x + y * y).sqrt())
+            .collect();
         let mid = mags.len() / 2;
         let tau = mags.select_nth_unstable_by(mid, f32::total_cmp).1.max(1.0) * 2.0;
         let t2 = tau * tau;

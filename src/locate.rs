@@ -581,15 +581,21 @@ impl Framed {
     /// The object's silhouette at `n` × `n` pixels: the paper's thresholds on the square as it is when they found
     /// the object, else on its flattened channels, keeping the region at the centre.
     pub fn silhouette(&self, n: usize, thresholds: Thresholds) -> Result<Silhouette> {
-        let p = self.planes.resized(n, n);
-        match &self.background {
-            None => Silhouette::from_planes(&p, thresholds),
-            Some(b) => {
-                let step = self.side() as f64 / n as f64;
-                let flat = b.flatten(&p, self.local, (step, step));
-                Silhouette::from_planes_centred(&flat, n as f64 / CROP_SIDE)
-            }
+        match self.views(n) {
+            (p, None) => Silhouette::from_planes(&p, thresholds),
+            (_, Some(flat)) => Silhouette::from_planes_centred(&flat, n as f64 / CROP_SIDE),
         }
+    }
+
+    /// The square at `n` × `n` pixels, and its deviations from the background when the object was found on
+    /// flattened channels: what [`Framed::silhouette`] thresholds.
+    pub fn views(&self, n: usize) -> (ColorPlanes, Option<ColorPlanes>) {
+        let p = self.planes.resized(n, n);
+        let flat = self.background.as_ref().map(|b| {
+            let step = self.side() as f64 / n as f64;
+            b.flatten(&p, self.local, (step, step))
+        });
+        (p, flat)
     }
 }
 

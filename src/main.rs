@@ -6,7 +6,7 @@
 use ga_orient::cases::{parse_cases, Case};
 use ga_orient::geometry::{angle_error, rotate_image};
 use ga_orient::imageio::{decode_with_limit, encode_png, DEFAULT_MAX_PIXELS};
-use ga_orient::orientation::{segment, Estimate, Evolution, Mode, Options};
+use ga_orient::orientation::{find_object, Estimate, Evolution, Mode, Options};
 use ga_orient::{Error, Location, RgbaImage, Roi, Thresholds};
 use serde_json::{json, Map, Value};
 use std::collections::BTreeMap;
@@ -19,7 +19,7 @@ const USAGE: &str = "usage:
   ga-orient estimate REFERENCE TEST [--mode robust|paper|exhaustive|moments] [--seed N] [--size PX]
                      [--population N] [--generations N] [--thresholds otsu|R,G,B] [--fold] [--json] [--trace]
                      [--roi X,Y,W,H] [--reference-roi X,Y,W,H] [--test-roi X,Y,W,H]
-  ga-orient threshold IMAGE --out EDGES.png [--mask MASK.png] [--size PX] [--thresholds otsu|R,G,B]
+  ga-orient threshold IMAGE --out EDGES.png [--mask MASK.png] [--size PX] [--thresholds otsu|R,G,B] [--roi X,Y,W,H]
   ga-orient rotate IMAGE ANGLE --out TEST.png [--fill R,G,B]
   ga-orient eval CASES.csv [--mode …] [--seed N] [--size PX] [--json] [--predictions OUT.csv] [--quiet]";
 
@@ -289,14 +289,16 @@ fn blame(e: Error, ref_path: &str, test_path: &str) -> Fail {
 }
 
 fn cmd_threshold(rest: &[String]) -> Result<(), Fail> {
-    let args = Args::parse(rest, &["out", "mask", "size", "thresholds"])?;
+    let args = Args::parse(rest, &["out", "mask", "size", "thresholds", "roi"])?;
     let options = options_from(&args)?;
     let img = read_image(Path::new(args.positional(0, "IMAGE")?))?;
     let out = args
         .get("out")
         .ok_or_else(|| Fail("missing --out EDGES.png".into()))?;
-    let s = segment(&img, options.working_size, options.thresholds)
+    let roi = args.get("roi").map(|r| parse_roi("--roi", r)).transpose()?;
+    let found = find_object(&img, roi, options.working_size, options.thresholds)
         .map_err(|e| Fail(format!("{}: {e}", args.positional[0])))?;
+    let s = &found.silhouette;
     write_png(Path::new(out), &s.edge_map().to_rgba())?;
     if let Some(m) = args.get("mask") {
         write_png(Path::new(m), &s.to_rgba())?;
@@ -318,12 +320,22 @@ fn cmd_threshold(rest: &[String]) -> Result<(), Fail> {
                 )
             })
             .collect();
+        let b = found.location.bbox;
         println!(
-            "levels: {}; object area {} px of {} x {}",
+            "levels: {}{}; object area {} px of {} x {}; found at x {:.0}, y {:.0}, {:.0} x {:.0} px",
             l.join(", "),
+            if found.deviations.is_some() {
+                " (on the deviations from the flattened background)"
+            } else {
+                ""
+            },
             s.area(),
             s.width(),
-            s.height()
+            s.height(),
+            b.0,
+            b.1,
+            b.2,
+            b.3
         );
     }
     Ok(())

@@ -174,6 +174,80 @@ fn region_planes(
     }
 }
 
+/// Whether an object is cut out of its image before the working-size resize: when it was found on flattened
+/// channels (a camera frame), or when it is small in its frame.
+fn needs_cut(planes: &ColorPlanes, at: &Located) -> bool {
+    at.background.is_some()
+        || CROP_SIDE * at.radius < LARGE_OBJECT * planes.width.max(planes.height) as f64
+}
+
+/// The framing of silhouette `s` made from the whole of `planes`, which start at `offset` in the input.
+fn whole(planes: &ColorPlanes, s: &Silhouette, offset: (f64, f64)) -> Framing {
+    Framing {
+        origin: offset,
+        step: (
+            planes.width as f64 / s.width() as f64,
+            planes.height as f64 / s.height() as f64,
+        ),
+    }
+}
+
+/// One image's object, found and segmented as an estimate does it when the other image frames its object the
+/// same way ([`Evolution::new`]): what the thresholding step made of the image.
+#[derive(Clone, Debug)]
+pub struct FoundObject {
+    /// The silhouette at the working size.
+    pub silhouette: Silhouette,
+    /// Where it is in the input image.
+    pub location: Location,
+    /// What was thresholded, at the silhouette's size: the image, or the square cut about its object.
+    pub view: ColorPlanes,
+    /// When the object was found on flattened channels: the view's deviations from the background, which the
+    /// per-channel levels split.
+    pub deviations: Option<ColorPlanes>,
+}
+
+/// Finds and segments the object of one image (or of its region of interest) at `working_size` (0: full size).
+pub fn find_object(
+    image: &RgbaImage,
+    roi: Option<Roi>,
+    working_size: usize,
+    thresholds: Thresholds,
+) -> Result<FoundObject> {
+    check_dimensions(image.width(), image.height(), DEFAULT_MAX_PIXELS)?;
+    let (planes, offset) = region_planes(image, roi, "roi")?;
+    let at = locate(&planes, thresholds)?;
+    if !needs_cut(&planes, &at) {
+        let silhouette = at_working_size(
+            &planes,
+            roi.is_none().then_some(image),
+            working_size,
+            thresholds,
+        )?;
+        let view = planes.resized(silhouette.width(), silhouette.height());
+        let location = whole(&planes, &silhouette, offset).locate(&silhouette);
+        return Ok(FoundObject {
+            silhouette,
+            location,
+            view,
+            deviations: None,
+        });
+    }
+    let framed = Framed::around(&planes, &at, offset);
+    let n = match working_size {
+        0 => framed.side(),
+        w => w,
+    };
+    let silhouette = framed.silhouette(n, thresholds)?;
+    let (view, deviations) = framed.views(n);
+    Ok(FoundObject {
+        location: framed.framing(n).locate(&silhouette),
+        silhouette,
+        view,
+        deviations,
+    })
+}
+
 /// Names the image in a "no object" error.
 fn in_image(which: &str, e: Error) -> Error {
     match e {
@@ -409,23 +483,11 @@ impl Evolution {
         let (tp, t_off) = region_planes(test, options.test_roi, "testRoi")?;
         let lr = locate(&rp, options.thresholds).map_err(|e| in_image("reference", e))?;
         let lt = locate(&tp, options.thresholds).map_err(|e| in_image("test", e))?;
-        let small = |p: &ColorPlanes, l: &Located| {
-            CROP_SIDE * l.radius < LARGE_OBJECT * p.width.max(p.height) as f64
-        };
-        let crop = lr.background.is_some()
-            || lt.background.is_some()
-            || (rp.width, rp.height) != (tp.width, tp.height)
-            || small(&rp, &lr)
-            || small(&tp, &lt);
+        let crop = needs_cut(&rp, &lr)
+            || needs_cut(&tp, &lt)
+            || (rp.width, rp.height) != (tp.width, tp.height);
         if !crop {
             // The paper's frame: one object filling two frames of one size, segmented as they are.
-            let whole = |p: &ColorPlanes, s: &Silhouette, off: (f64, f64)| Framing {
-                origin: off,
-                step: (
-                    p.width as f64 / s.width() as f64,
-                    p.height as f64 / s.height() as f64,
-                ),
-            };
             let roi_free = (options.reference_roi.is_none(), options.test_roi.is_none());
             let r = at_working_size(
                 &rp,

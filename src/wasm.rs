@@ -5,10 +5,10 @@
 
 use crate::error::Error;
 use crate::geometry::rotate_image;
-use crate::imageio::{decode, RgbaImage};
+use crate::imageio::{decode, ColorPlanes, RgbaImage};
 use crate::locate::{Location, Roi};
 use crate::orientation::{
-    segment, Candidate, Estimate, Evolution, GenerationReport, Mode, Options,
+    find_object, Candidate, Estimate, Evolution, GenerationReport, Mode, Options,
 };
 use crate::render::overlay;
 use crate::silhouette::Silhouette;
@@ -83,6 +83,7 @@ export interface Location {
 
 /** What `threshold()` sees: the working-frame silhouette and its edge map. */
 export interface ThresholdResult {
+  /** Size of the working frame: the image at the working size, or the square cut about its object. */
   width: number;
   height: number;
   /** The gray level chosen for R, G and B. */
@@ -91,6 +92,14 @@ export interface ThresholdResult {
   mask: Uint8Array;
   /** White edges on black, RGBA, ready for `new ImageData(edges, width, height)`. */
   edges: Uint8ClampedArray;
+  /** Where the object was found, in the input image's pixels. */
+  location: Location;
+  /** True when the object was found on channels with the uneven light flattened (a camera frame). */
+  flattened: boolean;
+  /** What was thresholded (the image, or the square cut about its object), RGBA, width × height. */
+  view: Uint8ClampedArray;
+  /** When flattened: the view's deviations from the estimated background (what the levels split), RGBA. */
+  deviations: Uint8ClampedArray | null;
 }
 
 /** What `binarize()` returns: the paper's thresholding step alone (§III.A), at full size, before any clean-up. */
@@ -310,7 +319,7 @@ const ESTIMATE_KEYS: [&str; 11] = [
     "foldSymmetry",
     "maxPixels",
 ];
-const THRESHOLD_KEYS: [&str; 2] = ["workingSize", "thresholds"];
+const THRESHOLD_KEYS: [&str; 3] = ["roi", "workingSize", "thresholds"];
 const BINARIZE_KEYS: [&str; 1] = ["thresholds"];
 
 /// Reads an options object (or `undefined` / `null` for the defaults); keys outside `allowed` are an error.
@@ -361,6 +370,8 @@ fn options_from_js(v: Option<&JsValue>, allowed: &[&'static str]) -> Result<Opti
             "thresholds" => o.thresholds = thresholds_from_js(&value)?,
             "referenceRoi" => o.reference_roi = Some(roi_from_js(&value, field)?),
             "testRoi" => o.test_roi = Some(roi_from_js(&value, field)?),
+            // threshold() looks at one image: its region is kept in the reference's slot.
+            "roi" => o.reference_roi = Some(roi_from_js(&value, field)?),
             "foldSymmetry" => {
                 o.fold_symmetry = value.as_bool().ok_or_else(|| {
                     JsError::new(&format!(
@@ -480,15 +491,25 @@ pub fn decode_image(
     image_to_js(decode(&bytes).map_err(js_err)?)
 }
 
-/// Thresholds each channel (paper §III.A) at the working size and returns the cleaned-up silhouette.
+/// Finds the object as an estimate does (on a camera frame: flattened light, a square cut about the object),
+/// thresholds each channel (paper §III.A) at the working size and returns the cleaned-up silhouette, where it is,
+/// and what was thresholded.
 #[wasm_bindgen(unchecked_return_type = "ThresholdResult")]
 pub fn threshold(
     #[wasm_bindgen(unchecked_param_type = "ImageLike")] image: JsValue,
-    #[wasm_bindgen(unchecked_optional_param_type = "ThresholdOptions")] options: Option<Object>,
+    #[wasm_bindgen(unchecked_optional_param_type = "ThresholdOptions & { roi?: Roi }")]
+    options: Option<Object>,
 ) -> Result<JsValue, JsError> {
     let image = image_from_js(&image, "image")?;
     let options = options_from_js(options.as_deref(), &THRESHOLD_KEYS)?;
-    let s = segment(&image, options.working_size, options.thresholds).map_err(js_err)?;
+    let found = find_object(
+        &image,
+        options.reference_roi,
+        options.working_size,
+        options.thresholds,
+    )
+    .map_err(js_err)?;
+    let s = &found.silhouette;
     let o = Object::new();
     set(&o, "width", s.width() as u32)?;
     set(&o, "height", s.height() as u32)?;
@@ -504,7 +525,33 @@ pub fn threshold(
         "edges",
         Uint8ClampedArray::from(s.edge_map().to_rgba().data()),
     )?;
+    set(&o, "location", location_to_js(&found.location)?)?;
+    set(&o, "flattened", found.deviations.is_some())?;
+    set(
+        &o,
+        "view",
+        Uint8ClampedArray::from(found.view.to_rgba().data()),
+    )?;
+    let deviations = match &found.deviations {
+        Some(d) => Uint8ClampedArray::from(stretched(d).to_rgba().data()).into(),
+        None => JsValue::NULL,
+    };
+    set(&o, "deviations", deviations)?;
     Ok(o.into())
+}
+
+/// For display: the planes scaled so that their largest value is white.
+fn stretched(p: &ColorPlanes) -> ColorPlanes {
+    let top = p.channels.iter().flatten().fold(1.0f32, |m, &v| m.max(v));
+    let k = 255.0 / top;
+    ColorPlanes {
+        width: p.width,
+        height: p.height,
+        channels: p
+            .channels
+            .each_ref()
+            .map(|c| c.iter().map(|v| v * k).collect()),
+    }
 }
 
 /// The paper's thresholding step alone (§III.A): three per-channel gray levels and the binary image they make, at

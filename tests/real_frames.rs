@@ -178,3 +178,56 @@ fn shared_real_cases_meet_their_floor_when_present() {
         );
     }
 }
+
+/// `find_object` is what an estimate sees of one image: on a camera frame the flattened deviations of a square
+/// cut about the tool, on a studio photo the paper's thresholds on the whole frame.
+#[test]
+fn find_object_shows_what_the_estimate_thresholds() {
+    use ga_orient::orientation::{find_object, segment};
+    use ga_orient::Thresholds;
+    let frame = sample(RATCHET.0);
+    let found = find_object(&frame, None, 100, Thresholds::Otsu).expect("finds the ratchet");
+    assert!(found.deviations.is_some(), "a camera frame is flattened");
+    assert_eq!((found.view.width, found.view.height), (100, 100));
+    let (x, y, w, h) = found.location.bbox;
+    let want = RATCHET_BOXES[0];
+    for (got, want) in [
+        (x, want.0),
+        (y, want.1),
+        (x + w, want.0 + want.2),
+        (y + h, want.1 + want.3),
+    ] {
+        assert!(
+            (got - want).abs() < 12.0,
+            "box {:?} vs {want:?}",
+            found.location.bbox
+        );
+    }
+    // The same as the estimate's reference location.
+    let e = estimate(&frame, &sample(RATCHET.1), &Options::default()).unwrap();
+    assert_eq!(found.location, e.reference_location);
+    // A region of interest keeps frame pixels; one without the tool finds no tool there.
+    let roi = Roi {
+        x: 300,
+        y: 150,
+        width: 300,
+        height: 300,
+    };
+    let inside =
+        find_object(&frame, Some(roi), 100, Thresholds::Otsu).expect("finds it inside the ROI");
+    assert!((inside.location.centroid.0 - found.location.centroid.0).abs() < 3.0);
+    assert!((inside.location.centroid.1 - found.location.centroid.1).abs() < 3.0);
+    let outside = Roi {
+        x: 0,
+        y: 0,
+        width: 853,
+        height: 60,
+    };
+    assert!(find_object(&frame, Some(outside), 100, Thresholds::Otsu).is_err());
+    // A studio photo: exactly the paper's segmentation of the whole frame.
+    let key = sample("sil_key_a.png");
+    let studio = find_object(&key, None, 100, Thresholds::Otsu).expect("finds the key");
+    assert!(studio.deviations.is_none());
+    let paper = segment(&key, 100, Thresholds::Otsu).unwrap();
+    assert_eq!(studio.silhouette.mask(), paper.mask());
+}

@@ -1,26 +1,35 @@
 // The page: inputs, controls and drawing. It holds no algorithm: the Worker (www/worker.js) owns the wasm module
 // and every number shown here is one the library reported.
 
-import { drawImage, drawDial, drawChart, placeholder } from './draw.js';
+import { drawImage, drawImageWithBoxes, canvasPoint, drawDial, drawChart, placeholder } from './draw.js';
 import { WorkerClient } from './client.js';
 
 const $ = (sel) => document.querySelector(sel);
 const MAX_BYTES = 64 * 1024 * 1024; // a file larger than this is refused before decoding
 const MAX_PIXELS = 40_000_000; // the library's own limit per image
-const SAMPLES = [
-  // The six induced angles of the paper's Fig. 3, in its order.
-  { name: 'sil_key_a', angle: 320, label: 'key' },
-  { name: 'sil_bat', angle: 150, label: 'bat' },
-  { name: 'ocv_pca_part_b', angle: 330, label: 'part' },
-  { name: 'sil_car', angle: 190, label: 'car' },
-  { name: 'sil_apple', angle: 320, label: 'apple' },
-  { name: 'ocv_stuff_pencil', angle: 50, label: 'pencil' },
+// The six induced angles of the paper's Fig. 3, in its order: the test is the reference turned digitally.
+const FIG3 = [
+  ['sil_key_a', 320, 'key'],
+  ['sil_bat', 150, 'bat'],
+  ['ocv_pca_part_b', 330, 'part'],
+  ['sil_car', 190, 'car'],
+  ['sil_apple', 320, 'apple'],
+  ['ocv_stuff_pencil', 50, 'pencil'],
+].map(([name, angle, label]) => ({ reference: `${name}.png`, test: `${name}_rot${angle}.png`, angle, label }));
+// Real camera pairs (../shared/data/real, CC BY 4.0): the tool turned by hand; truth from the dataset's outlines.
+const REAL = [
+  { reference: 'real_20231102150041.jpg', test: 'real_20231102150047.jpg', angle: 185.34, label: 'ratchet, camera' },
+  { reference: 'real_20231102150218.jpg', test: 'real_20231102150225.jpg', angle: 299.96, label: 'spanner, camera' },
 ];
+const SAMPLES = [...FIG3, ...REAL];
 
 const worker = new WorkerClient(new URL('./worker.js', import.meta.url));
 
 const state = {
   images: { reference: null, test: null }, // { name, width, height }
+  pixels: { reference: null, test: null }, // the decoded RGBA, for redrawing with boxes
+  found: { reference: null, test: null }, // where the library found each object: { x, y, width, height }
+  roi: null, // region of interest dragged on the reference, in its pixels
   truth: null, // true CCW angle of the current pair when known
   truthSource: '',
   loadToken: { reference: 0, test: 0 },
@@ -115,6 +124,7 @@ async function loadImage(role, blob, name, { truth } = {}) {
       });
     }
     if (token !== state.loadToken[role]) return false;
+    if (role === 'reference') setRoi(null);
     showThresholded(role, reply, name);
     if (role === 'reference') {
       state.truth = null;
@@ -133,11 +143,41 @@ async function loadImage(role, blob, name, { truth } = {}) {
   }
 }
 
+const FOUND_COLOR = '#14b8a6';
+const ROI_COLOR = '#f59e0b';
+
+/** The image as loaded, with the found object's box and (on the reference) the region of interest. */
+function drawOriginal(role, dragging = null) {
+  const boxes = [state.found[role] && { ...state.found[role], color: FOUND_COLOR }];
+  if (role === 'reference') {
+    const roi = dragging ?? state.roi;
+    if (roi) boxes.push({ ...roi, color: ROI_COLOR, dashed: true });
+  }
+  drawImageWithBoxes($(`#${role}-original`), state.pixels[role], boxes);
+  const f = state.found[role];
+  document.body.dataset[`${role}Box`] = f ? [f.x, f.y, f.width, f.height].map(Math.round).join(',') : '';
+}
+
+const bboxOf = (location) => location && { ...location.bbox };
+
 function showThresholded(role, reply, name) {
   const { image, result } = reply;
-  drawImage($(`#${role}-original`), image);
-  drawImage($(`#${role}-source`), image);
-  drawImage($(`#${role}-edges`), { width: result.width, height: result.height, data: result.edges });
+  state.pixels[role] = image;
+  state.found[role] = bboxOf(result.location);
+  drawOriginal(role);
+  const size = { width: result.width, height: result.height };
+  drawImage($(`#${role}-source`), { ...size, data: result.view });
+  drawImage($(`#${role}-edges`), { ...size, data: result.edges });
+  const flat = Boolean(result.flattened);
+  $(`#${role}-pair`).classList.toggle('flattened', flat);
+  $(`#${role}-pair .deviations`).hidden = !flat;
+  if (flat) drawImage($(`#${role}-deviations`), { ...size, data: result.deviations });
+  $(`#${role}-source-label`).textContent = flat ? 'a) the square cut about the found object' : 'a) RGB image (working size)';
+  $(`#${role}-edges-label`).textContent = flat ? 'c) binary edge map' : 'b) binary edge map';
+  const b = result.location.bbox;
+  $(`#${role}-found`).textContent = `Object found at x ${Math.round(b.x)}, y ${Math.round(b.y)}, ${Math.round(b.width)} × ${Math.round(b.height)} px`
+    + (flat ? ' — on a camera frame: light flattened, levels split the deviations' : ' — the paper\'s thresholds on the whole frame');
+  document.body.dataset[`${role}Flattened`] = String(flat);
   renderLevels($(`#${role}-levels`), result.levels);
   state.images[role] = { name, width: image.width, height: image.height, levels: result.levels };
   $(`#${role}-name`).textContent = `${name} · ${image.width} × ${image.height}`;
@@ -182,9 +222,9 @@ async function loadSample(sample, button) {
     return res.blob();
   };
   try {
-    const [ref, test] = await Promise.all([fetchBlob(`${sample.name}.png`), fetchBlob(`${sample.name}_rot${sample.angle}.png`)]);
-    if (!(await loadImage('reference', ref, `${sample.name}.png`))) return;
-    if (!(await loadImage('test', test, `${sample.name}_rot${sample.angle}.png`, { truth: sample.angle }))) return;
+    const [ref, test] = await Promise.all([fetchBlob(sample.reference), fetchBlob(sample.test)]);
+    if (!(await loadImage('reference', ref, sample.reference))) return;
+    if (!(await loadImage('test', test, sample.test, { truth: sample.angle }))) return;
     button?.setAttribute('aria-pressed', 'true');
   } catch (err) {
     showError(err);
@@ -209,8 +249,11 @@ function setupInputs() {
       if (file) loadImage(role, file, file.name);
       else showError('Drop an image file (PNG, JPEG, BMP…).');
     });
-    zone.querySelector('.frame').addEventListener('click', () => input.click());
+    // The test panel opens the file picker on a click; the reference panel too, unless the pointer drags out a
+    // region of interest on a loaded image.
+    if (role === 'test') zone.querySelector('.frame').addEventListener('click', () => input.click());
   }
+  setupRoi();
   // Dropping outside a zone must not navigate away from the page.
   window.addEventListener('dragover', (e) => e.preventDefault());
   window.addEventListener('drop', (e) => e.preventDefault());
@@ -223,7 +266,7 @@ function setupInputs() {
     b.setAttribute('aria-pressed', 'false');
     b.setAttribute('aria-label', `Sample ${s.label}, turned ${s.angle} degrees`);
     const img = document.createElement('img');
-    img.src = `samples/${s.name}_rot${s.angle}.png`;
+    img.src = `samples/${s.test}`;
     img.alt = '';
     img.width = 60;
     img.height = 60;
@@ -278,6 +321,7 @@ function readOptions() {
   if (gens) o.generations = int(gens, 'Generations');
   const size = $('#working-size').value.trim();
   if (size) o.workingSize = int(size, 'Working size');
+  if (state.roi) o.referenceRoi = { ...state.roi };
   return o;
 }
 
@@ -436,6 +480,10 @@ function finish(reply) {
   const e = reply.estimate;
   state.active = false;
   $('#pause').disabled = true;
+  state.found.reference = bboxOf(e.referenceLocation);
+  state.found.test = bboxOf(e.location);
+  drawOriginal('reference');
+  drawOriginal('test');
   const wall = performance.now() - state.startedAt;
   $('#result-angle').textContent = fmt(e.angleDeg, 2);
   $('#result-fitness').textContent = fmt(e.fitness, 4);
@@ -655,12 +703,81 @@ async function frameToReference() {
   const image = grabFrame($('#camera-video'), 400);
   try {
     const reply = await worker.call({ type: 'set', role: 'reference', image, name: 'camera frame' });
+    setRoi(null);
     showThresholded('reference', reply, 'camera frame');
     state.truth = null;
     afterInputChange();
   } catch (err) {
     showError(err);
   }
+}
+
+// ---------------------------------------------------------------------------------------------------------------
+// Region of interest: dragged on the reference; the library looks only inside it (`referenceRoi`).
+
+function setRoi(roi) {
+  state.roi = roi;
+  $('#clear-roi').hidden = !roi;
+  $('#reference-roi').textContent = roi
+    ? `Region of interest: x ${roi.x}, y ${roi.y}, ${roi.width} × ${roi.height} px`
+    : 'Drag on the image to set a region of interest.';
+  document.body.dataset.referenceRoi = roi ? [roi.x, roi.y, roi.width, roi.height].join(',') : '';
+}
+
+/** Applies a region of interest (or none): the reference is thresholded again inside it. */
+async function applyRoi(roi) {
+  clearError();
+  const token = ++state.loadToken.reference;
+  try {
+    const reply = await worker.call({ type: 'roi', roi });
+    if (token !== state.loadToken.reference) return;
+    setRoi(roi);
+    showThresholded('reference', reply, state.images.reference.name);
+    resetRun();
+    setState('idle', roi ? 'Region of interest set on the reference' : 'Region of interest cleared');
+  } catch (err) {
+    if (token !== state.loadToken.reference) return;
+    drawOriginal('reference');
+    showError(`No object inside that region of the reference: ${err.message}`);
+  }
+}
+
+function setupRoi() {
+  const canvas = $('#reference-original');
+  const frame = canvas.closest('.frame');
+  let start = null;
+  let drag = null;
+  const rect = (a, b) => {
+    const x = Math.floor(Math.min(a.x, b.x));
+    const y = Math.floor(Math.min(a.y, b.y));
+    return { x, y, width: Math.ceil(Math.max(a.x, b.x)) - x, height: Math.ceil(Math.max(a.y, b.y)) - y };
+  };
+  frame.addEventListener('pointerdown', (e) => {
+    if (!state.pixels.reference) return;
+    start = canvasPoint(canvas, e);
+    drag = null;
+    frame.setPointerCapture(e.pointerId);
+  });
+  frame.addEventListener('pointermove', (e) => {
+    if (!start) return;
+    drag = rect(start, canvasPoint(canvas, e));
+    drawOriginal('reference', drag);
+  });
+  frame.addEventListener('pointerup', () => {
+    if (!start) return;
+    const r = drag;
+    start = null;
+    drag = null;
+    // A click (or a tiny drag) chooses a file, as on the test panel.
+    if (!r || r.width < 8 || r.height < 8) {
+      drawOriginal('reference');
+      $('#reference-input').click();
+      return;
+    }
+    applyRoi(r);
+  });
+  frame.addEventListener('click', () => { if (!state.pixels.reference) $('#reference-input').click(); });
+  $('#clear-roi').addEventListener('click', () => applyRoi(null));
 }
 
 // ---------------------------------------------------------------------------------------------------------------

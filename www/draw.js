@@ -192,3 +192,35 @@ function niceStep(n) {
   for (const s of [1, 2, 5, 10, 20, 25, 50, 100, 200, 500, 1000, 2000, 5000, 10000]) if (n / s <= 10) return s;
   return Math.ceil(n / 10);
 }
+
+/**
+ * An RGBA image with boxes on it (in the image's pixels): `boxes` = [{ x, y, width, height, color, dashed }].
+ * The found object's box and a region of interest are drawn this way.
+ */
+export function drawImageWithBoxes(canvas, image, boxes) {
+  drawImage(canvas, image);
+  if (!image?.width) return;
+  const g = canvas.getContext('2d');
+  const line = Math.max(2, Math.round(Math.max(image.width, image.height) / 250));
+  for (const b of boxes) {
+    if (!b) continue;
+    g.save();
+    g.strokeStyle = b.color;
+    g.lineWidth = line;
+    if (b.dashed) g.setLineDash([4 * line, 3 * line]);
+    g.strokeRect(b.x, b.y, b.width, b.height);
+    g.restore();
+  }
+}
+
+/** The image pixel under a pointer event on a canvas drawn with `object-fit: contain`. */
+export function canvasPoint(canvas, event) {
+  const r = canvas.getBoundingClientRect();
+  const scale = Math.min(r.width / canvas.width, r.height / canvas.height);
+  const ox = (r.width - canvas.width * scale) / 2;
+  const oy = (r.height - canvas.height * scale) / 2;
+  return {
+    x: Math.min(canvas.width, Math.max(0, (event.clientX - r.left - ox) / scale)),
+    y: Math.min(canvas.height, Math.max(0, (event.clientY - r.top - oy) / scale)),
+  };
+}

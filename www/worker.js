@@ -7,6 +7,7 @@
 //   { type: 'set', role, image, name }                 → { type: 'thresholded', role, name, result }
 //       role = 'reference' | 'test'; image = { width, height, data }; result = threshold() output
 //   { type: 'decode', role, bytes, name }              → same as 'set' (wasm decoder, when the browser cannot)
+//   { type: 'roi', roi }                               → 'thresholded' for the reference inside roi (null: all)
 //   { type: 'make-test', angle }                       → { type: 'made-test', angle, image, result }
 //   { type: 'start', options }                         → { type: 'started', referenceEdges, testEdges, overlay }
 //   { type: 'step', count }                            → { type: 'reports', reports, overlay, done, estimate, ms }
@@ -31,7 +32,15 @@ function plainThreshold(t) {
     levels: Array.from(t.levels),
     mask: t.mask,
     edges: t.edges,
+    location: plainLocation(t.location),
+    flattened: t.flattened,
+    view: t.view,
+    deviations: t.deviations,
   };
+}
+
+function plainLocation(l) {
+  return l && { centroidX: l.centroidX, centroidY: l.centroidY, bbox: { ...l.bbox } };
 }
 
 function plainReport(r) {
@@ -63,6 +72,8 @@ function plainEstimate(e) {
     scale: e.scale,
     shiftX: e.shiftX,
     shiftY: e.shiftY,
+    location: plainLocation(e.location),
+    referenceLocation: plainLocation(e.referenceLocation),
   };
 }
 
@@ -100,6 +111,12 @@ async function handle(msg) {
       images[msg.role] = image;
       dropEstimator();
       return { type: 'thresholded', id, role: msg.role, name: msg.name, image, result };
+    }
+    case 'roi': {
+      const image = need('reference');
+      const result = plainThreshold(ga.threshold(image, msg.roi ? { roi: msg.roi } : undefined));
+      dropEstimator();
+      return { type: 'thresholded', id, role: 'reference', image, result };
     }
     case 'make-test': {
       const image = plainImage(ga.rotateImage(need('reference'), msg.angle));

@@ -11,7 +11,6 @@ import { chromium } from 'playwright-core';
 
 export const ROOT = resolve(dirname(fileURLToPath(import.meta.url)), '../..');
 export const ARTIFACTS = join(ROOT, 'artifacts');
-export const CASES = resolve(ROOT, '../shared/data/cases');
 
 /** Starts `python3 -m http.server` on a free port (port 0; the server prints the one it got). */
 export function startServer() {
@@ -65,24 +64,6 @@ export async function launchBrowser() {
   };
 }
 
-/** Rows of ../shared/data/cases/cases.csv as objects (the notes column is quoted and may hold commas). */
-export function readCases() {
-  const lines = readFileSync(join(CASES, 'cases.csv'), 'utf8').trim().split(/\r?\n/);
-  const head = lines[0].split(',');
-  return lines.slice(1).map((line) => {
-    const cells = [];
-    let cur = '';
-    let quoted = false;
-    for (const ch of line) {
-      if (ch === '"') quoted = !quoted;
-      else if (ch === ',' && !quoted) { cells.push(cur); cur = ''; }
-      else cur += ch;
-    }
-    cells.push(cur);
-    return Object.fromEntries(head.map((h, i) => [h, cells[i]]));
-  });
-}
-
 /** Smallest turn between two angles, in degrees. */
 export function turn(a, b) {
   const d = Math.abs((((a - b) % 360) + 360) % 360);
@@ -129,7 +110,7 @@ export function grayPng(width, height, value, rows = true) {
 /** Writes the bad files into a temporary folder and returns their paths. */
 export function makeBadFiles() {
   const dir = mkdtempSync(join(tmpdir(), 'ga-orient-bad-'));
-  const good = readFileSync(join(CASES, 'tests/tool_cleaver_100_001.png'));
+  const good = readFileSync(join(ROOT, 'samples/sil_bat.png'));
   const files = {
     text: join(dir, 'notes.png'),
     corrupt: join(dir, 'truncated.png'),

@@ -5,7 +5,7 @@ import { after, before, describe, test } from 'node:test';
 import assert from 'node:assert/strict';
 import { existsSync, readFileSync } from 'node:fs';
 import { basename, join } from 'node:path';
-import { ARTIFACTS, CASES, ROOT, ensureArtifacts, launchBrowser, makeBadFiles, readCases, startServer, turn } from './harness.mjs';
+import { ARTIFACTS, ROOT, ensureArtifacts, launchBrowser, makeBadFiles, startServer, turn } from './harness.mjs';
 
 const RUN_TIMEOUT = 120_000;
 
@@ -14,11 +14,14 @@ let browser;
 let bad;
 const pageErrors = [];
 
-// A plain tool case (no symmetry) and a second one for the "good run after a bad file" step.
-const cases = readCases().filter((c) => c.case_id.startsWith('tool_') && c.variant === 'plain' && c.symmetry_order === '1');
-const [caseA, caseB] = cases;
-const ref = (c) => join(CASES, c.reference_file);
-const tst = (c) => join(CASES, c.test_file);
+// Bundled pairs only, so that the page tests run on a clone with nothing beside it: two studio pairs (the test is
+// the reference turned digitally) and a real camera pair (samples/README.md; truth from ../shared/data/real).
+const SAMPLES = join(ROOT, 'samples');
+const caseA = { reference: 'ocv_stuff_pencil.png', test: 'ocv_stuff_pencil_rot50.png', truth: 50 };
+const caseB = { reference: 'sil_bat.png', test: 'sil_bat_rot150.png', truth: 150 };
+const RATCHET = { reference: 'real_20231102150041.jpg', test: 'real_20231102150047.jpg', truth: 185.34 };
+const ref = (c) => join(SAMPLES, c.reference);
+const tst = (c) => join(SAMPLES, c.test);
 
 async function openPage(viewport = { width: 1280, height: 800 }) {
   const page = await browser.context.newPage();
@@ -50,7 +53,6 @@ async function run(page, mode) {
 
 before(async () => {
   assert.ok(existsSync(join(ROOT, 'pkg/ga_orient.js')), 'pkg/ is missing: run bash scripts/build-wasm.sh first');
-  assert.ok(caseA && caseB, 'no plain tool cases in ../shared/data/cases/cases.csv');
   ensureArtifacts();
   server = await startServer();
   browser = await launchBrowser();
@@ -79,7 +81,7 @@ describe('demo page', () => {
       assert.ok(white > 10, `${id} shows an edge map (${white} white pixels)`);
     }
     const angle = await run(page, 'robust');
-    const truth = Number(caseA.true_angle_ccw_deg);
+    const truth = caseA.truth;
     assert.ok(turn(angle, truth) <= 1, `estimated ${angle}°, true ${truth}°`);
     assert.ok(Number(await page.textContent('#generation')) >= 1, 'the generation counter moved');
     const chartInk = await page.$eval('#fitness-chart', (c) => {
@@ -131,7 +133,7 @@ describe('demo page', () => {
     }
     await upload(page, 'test', tst(caseB));
     const angle = await run(page, 'robust');
-    assert.ok(turn(angle, Number(caseB.true_angle_ccw_deg)) <= 1, `after errors: ${angle}° vs ${caseB.true_angle_ccw_deg}°`);
+    assert.ok(turn(angle, caseB.truth) <= 1, `after errors: ${angle}° vs ${caseB.truth}°`);
     await page.close();
   });
 
@@ -257,6 +259,64 @@ describe('demo page', () => {
     await page.screenshot({ path: join(ARTIFACTS, 'page-camera.png') });
     await page.click('#camera');
     await page.waitForFunction(() => document.body.dataset.camera === 'off');
+    await page.close();
+  });
+
+  test('a real camera pair: the tool is found and boxed, the thresholding view shows the flattened light, an ROI dragged on the reference is used', { timeout: RUN_TIMEOUT }, async () => {
+    const page = await openPage();
+    await page.click(`.sample[aria-label^="Sample ratchet, camera"]`);
+    await page.waitForFunction((n) => document.body.dataset.test === n, RATCHET.test);
+    assert.equal(await page.evaluate(() => document.body.dataset.referenceFlattened), 'true');
+    assert.equal(await page.evaluate(() => document.body.dataset.testFlattened), 'true');
+    assert.equal(await page.isVisible('#reference-deviations'), true, 'the flattened deviations are shown');
+    // The found box is the tool's (../shared/data/real/object_boxes.csv: 384, 235, 125 × 142), drawn on the image.
+    const box = (await page.evaluate(() => document.body.dataset.referenceBox)).split(',').map(Number);
+    for (const [got, want] of box.map((v, i) => [v, [384, 235, 125, 142][i]])) assert.ok(Math.abs(got - want) < 15, `box ${box}`);
+    const teal = await page.$eval('#reference-original', (c, [x, y]) => {
+      const d = c.getContext('2d').getImageData(x - 3, y, 7, 1).data;
+      for (let i = 0; i < d.length; i += 4) if (d[i + 1] > 150 && d[i + 2] > 130 && d[i] < 80) return true;
+      return false;
+    }, [box[0], box[1] + Math.round(box[3] / 2)]);
+    assert.ok(teal, 'the found box is drawn on the reference');
+    let angle = await run(page, 'robust');
+    assert.ok(turn(angle, RATCHET.truth) <= 5, `real pair: ${angle}° vs ${RATCHET.truth}°`);
+    const testBox = (await page.evaluate(() => document.body.dataset.testBox)).split(',').map(Number);
+    for (const [got, want] of testBox.map((v, i) => [v, [359, 160, 136, 128][i]])) assert.ok(Math.abs(got - want) < 15, `test box ${testBox}`);
+    await page.evaluate(() => window.scrollTo(0, 0));
+    await page.screenshot({ path: join(ARTIFACTS, 'page-real-frame.png'), fullPage: true });
+    // Drag a region of interest about the tool on the reference: it is shown, used, and the run still agrees.
+    // Image pixel → page point on the canvas (drawn with object-fit: contain), measured now: the page may scroll.
+    const onCanvas = async () => {
+      await page.locator('#reference-original').scrollIntoViewIfNeeded();
+      const r = await (await page.$('#reference-original')).boundingBox();
+      const [cw, ch] = await page.$eval('#reference-original', (c) => [c.width, c.height]);
+      const scale = Math.min(r.width / cw, r.height / ch);
+      return (x, y) => [r.x + (r.width - cw * scale) / 2 + x * scale, r.y + (r.height - ch * scale) / 2 + y * scale];
+    };
+    let at = await onCanvas();
+    await page.mouse.move(...at(330, 190));
+    await page.mouse.down();
+    await page.mouse.move(...at(450, 300), { steps: 5 });
+    await page.mouse.move(...at(560, 420), { steps: 5 });
+    await page.mouse.up();
+    await page.waitForFunction(() => document.body.dataset.referenceRoi);
+    const roi = (await page.evaluate(() => document.body.dataset.referenceRoi)).split(',').map(Number);
+    assert.ok(Math.abs(roi[0] - 330) <= 3 && Math.abs(roi[1] - 190) <= 3 && Math.abs(roi[2] - 230) <= 4 && Math.abs(roi[3] - 230) <= 4, `roi ${roi}`);
+    assert.equal(await page.isVisible('#clear-roi'), true);
+    assert.match(await page.textContent('#reference-roi'), /Region of interest: x \d+, y \d+, \d+ × \d+ px/);
+    angle = await run(page, 'robust');
+    assert.ok(turn(angle, RATCHET.truth) <= 5, `with the ROI: ${angle}° vs ${RATCHET.truth}°`);
+    // A region with no tool in it (the strip at the top) is refused with a message; the previous one stays.
+    at = await onCanvas();
+    await page.mouse.move(...at(5, 5));
+    await page.mouse.down();
+    await page.mouse.move(...at(120, 60), { steps: 5 });
+    await page.mouse.up();
+    await page.waitForFunction(() => document.querySelector('#error').textContent !== '');
+    assert.match(await page.textContent('#error'), /region/i);
+    assert.equal(await page.evaluate(() => document.body.dataset.referenceRoi), roi.join(','));
+    await page.click('#clear-roi');
+    await page.waitForFunction(() => document.body.dataset.referenceRoi === '');
     await page.close();
   });
 

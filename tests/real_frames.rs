@@ -155,7 +155,12 @@ fn a_hand_cut_crop_matches_a_whole_frame_at_another_scale() {
 fn shared_real_cases_meet_their_floor_when_present() {
     let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/data/real");
     let Ok(text) = std::fs::read_to_string(dir.join("cases.csv")) else {
-        eprintln!("skipped: ../shared/data/real is not beside the checkout");
+        use std::io::Write;
+        // Past the harness's capture, so that a run on a lone clone says what it did not check.
+        let _ = writeln!(
+            std::io::stderr(),
+            "tests/real_frames.rs: the shared real cases skipped: ../shared/data/real is not beside the checkout"
+        );
         return;
     };
     let cases = parse_cases(&text, &dir).expect("cases.csv parses");

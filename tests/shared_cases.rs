@@ -1,5 +1,6 @@
 //! Integration tests on real shared cases (`../shared/data/cases`, beside the checkout): the full pipeline from
 //! PNG bytes to an angle, in every mode, the stand-alone binarisation, and the CLI's `eval` on a small case list.
+//! On a clone with nothing beside it every test here returns at once, and the suite says so in one line.
 
 use ga_orient::cases::{parse_cases, Case};
 use ga_orient::geometry::angle_error;
@@ -11,6 +12,23 @@ use std::path::{Path, PathBuf};
 
 fn cases_dir() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/data/cases")
+}
+
+/// Whether the shared cases are beside the checkout; when they are not, says once (past the test harness's
+/// capture) that this suite is skipped.
+fn present() -> bool {
+    static SAID: std::sync::Once = std::sync::Once::new();
+    let here = cases_dir().join("cases.csv").is_file();
+    if !here {
+        SAID.call_once(|| {
+            use std::io::Write;
+            let _ = writeln!(
+                std::io::stderr(),
+                "tests/shared_cases.rs skipped: ../shared/data/cases is not beside the checkout"
+            );
+        });
+    }
+    here
 }
 
 fn all_cases() -> Vec<Case> {
@@ -42,6 +60,9 @@ fn error_of(c: &Case, options: &Options) -> f64 {
 
 #[test]
 fn robust_mode_is_sub_degree_on_hard_variants() {
+    if !present() {
+        return;
+    }
     // Plain, blue-lit scissors on wood (where grey-level peers fail), a cross-light test, noise, scale, 400 px.
     for id in [
         "tool_spanner_adjustable_100_011",
@@ -59,6 +80,9 @@ fn robust_mode_is_sub_degree_on_hard_variants() {
 
 #[test]
 fn robust_mode_survives_occlusion() {
+    if !present() {
+        return;
+    }
     let c = case("tool_hammer_100_090");
     assert_eq!(c.variant, "occlude");
     assert!(error_of(&c, &Options::default()) < 5.0);
@@ -66,6 +90,9 @@ fn robust_mode_survives_occlusion() {
 
 #[test]
 fn every_mode_runs_and_the_baselines_are_close_on_a_plain_case() {
+    if !present() {
+        return;
+    }
     let c = case("tool_pliers_100_011");
     for mode in Mode::ALL {
         let err = error_of(
@@ -86,6 +113,9 @@ fn every_mode_runs_and_the_baselines_are_close_on_a_plain_case() {
 
 #[test]
 fn symmetry_is_detected_from_the_reference() {
+    if !present() {
+        return;
+    }
     let star = case("sil_star_a_100_001");
     let e = estimate(
         &load(&star.reference),
@@ -104,6 +134,9 @@ fn symmetry_is_detected_from_the_reference() {
 
 #[test]
 fn cli_eval_reports_per_variant_statistics() {
+    if !present() {
+        return;
+    }
     let cases: Vec<String> = std::fs::read_to_string(cases_dir().join("cases.csv"))
         .unwrap()
         .lines()
@@ -177,6 +210,9 @@ fn cli_eval_reports_per_variant_statistics() {
 
 #[test]
 fn binarize_reads_the_same_levels_and_binary_image_from_the_bytes_as_the_pipeline() {
+    if !present() {
+        return;
+    }
     // The first three cases of every variant (tints, lights, noise, 400 px, …), reference and test image.
     let mut per_variant = std::collections::HashMap::<String, usize>::new();
     let mut checked = 0;

@@ -617,7 +617,9 @@ function evalCsv() {
 // Live camera: frames are the test image; one estimate in flight at a time, a few per second.
 
 const LIVE_INTERVAL_MS = 250;
-const LIVE_SIDE = 160;
+// Frames are shrunk to this longest side before they are sent: the library cuts about the object itself, so a tool
+// that is a fifth of the frame still gets enough pixels.
+const LIVE_SIDE = 640;
 
 function grabFrame(video, maxSide) {
   const s = Math.min(1, maxSide / Math.max(video.videoWidth, video.videoHeight));
@@ -700,7 +702,7 @@ async function liveLoop(cam) {
 async function frameToReference() {
   if (!state.camera) return;
   clearError();
-  const image = grabFrame($('#camera-video'), 400);
+  const image = grabFrame($('#camera-video'), LIVE_SIDE);
   try {
     const reply = await worker.call({ type: 'set', role: 'reference', image, name: 'camera frame' });
     setRoi(null);

@@ -34,8 +34,49 @@ export function startServer() {
   });
 }
 
-/** Headless Debian Chromium with a fresh profile and a fake camera. */
-export async function launchBrowser() {
+/**
+ * A Y4M video (Chromium's fake camera plays it in a loop) of one bundled real camera frame, decoded by the wasm
+ * package itself: the live-camera test then sees a real workbench frame, not a test pattern.
+ */
+export async function realCameraVideo(sample) {
+  const { decodeImage } = await import(join(ROOT, 'pkg/node.js'));
+  const img = decodeImage(readFileSync(join(ROOT, 'samples', sample)));
+  // 4:2:0 needs even sides.
+  const w = img.width & ~1;
+  const h = img.height & ~1;
+  const px = (x, y) => {
+    const i = (y * img.width + x) * 4;
+    return [img.data[i], img.data[i + 1], img.data[i + 2]];
+  };
+  const Y = Buffer.alloc(w * h);
+  const U = Buffer.alloc((w / 2) * (h / 2));
+  const V = Buffer.alloc((w / 2) * (h / 2));
+  const clamp = (v) => Math.max(0, Math.min(255, Math.round(v)));
+  for (let y = 0; y < h; y++) {
+    for (let x = 0; x < w; x++) {
+      const [r, g, b] = px(x, y);
+      Y[y * w + x] = clamp(0.299 * r + 0.587 * g + 0.114 * b);
+    }
+  }
+  for (let y = 0; y < h / 2; y++) {
+    for (let x = 0; x < w / 2; x++) {
+      let [r, g, b] = [0, 0, 0];
+      for (const [dx, dy] of [[0, 0], [1, 0], [0, 1], [1, 1]]) {
+        const p = px(2 * x + dx, 2 * y + dy);
+        r += p[0] / 4; g += p[1] / 4; b += p[2] / 4;
+      }
+      U[y * (w / 2) + x] = clamp(-0.168736 * r - 0.331264 * g + 0.5 * b + 128);
+      V[y * (w / 2) + x] = clamp(0.5 * r - 0.418688 * g - 0.081312 * b + 128);
+    }
+  }
+  const path = join(ensureArtifacts(), `camera-${sample.replace(/\.[^.]*$/, '')}.y4m`);
+  const frame = Buffer.concat([Buffer.from('FRAME\n'), Y, U, V]);
+  writeFileSync(path, Buffer.concat([Buffer.from(`YUV4MPEG2 W${w} H${h} F10:1 Ip A1:1 C420jpeg\n`), frame, frame]));
+  return path;
+}
+
+/** Headless Debian Chromium with a fresh profile and a fake camera (a test pattern, or `video`, a Y4M file). */
+export async function launchBrowser(video = null) {
   const profile = mkdtempSync(join(tmpdir(), 'ga-orient-chromium-'));
   const browser = await chromium.launchPersistentContext(profile, {
     executablePath: process.env.CHROMIUM || '/usr/bin/chromium',
@@ -51,6 +92,7 @@ export async function launchBrowser() {
       '--no-first-run',
       '--use-fake-device-for-media-stream',
       '--use-fake-ui-for-media-stream',
+      ...(video ? [`--use-file-for-fake-video-capture=${video}`] : []),
     ],
     viewport: { width: 1280, height: 800 },
     acceptDownloads: true,

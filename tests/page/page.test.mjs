@@ -5,7 +5,7 @@ import { after, before, describe, test } from 'node:test';
 import assert from 'node:assert/strict';
 import { existsSync, readFileSync } from 'node:fs';
 import { basename, join } from 'node:path';
-import { ARTIFACTS, ROOT, ensureArtifacts, launchBrowser, makeBadFiles, startServer, turn } from './harness.mjs';
+import { ARTIFACTS, ROOT, ensureArtifacts, launchBrowser, makeBadFiles, realCameraVideo, startServer, turn } from './harness.mjs';
 
 const RUN_TIMEOUT = 120_000;
 
@@ -55,7 +55,8 @@ before(async () => {
   assert.ok(existsSync(join(ROOT, 'pkg/ga_orient.js')), 'pkg/ is missing: run bash scripts/build-wasm.sh first');
   ensureArtifacts();
   server = await startServer();
-  browser = await launchBrowser();
+  // The fake camera shows the ratchet's test frame (a real workbench frame, turned 185.34° from the reference).
+  browser = await launchBrowser(await realCameraVideo(RATCHET.test));
   bad = makeBadFiles();
 });
 
@@ -241,22 +242,28 @@ describe('demo page', () => {
     await page.close();
   });
 
-  test('live camera (fake stream) produces live estimates', { timeout: RUN_TIMEOUT }, async () => {
+  test('live camera: real workbench frames are estimated live against the reference', { timeout: RUN_TIMEOUT }, async () => {
     const page = await openPage();
+    await page.click(`.sample[aria-label^="Sample ratchet, camera"]`);
+    await page.waitForFunction((n) => document.body.dataset.test === n, RATCHET.test);
     await page.click('#camera');
     await page.waitForFunction(() => document.body.dataset.camera === 'on', null, { timeout: 30_000 });
-    // The fake stream shows no tool, so its own frame becomes the reference: the live estimate then tracks it.
-    await page.waitForTimeout(500);
+    const live = async (n) => {
+      const before = await page.evaluate(() => Number(document.body.dataset.liveCount ?? 0));
+      await page.waitForFunction((k) => Number(document.body.dataset.liveCount ?? 0) >= k, before + n, { timeout: 60_000 });
+      return Number(await page.textContent('#live-angle'));
+    };
+    // The camera shows the ratchet turned by hand: the live estimate agrees with the truth of the pair.
+    const angle = await live(3);
+    assert.match(await page.textContent('#live-status'), new RegExp(`against ${RATCHET.reference}`));
+    assert.ok(turn(angle, RATCHET.truth) <= 5, `live ${angle}° vs ${RATCHET.truth}°`);
+    assert.ok(Number(await page.textContent('#live-confidence')) > 0.5);
+    await page.screenshot({ path: join(ARTIFACTS, 'page-camera.png') });
+    // Its own frame as the reference: the live angle is then about 0°.
     await page.click('#camera-reference');
     await page.waitForFunction(() => document.body.dataset.reference === 'camera frame' || document.querySelector('#error').textContent);
     assert.equal(await page.textContent('#error'), '');
-    const before = await page.evaluate(() => Number(document.body.dataset.liveCount ?? 0));
-    await page.waitForFunction((n) => Number(document.body.dataset.liveCount ?? 0) >= n + 3, before, { timeout: 60_000 });
-    assert.match(await page.textContent('#live-status'), /against camera frame/);
-    const live = Number(await page.textContent('#live-angle'));
-    assert.ok(Number.isFinite(live) && live >= 0 && live < 360, `live angle ${live}`);
-    assert.ok(Number.isFinite(Number(await page.textContent('#live-confidence'))));
-    await page.screenshot({ path: join(ARTIFACTS, 'page-camera.png') });
+    assert.ok(turn(await live(3), 0) <= 1, 'a frame against itself');
     await page.click('#camera');
     await page.waitForFunction(() => document.body.dataset.camera === 'off');
     await page.close();

@@ -38,6 +38,19 @@ pub enum Error {
 }
 
 impl Error {
+    /// A stable name for the kind of error, for programs to branch on (the message is for people): `DECODE_FAILED`,
+    /// `TOO_LARGE`, `TOO_SMALL`, `BAD_PIXELS`, `NO_OBJECT`, `BAD_OPTION`.
+    pub fn code(&self) -> &'static str {
+        match self {
+            Error::Decode(_) => "DECODE_FAILED",
+            Error::TooLarge { .. } => "TOO_LARGE",
+            Error::TooSmall { .. } => "TOO_SMALL",
+            Error::BadPixels(_) => "BAD_PIXELS",
+            Error::NoObject(_) => "NO_OBJECT",
+            Error::InvalidOption { .. } => "BAD_OPTION",
+        }
+    }
+
     /// Shorthand for an [`Error::InvalidOption`].
     pub fn option(field: &'static str, reason: impl Into<String>) -> Self {
         Error::InvalidOption {

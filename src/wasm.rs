@@ -65,6 +65,15 @@ export interface EstimateOptions extends ThresholdOptions {
   testRoi?: Roi;
 }
 
+/**
+ * What every function and method throws: an `Error` whose `message` names the argument or option at fault and
+ * whose `code` says what kind of failure it is. `NO_OBJECT` is the normal "nothing there" of a live feed (an
+ * empty belt); the others are bad input, except `INTERNAL`, a bug.
+ */
+export interface GaOrientError extends Error {
+  code: "DECODE_FAILED" | "TOO_LARGE" | "TOO_SMALL" | "BAD_PIXELS" | "NO_OBJECT" | "BAD_OPTION" | "BAD_ARGUMENT" | "INTERNAL";
+}
+
 /** A rectangle of an image in its pixels: whole numbers, inside the image, each side at least 8. */
 export interface Roi {
   x: number;
@@ -167,23 +176,60 @@ export interface EstimateResult {
 }
 "#;
 
-/// A core error as a JS `Error` (its message is the core's `Display`, which names the field at fault).
-fn js_err(e: Error) -> JsError {
-    JsError::new(&e.to_string())
+/// What every function throws: a JS `Error` whose `message` is for people (it names the argument or field at
+/// fault) and whose `code` is for programs: the core's [`Error::code`], `BAD_ARGUMENT` for a JS value of the wrong
+/// kind, or `INTERNAL` for what cannot happen.
+pub struct Fault {
+    code: &'static str,
+    message: String,
+}
+
+impl Fault {
+    fn new(code: &'static str, message: impl Into<String>) -> Self {
+        Fault {
+            code,
+            message: message.into(),
+        }
+    }
+}
+
+impl From<Error> for Fault {
+    fn from(e: Error) -> Self {
+        Fault::new(e.code(), e.to_string())
+    }
+}
+
+impl From<Fault> for JsValue {
+    fn from(f: Fault) -> Self {
+        let e = js_sys::Error::new(&f.message);
+        // Setting a data property on a fresh Error cannot fail.
+        let _ = Reflect::set(&e, &JsValue::from_str("code"), &JsValue::from_str(f.code));
+        e.into()
+    }
+}
+
+/// A core error as a thrown [`Fault`].
+fn js_err(e: Error) -> Fault {
+    e.into()
 }
 
 /// Sets `key` on a fresh object. Setting a data property on a plain `Object` cannot fail, but a failure is still
 /// reported rather than ignored.
-fn set(obj: &Object, key: &'static str, value: impl Into<JsValue>) -> Result<(), JsError> {
+fn set(obj: &Object, key: &'static str, value: impl Into<JsValue>) -> Result<(), Fault> {
     Reflect::set(obj, &JsValue::from_str(key), &value.into())
         .map(|_| ())
-        .map_err(|_| JsError::new(&format!("cannot set `{key}` on the result object")))
+        .map_err(|_| {
+            Fault::new(
+                "INTERNAL",
+                format!("cannot set `{key}` on the result object"),
+            )
+        })
 }
 
 /// Reads `key`: one of ours (option keys are matched against the allowed list first).
-fn get(obj: &JsValue, key: &'static str) -> Result<JsValue, JsError> {
+fn get(obj: &JsValue, key: &'static str) -> Result<JsValue, Fault> {
     Reflect::get(obj, &JsValue::from_str(key))
-        .map_err(|_| JsError::new(&format!("cannot read `{key}`")))
+        .map_err(|_| Fault::new("BAD_OPTION", format!("cannot read `{key}`")))
 }
 
 fn type_name(v: &JsValue) -> String {
@@ -199,24 +245,37 @@ fn type_name(v: &JsValue) -> String {
 }
 
 /// A JS number that must be a finite integer in `lo..=hi`.
-fn integer(v: &JsValue, what: impl std::fmt::Display, lo: f64, hi: f64) -> Result<f64, JsError> {
+fn integer(
+    v: &JsValue,
+    code: &'static str,
+    what: impl std::fmt::Display,
+    lo: f64,
+    hi: f64,
+) -> Result<f64, Fault> {
     let Some(x) = v.as_f64() else {
-        return Err(JsError::new(&format!(
-            "{what} must be a number, got {}",
-            type_name(v)
-        )));
+        return Err(Fault::new(
+            code,
+            format!("{what} must be a number, got {}", type_name(v)),
+        ));
     };
     if !x.is_finite() || x.fract() != 0.0 || x < lo || x > hi {
-        return Err(JsError::new(&format!(
-            "{what} must be an integer in {lo}..={hi}, got {x}"
-        )));
+        return Err(Fault::new(
+            code,
+            format!("{what} must be an integer in {lo}..={hi}, got {x}"),
+        ));
     }
     Ok(x)
 }
 
 /// An option that must be a non-negative integer; the message has the core's shape "invalid option `field`: …".
-fn option_integer(v: &JsValue, field: &str, hi: f64) -> Result<f64, JsError> {
-    integer(v, format_args!("invalid option `{field}`:"), 0.0, hi)
+fn option_integer(v: &JsValue, field: &str, hi: f64) -> Result<f64, Fault> {
+    integer(
+        v,
+        "BAD_OPTION",
+        format_args!("invalid option `{field}`:"),
+        0.0,
+        hi,
+    )
 }
 
 /// The keys of an image object.
@@ -229,28 +288,38 @@ thread_local! {
 }
 
 /// [`get`] for the keys of an image object, by index into [`IMAGE_KEY_NAMES`].
-fn get_image_key(obj: &JsValue, k: usize) -> Result<JsValue, JsError> {
+fn get_image_key(obj: &JsValue, k: usize) -> Result<JsValue, Fault> {
     IMAGE_KEYS
         .with(|keys| Reflect::get(obj, &keys[k]))
-        .map_err(|_| JsError::new(&format!("cannot read `{}`", IMAGE_KEY_NAMES[k])))
+        .map_err(|_| {
+            Fault::new(
+                "BAD_PIXELS",
+                format!("cannot read `{}`", IMAGE_KEY_NAMES[k]),
+            )
+        })
 }
 
 /// Reads `{ width, height, data }` (an `ImageData` or a plain object) into an [`RgbaImage`], copying the pixels.
-fn image_from_js(v: &JsValue, name: &str) -> Result<RgbaImage, JsError> {
+fn image_from_js(v: &JsValue, name: &str) -> Result<RgbaImage, Fault> {
     if !v.is_object() {
-        return Err(JsError::new(&format!(
-            "{name} must be an ImageData or {{ width, height, data }} object, got {}",
-            type_name(v)
-        )));
+        return Err(Fault::new(
+            "BAD_PIXELS",
+            format!(
+                "{name} must be an ImageData or {{ width, height, data }} object, got {}",
+                type_name(v)
+            ),
+        ));
     }
     let width = integer(
         &get_image_key(v, 0)?,
+        "BAD_PIXELS",
         format_args!("{name}.width"),
         1.0,
         u32::MAX as f64,
     )? as u32;
     let height = integer(
         &get_image_key(v, 1)?,
+        "BAD_PIXELS",
         format_args!("{name}.height"),
         1.0,
         u32::MAX as f64,
@@ -261,15 +330,19 @@ fn image_from_js(v: &JsValue, name: &str) -> Result<RgbaImage, JsError> {
     } else if let Some(a) = data.dyn_ref::<Uint8Array>() {
         a.to_vec()
     } else {
-        return Err(JsError::new(&format!(
-            "{name}.data must be a Uint8ClampedArray or Uint8Array of RGBA bytes, got {}",
-            type_name(&data)
-        )));
+        return Err(Fault::new(
+            "BAD_PIXELS",
+            format!(
+                "{name}.data must be a Uint8ClampedArray or Uint8Array of RGBA bytes, got {}",
+                type_name(&data)
+            ),
+        ));
     };
-    RgbaImage::from_rgba(width, height, bytes).map_err(|e| JsError::new(&format!("{name}: {e}")))
+    RgbaImage::from_rgba(width, height, bytes)
+        .map_err(|e| Fault::new(e.code(), format!("{name}: {e}")))
 }
 
-fn image_to_js(img: RgbaImage) -> Result<JsValue, JsError> {
+fn image_to_js(img: RgbaImage) -> Result<JsValue, Fault> {
     let o = Object::new();
     set(&o, "width", img.width())?;
     set(&o, "height", img.height())?;
@@ -277,20 +350,21 @@ fn image_to_js(img: RgbaImage) -> Result<JsValue, JsError> {
     Ok(o.into())
 }
 
-fn thresholds_from_js(v: &JsValue) -> Result<Thresholds, JsError> {
+fn thresholds_from_js(v: &JsValue) -> Result<Thresholds, Fault> {
     if v.as_string().as_deref() == Some("otsu") {
         return Ok(Thresholds::Otsu);
     }
     let levels = triplet(
         v,
+        "BAD_OPTION",
         "invalid option `thresholds`: must be \"otsu\" or [r, g, b] levels in 0..=255",
     )?;
     Ok(Thresholds::Fixed(levels))
 }
 
 /// An array of exactly three integers in 0..=255.
-fn triplet(v: &JsValue, message: &str) -> Result<[u8; 3], JsError> {
-    let fail = || JsError::new(message);
+fn triplet(v: &JsValue, code: &'static str, message: &str) -> Result<[u8; 3], Fault> {
+    let fail = || Fault::new(code, message);
     let array = v.dyn_ref::<Array>().ok_or_else(fail)?;
     if array.length() != 3 {
         return Err(fail());
@@ -323,24 +397,27 @@ const THRESHOLD_KEYS: [&str; 3] = ["roi", "workingSize", "thresholds"];
 const BINARIZE_KEYS: [&str; 1] = ["thresholds"];
 
 /// Reads an options object (or `undefined` / `null` for the defaults); keys outside `allowed` are an error.
-fn options_from_js(v: Option<&JsValue>, allowed: &[&'static str]) -> Result<Options, JsError> {
+fn options_from_js(v: Option<&JsValue>, allowed: &[&'static str]) -> Result<Options, Fault> {
     let mut o = Options::default();
     let Some(v) = v.filter(|v| !v.is_undefined() && !v.is_null()) else {
         return Ok(o);
     };
     if !v.is_object() || v.is_array() {
-        return Err(JsError::new(&format!(
-            "options must be an object, got {}",
-            type_name(v)
-        )));
+        return Err(Fault::new(
+            "BAD_OPTION",
+            format!("options must be an object, got {}", type_name(v)),
+        ));
     }
     for key in Object::keys(v.unchecked_ref::<Object>()).iter() {
         let key = key.as_string().unwrap_or_default();
         let Some(&field) = allowed.iter().find(|&&k| k == key) else {
-            return Err(JsError::new(&format!(
-                "unknown option `{key}` (expected one of: {})",
-                allowed.join(", ")
-            )));
+            return Err(Fault::new(
+                "BAD_OPTION",
+                format!(
+                    "unknown option `{key}` (expected one of: {})",
+                    allowed.join(", ")
+                ),
+            ));
         };
         let value = get(v, field)?;
         if value.is_undefined() {
@@ -350,7 +427,7 @@ fn options_from_js(v: Option<&JsValue>, allowed: &[&'static str]) -> Result<Opti
         match field {
             "mode" => {
                 let s = value.as_string().ok_or_else(|| {
-                    JsError::new(&format!(
+                    Fault::new("BAD_OPTION", format!(
                         "invalid option `mode`: must be one of \"robust\", \"paper\", \"exhaustive\", \"moments\", got {}",
                         type_name(&value)
                     ))
@@ -374,13 +451,21 @@ fn options_from_js(v: Option<&JsValue>, allowed: &[&'static str]) -> Result<Opti
             "roi" => o.reference_roi = Some(roi_from_js(&value, field)?),
             "foldSymmetry" => {
                 o.fold_symmetry = value.as_bool().ok_or_else(|| {
-                    JsError::new(&format!(
-                        "invalid option `foldSymmetry`: must be a boolean, got {}",
-                        type_name(&value)
-                    ))
+                    Fault::new(
+                        "BAD_OPTION",
+                        format!(
+                            "invalid option `foldSymmetry`: must be a boolean, got {}",
+                            type_name(&value)
+                        ),
+                    )
                 })?;
             }
-            _ => return Err(JsError::new(&format!("unknown option `{field}`"))),
+            _ => {
+                return Err(Fault::new(
+                    "BAD_OPTION",
+                    format!("unknown option `{field}`"),
+                ))
+            }
         }
     }
     o.validate().map_err(js_err)?;
@@ -388,14 +473,17 @@ fn options_from_js(v: Option<&JsValue>, allowed: &[&'static str]) -> Result<Opti
 }
 
 /// `{x, y, width, height}`, whole numbers of pixels (checked against the image by the core).
-fn roi_from_js(v: &JsValue, field: &str) -> Result<Roi, JsError> {
+fn roi_from_js(v: &JsValue, field: &str) -> Result<Roi, Fault> {
     if !v.is_object() || v.is_array() {
-        return Err(JsError::new(&format!(
-            "invalid option `{field}`: must be {{x, y, width, height}}, got {}",
-            type_name(v)
-        )));
+        return Err(Fault::new(
+            "BAD_OPTION",
+            format!(
+                "invalid option `{field}`: must be {{x, y, width, height}}, got {}",
+                type_name(v)
+            ),
+        ));
     }
-    let part = |k: &'static str| -> Result<u32, JsError> {
+    let part = |k: &'static str| -> Result<u32, Fault> {
         let x = get(v, k)?;
         Ok(option_integer(&x, field, u32::MAX as f64)? as u32)
     };
@@ -407,7 +495,7 @@ fn roi_from_js(v: &JsValue, field: &str) -> Result<Roi, JsError> {
     })
 }
 
-fn location_to_js(l: &Location) -> Result<JsValue, JsError> {
+fn location_to_js(l: &Location) -> Result<JsValue, Fault> {
     let o = Object::new();
     set(&o, "centroidX", l.centroid.0)?;
     set(&o, "centroidY", l.centroid.1)?;
@@ -420,7 +508,7 @@ fn location_to_js(l: &Location) -> Result<JsValue, JsError> {
     Ok(o.into())
 }
 
-fn estimate_to_js(e: &Estimate) -> Result<JsValue, JsError> {
+fn estimate_to_js(e: &Estimate) -> Result<JsValue, Fault> {
     let o = Object::new();
     set(&o, "angleDeg", e.angle_deg)?;
     set(&o, "fitness", e.fitness)?;
@@ -448,7 +536,7 @@ fn estimate_to_js(e: &Estimate) -> Result<JsValue, JsError> {
     Ok(o.into())
 }
 
-fn report_to_js(r: &GenerationReport) -> Result<JsValue, JsError> {
+fn report_to_js(r: &GenerationReport) -> Result<JsValue, Fault> {
     let o = Object::new();
     set(&o, "generation", r.generation as f64)?;
     set(&o, "bestAngleDeg", r.best.angle_deg)?;
@@ -463,7 +551,7 @@ fn report_to_js(r: &GenerationReport) -> Result<JsValue, JsError> {
     Ok(o.into())
 }
 
-fn candidate_to_js(c: &Candidate) -> Result<JsValue, JsError> {
+fn candidate_to_js(c: &Candidate) -> Result<JsValue, Fault> {
     let o = Object::new();
     set(&o, "angleDeg", c.angle_deg)?;
     set(&o, "fitness", c.fitness)?;
@@ -477,16 +565,19 @@ fn candidate_to_js(c: &Candidate) -> Result<JsValue, JsError> {
 #[wasm_bindgen(js_name = decodeImage, unchecked_return_type = "RgbaImageResult")]
 pub fn decode_image(
     #[wasm_bindgen(unchecked_param_type = "Uint8Array")] bytes: JsValue,
-) -> Result<JsValue, JsError> {
+) -> Result<JsValue, Fault> {
     let bytes = if let Some(a) = bytes.dyn_ref::<Uint8Array>() {
         a.to_vec()
     } else if let Some(b) = bytes.dyn_ref::<ArrayBuffer>() {
         Uint8Array::new(b).to_vec()
     } else {
-        return Err(JsError::new(&format!(
-            "decodeImage: bytes must be a Uint8Array (or ArrayBuffer), got {}",
-            type_name(&bytes)
-        )));
+        return Err(Fault::new(
+            "BAD_ARGUMENT",
+            format!(
+                "decodeImage: bytes must be a Uint8Array (or ArrayBuffer), got {}",
+                type_name(&bytes)
+            ),
+        ));
     };
     image_to_js(decode(&bytes).map_err(js_err)?)
 }
@@ -499,7 +590,7 @@ pub fn threshold(
     #[wasm_bindgen(unchecked_param_type = "ImageLike")] image: JsValue,
     #[wasm_bindgen(unchecked_optional_param_type = "ThresholdOptions & { roi?: Roi }")]
     options: Option<Object>,
-) -> Result<JsValue, JsError> {
+) -> Result<JsValue, Fault> {
     let image = image_from_js(&image, "image")?;
     let options = options_from_js(options.as_deref(), &THRESHOLD_KEYS)?;
     let found = find_object(
@@ -561,7 +652,7 @@ pub fn binarize(
     #[wasm_bindgen(unchecked_param_type = "ImageLike")] image: JsValue,
     #[wasm_bindgen(unchecked_optional_param_type = "{ thresholds?: ThresholdsOption }")]
     options: Option<Object>,
-) -> Result<JsValue, JsError> {
+) -> Result<JsValue, Fault> {
     let image = image_from_js(&image, "image")?;
     let options = options_from_js(options.as_deref(), &BINARIZE_KEYS)?;
     let b = crate::threshold::binarize(&image, options.thresholds).map_err(js_err)?;
@@ -619,7 +710,7 @@ pub fn estimate(
     #[wasm_bindgen(unchecked_param_type = "ImageLike")] reference: JsValue,
     #[wasm_bindgen(unchecked_param_type = "ImageLike")] test: JsValue,
     #[wasm_bindgen(unchecked_optional_param_type = "EstimateOptions")] options: Option<Object>,
-) -> Result<JsValue, JsError> {
+) -> Result<JsValue, Fault> {
     let (reference, test) = (
         image_from_js(&reference, "reference")?,
         image_from_js(&test, "test")?,
@@ -638,21 +729,25 @@ pub fn rotate_image_js(
     #[wasm_bindgen(unchecked_optional_param_type = "[number, number, number]")] fill: Option<
         Object,
     >,
-) -> Result<JsValue, JsError> {
+) -> Result<JsValue, Fault> {
     let image = image_from_js(&image, "image")?;
     let angle = match angle_deg.as_f64() {
         Some(a) if a.is_finite() => a,
         _ => {
-            return Err(JsError::new(&format!(
-                "rotateImage: angleDeg must be a finite number, got {}",
-                describe(&angle_deg)
-            )))
+            return Err(Fault::new(
+                "BAD_ARGUMENT",
+                format!(
+                    "rotateImage: angleDeg must be a finite number, got {}",
+                    describe(&angle_deg)
+                ),
+            ))
         }
     };
     let fill = match fill {
         None => None,
         Some(f) => Some(triplet(
             &f,
+            "BAD_ARGUMENT",
             "rotateImage: fill must be [r, g, b] with integers in 0..=255",
         )?),
     };
@@ -685,7 +780,7 @@ impl JsEstimator {
         #[wasm_bindgen(unchecked_param_type = "ImageLike")] reference: JsValue,
         #[wasm_bindgen(unchecked_param_type = "ImageLike")] test: JsValue,
         #[wasm_bindgen(unchecked_optional_param_type = "EstimateOptions")] options: Option<Object>,
-    ) -> Result<JsEstimator, JsError> {
+    ) -> Result<JsEstimator, Fault> {
         let (reference, test) = (
             image_from_js(&reference, "reference")?,
             image_from_js(&test, "test")?,
@@ -703,7 +798,7 @@ impl JsEstimator {
 
     /// Runs one generation and returns its report, or `undefined` when the search is done.
     #[wasm_bindgen(unchecked_return_type = "GenerationReport | undefined")]
-    pub fn step(&mut self) -> Result<JsValue, JsError> {
+    pub fn step(&mut self) -> Result<JsValue, Fault> {
         match self.evolution.as_mut().and_then(Evolution::step) {
             Some(r) => {
                 self.best = Some(r.best);
@@ -718,8 +813,8 @@ impl JsEstimator {
     pub fn step_many(
         &mut self,
         #[wasm_bindgen(unchecked_param_type = "number")] n: JsValue,
-    ) -> Result<JsValue, JsError> {
-        let n = integer(&n, "stepMany: n", 0.0, u32::MAX as f64)? as u64;
+    ) -> Result<JsValue, Fault> {
+        let n = integer(&n, "BAD_ARGUMENT", "stepMany: n", 0.0, u32::MAX as f64)? as u64;
         let mut last = None;
         for _ in 0..n {
             match self.evolution.as_mut().and_then(Evolution::step) {
@@ -738,7 +833,7 @@ impl JsEstimator {
 
     /// Runs what is left, refines and returns the final estimate. Calling it again returns the same estimate.
     #[wasm_bindgen(unchecked_return_type = "EstimateResult")]
-    pub fn run(&mut self) -> Result<JsValue, JsError> {
+    pub fn run(&mut self) -> Result<JsValue, Fault> {
         if let Some(evolution) = self.evolution.take() {
             let e = evolution.finish();
             self.best = Some(Candidate {
@@ -751,7 +846,10 @@ impl JsEstimator {
         }
         match &self.estimate {
             Some(e) => estimate_to_js(e),
-            None => Err(JsError::new("Estimator: no estimate (internal state lost)")),
+            None => Err(Fault::new(
+                "INTERNAL",
+                "Estimator: no estimate (internal state lost)",
+            )),
         }
     }
 
@@ -774,7 +872,7 @@ impl JsEstimator {
 
     /// The best candidate so far (the final one after `run()`), or `undefined` before the first step.
     #[wasm_bindgen(getter, unchecked_return_type = "BestCandidate | undefined")]
-    pub fn best(&self) -> Result<JsValue, JsError> {
+    pub fn best(&self) -> Result<JsValue, Fault> {
         match &self.best {
             Some(c) => candidate_to_js(c),
             None => Ok(JsValue::UNDEFINED),
@@ -784,7 +882,7 @@ impl JsEstimator {
     /// Reference edges (orange; cyan where they meet) placed by the best candidate on the test edges (white), in
     /// the working frame. Before the first step the reference is only moved centroid onto centroid.
     #[wasm_bindgen(unchecked_return_type = "RgbaImageResult")]
-    pub fn overlay(&self) -> Result<JsValue, JsError> {
+    pub fn overlay(&self) -> Result<JsValue, Fault> {
         let c = self.best.unwrap_or_else(|| {
             let (r, t) = (self.reference.centroid(), self.test.centroid());
             Candidate {
@@ -799,13 +897,13 @@ impl JsEstimator {
 
     /// The reference's edge map in the working frame, white on black.
     #[wasm_bindgen(getter, js_name = referenceEdges, unchecked_return_type = "RgbaImageResult")]
-    pub fn reference_edges(&self) -> Result<JsValue, JsError> {
+    pub fn reference_edges(&self) -> Result<JsValue, Fault> {
         image_to_js(self.reference.edge_map().to_rgba())
     }
 
     /// The test's edge map in the working frame, white on black.
     #[wasm_bindgen(getter, js_name = testEdges, unchecked_return_type = "RgbaImageResult")]
-    pub fn test_edges(&self) -> Result<JsValue, JsError> {
+    pub fn test_edges(&self) -> Result<JsValue, Fault> {
         image_to_js(self.test.edge_map().to_rgba())
     }
 }

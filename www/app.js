@@ -692,7 +692,7 @@ async function liveLoop(cam) {
       } catch (err) {
         if (state.camera !== cam) return;
         // A frame without an object is normal on a live feed: say so here, keep going.
-        $('#live-status').textContent = `No estimate for this frame: ${err.message}`;
+        $('#live-status').textContent = err.code === 'NO_OBJECT' ? `Nothing to measure in this frame: ${err.message}` : `No estimate for this frame: ${err.message}`;
       }
     }
     await sleep(Math.max(30, LIVE_INTERVAL_MS - (performance.now() - t0)));

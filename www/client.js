@@ -36,7 +36,7 @@ export class WorkerClient {
       return;
     }
     this.pending.delete(msg.id);
-    if (msg.type === 'error') p.reject(new Error(msg.message));
+    if (msg.type === 'error') p.reject(Object.assign(new Error(msg.message), { code: msg.code }));
     else p.resolve(msg);
   }
 

@@ -14,7 +14,7 @@
 //   { type: 'evaluate', angles, options }              → { type: 'eval-row', index, induced, estimate, ms }* then
 //                                                        { type: 'eval-done' }
 //   { type: 'frame', image, options }                  → { type: 'live', estimate, ms }   (camera; image = test)
-// Any failure answers { type: 'error', id, message } and leaves the worker usable.
+// Any failure answers { type: 'error', id, message, code } (the library's error code) and leaves the worker usable.
 
 import init, * as ga from '../pkg/ga_orient.js';
 
@@ -181,6 +181,6 @@ self.onmessage = async (event) => {
   try {
     self.postMessage(await handle(msg));
   } catch (err) {
-    self.postMessage({ type: 'error', id: msg.id, request: msg.type, role: msg.role, message: String(err?.message ?? err) });
+    self.postMessage({ type: 'error', id: msg.id, request: msg.type, role: msg.role, message: String(err?.message ?? err), code: err?.code ?? 'INTERNAL' });
   }
 };

@@ -33,7 +33,7 @@ const tryIt = (f) => {
     f();
     return null;
   } catch (e) {
-    return { isError: e instanceof Error, message: String(e.message) };
+    return { isError: e instanceof Error, message: String(e.message), code: e.code ?? null };
   }
 };
 out.errors.push(tryIt(() => estimate(ref, { width: 10, height: 10, data: new Uint8ClampedArray(399) })));

@@ -97,6 +97,9 @@ try {
     checkEstimates("node", out.estimates);
     const expect = ["399 bytes", "seed", "decode", "unknown option `wrkingSize`", "null pointer"];
     out.errors.forEach((e, i) => check(e && e.isError && e.message.includes(expect[i]), `node: thrown Error mentions "${expect[i]}": ${e && e.message}`));
+    // The library's own errors carry a stable code (the last one is wasm-bindgen's, for a freed object).
+    const codes = ["BAD_PIXELS", "BAD_OPTION", "DECODE_FAILED", "BAD_OPTION"];
+    codes.forEach((c, i) => check(out.errors[i]?.code === c, `node: error ${i} has code ${c}: ${out.errors[i]?.code}`));
     check(out.binarize.levelsMatch && out.binarize.shape && out.binarize.stable, `node: binarize() levels, mask shape, mask is a copy ${JSON.stringify(out.binarize)}`);
     check(out.stepped.generation === 3 && typeof out.stepped.best === "number" && !out.stepped.done, "node: Estimator.stepMany(3), .generation, .best, .done");
     check(angleError(out.afterErrors, 40) < 0.5 && angleError(out.afterFree, 40) < 0.5, `node: usable after errors and free() (${out.afterErrors}°, ${out.afterFree}°)`);

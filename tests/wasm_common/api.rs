@@ -3,7 +3,8 @@
 
 use ga_orient::wasm::{self, JsEstimator};
 use js_sys::{Array, Float64Array, Object, Reflect, Uint8Array, Uint8ClampedArray};
-use wasm_bindgen::{JsCast, JsError, JsValue};
+use ga_orient::wasm::Fault;
+use wasm_bindgen::{JsCast, JsValue};
 use wasm_bindgen_test::wasm_bindgen_test;
 
 const KEY: &[u8] = include_bytes!("../../samples/sil_key_a.png");
@@ -11,11 +12,39 @@ const KEY_320: &[u8] = include_bytes!("../../samples/sil_key_a_rot320.png");
 const CAR: &[u8] = include_bytes!("../../samples/sil_car.png");
 const CAR_190: &[u8] = include_bytes!("../../samples/sil_car_rot190.png");
 
-fn ok<T>(r: Result<T, JsError>) -> T {
+fn ok<T>(r: Result<T, Fault>) -> T {
     match r {
         Ok(v) => v,
         Err(e) => panic!("unexpected error: {}", message_of(e.into())),
     }
+}
+
+/// Every `code` a thrown error may carry.
+const CODES: [&str; 8] = [
+    "DECODE_FAILED",
+    "TOO_LARGE",
+    "TOO_SMALL",
+    "BAD_PIXELS",
+    "NO_OBJECT",
+    "BAD_OPTION",
+    "BAD_ARGUMENT",
+    "INTERNAL",
+];
+
+fn code_of(e: &JsValue) -> String {
+    Reflect::get(e, &"code".into())
+        .ok()
+        .and_then(|c| c.as_string())
+        .unwrap_or_default()
+}
+
+/// The error of `r` must carry `code`.
+fn fails_with<T>(r: Result<T, Fault>, code: &str) {
+    let Err(e) = r else {
+        panic!("expected an error with code {code}")
+    };
+    let e: JsValue = e.into();
+    assert_eq!(code_of(&e), code, "{}", message_of(e.clone()));
 }
 
 fn message_of(e: JsValue) -> String {
@@ -30,11 +59,13 @@ fn message_of(e: JsValue) -> String {
 }
 
 /// The message of the error `r` must be, checked to contain every one of `needles`.
-fn fails<T>(r: Result<T, JsError>, needles: &[&str]) {
+fn fails<T>(r: Result<T, Fault>, needles: &[&str]) {
     let Err(e) = r else {
         panic!("expected an error containing {needles:?}")
     };
-    let m = message_of(e.into());
+    let e: JsValue = e.into();
+    assert!(CODES.contains(&code_of(&e).as_str()), "code {:?}", code_of(&e));
+    let m = message_of(e);
     for n in needles {
         assert!(m.contains(n), "error `{m}` should mention `{n}`");
     }
@@ -481,6 +512,35 @@ fn rotate_image_follows_the_protocol() {
             Some(Array::of2(&1.into(), &2.into()).into()),
         ),
         &["fill"],
+    );
+}
+
+/// A program tells an empty belt from a bad file or a bug by `code`, not by message text.
+#[wasm_bindgen_test]
+fn errors_carry_a_stable_code() {
+    let good = image(KEY);
+    let blank = rgba(40, 40, &[200; 40 * 40 * 4]);
+    fails_with(wasm::estimate(good.clone(), blank.clone(), None), "NO_OBJECT");
+    fails_with(wasm::threshold(blank, None), "NO_OBJECT");
+    fails_with(
+        wasm::estimate(good.clone(), good.clone(), Some(obj(&[("mode", "fast".into())]))),
+        "BAD_OPTION",
+    );
+    fails_with(
+        wasm::estimate(good.clone(), good.clone(), Some(obj(&[("speed", 1.into())]))),
+        "BAD_OPTION",
+    );
+    fails_with(wasm::threshold(rgba(10, 10, &[0; 399]), None), "BAD_PIXELS");
+    fails_with(wasm::threshold(rgba(4, 4, &[0; 64]), None), "TOO_SMALL");
+    fails_with(
+        wasm::decode_image(Uint8Array::from(&b"not an image"[..]).into()),
+        "DECODE_FAILED",
+    );
+    fails_with(wasm::decode_image(JsValue::from(3)), "BAD_ARGUMENT");
+    fails_with(wasm::rotate_image_js(good.clone(), "x".into(), None), "BAD_ARGUMENT");
+    fails_with(
+        wasm::estimate(good.clone(), good, Some(obj(&[("maxPixels", 100.into())]))),
+        "TOO_LARGE",
     );
 }
 

@@ -235,35 +235,6 @@ impl ColorPlanes {
         }
     }
 
-    /// Pads the planes to a square (each channel filled with its own border median), keeping the content centred.
-    /// Used when two images have different aspect ratios: stretching one frame onto the other would distort the
-    /// object, padding does not.
-    pub fn padded_to_square(&self) -> Self {
-        let side = self.width.max(self.height);
-        if self.width == self.height || self.width == 0 || self.height == 0 {
-            return self.clone();
-        }
-        let (x0, y0) = ((side - self.width) / 2, (side - self.height) / 2);
-        let channels = self.channels.each_ref().map(|plane| {
-            let mut border: Vec<f32> = crate::threshold::border_indices(self.width, self.height)
-                .filter_map(|i| plane.get(i).copied())
-                .collect();
-            border.sort_by(f32::total_cmp);
-            let fill = border.get(border.len() / 2).copied().unwrap_or(255.0);
-            let mut out = vec![fill; side * side];
-            for (y, row) in plane.chunks_exact(self.width).enumerate().take(self.height) {
-                let start = (y0 + y) * side + x0;
-                out[start..start + self.width].copy_from_slice(row);
-            }
-            out
-        });
-        ColorPlanes {
-            width: side,
-            height: side,
-            channels,
-        }
-    }
-
     /// Whether the planes already fit `max_side` (0: no limit), so that [`ColorPlanes::resized_to_fit`] would only
     /// copy them.
     pub fn fits_within(&self, max_side: usize) -> bool {
@@ -272,14 +243,24 @@ impl ColorPlanes {
 
     /// Area-averaging downscale so that the longest side is at most `max_side` (never upscales).
     pub fn resized_to_fit(&self, max_side: usize) -> Self {
-        let long = self.width.max(self.height);
-        if max_side == 0 || long <= max_side {
-            return self.clone();
+        match fitted((self.width, self.height), max_side) {
+            Some((nw, nh)) => self.resized(nw, nh),
+            None => self.clone(),
         }
-        let scale = max_side as f64 / long as f64;
-        let nw = ((self.width as f64 * scale).round() as usize).max(1);
-        let nh = ((self.height as f64 * scale).round() as usize).max(1);
-        self.resized(nw, nh)
+    }
+
+    /// The `w` × `h` window at (x, y) (inside the planes).
+    pub fn window(&self, x: usize, y: usize, w: usize, h: usize) -> Self {
+        let channels = self.channels.each_ref().map(|p| {
+            (y..y + h)
+                .flat_map(|row| p[row * self.width + x..row * self.width + x + w].iter().copied())
+                .collect()
+        });
+        ColorPlanes {
+            width: w,
+            height: h,
+            channels,
+        }
     }
 
     /// Area-averaging resize to exactly `nw × nh` (each output pixel is the mean of the input area it covers).
@@ -287,31 +268,10 @@ impl ColorPlanes {
         if (nw, nh) == (self.width, self.height) {
             return self.clone();
         }
-        let xs = box_weights(self.width, nw);
-        let ys = box_weights(self.height, nh);
-        // `each_ref`: resizing a 24-megapixel image must not first copy its three full-size planes.
-        let channels = self.channels.each_ref().map(|plane| {
-            // Horizontal pass, then vertical pass.
-            let mut tmp = vec![0f32; nw * self.height];
-            for y in 0..self.height {
-                let row = &plane[y * self.width..(y + 1) * self.width];
-                for (ox, taps) in xs.iter().enumerate() {
-                    tmp[y * nw + ox] = taps.iter().map(|&(i, wgt)| row[i] * wgt).sum();
-                }
-            }
-            let mut out = vec![0f32; nw * nh];
-            for (oy, taps) in ys.iter().enumerate() {
-                for ox in 0..nw {
-                    out[oy * nw + ox] = taps.iter().map(|&(i, wgt)| tmp[i * nw + ox] * wgt).sum();
-                }
-            }
-            out
-        });
-        ColorPlanes {
-            width: nw,
-            height: nh,
-            channels,
-        }
+        let w = self.width;
+        area_resize((w, self.height), (nw, nh), |c, x, y| {
+            self.channels[c][y * w + x]
+        })
     }
 
     /// Back to RGBA (rounded), e.g. to show the working image.
@@ -348,6 +308,213 @@ fn transparency_matte(rgba: &[u8]) -> f32 {
 }
 
 /// For each output sample, the input samples it covers with their fractional weights (summing to 1).
+/// An image, or a rectangle of it, as the pipeline reads it: straight from the RGBA bytes when the image is
+/// opaque, so that a camera frame is not first copied whole into float planes only to be shrunk and cut; as
+/// [`ColorPlanes`] otherwise (transparency is composited over a matte chosen from the whole image). Both read the
+/// same values.
+#[derive(Clone, Debug)]
+pub enum ImageView<'a> {
+    /// An opaque image's rectangle at (x, y) of size width × height.
+    Opaque {
+        /// The image.
+        image: &'a RgbaImage,
+        /// The rectangle: x, y, width, height.
+        rect: (usize, usize, usize, usize),
+    },
+    /// Planes made already.
+    Planes(ColorPlanes),
+}
+
+impl<'a> ImageView<'a> {
+    /// The image, or its rectangle `rect` (x, y, width, height; the caller has checked it lies inside).
+    pub fn new(image: &'a RgbaImage, rect: Option<(usize, usize, usize, usize)>) -> Self {
+        let whole = (0, 0, image.width as usize, image.height as usize);
+        if image.data.chunks_exact(4).all(|px| px[3] == 255) {
+            return ImageView::Opaque {
+                image,
+                rect: rect.unwrap_or(whole),
+            };
+        }
+        let planes = ColorPlanes::from_rgba(image);
+        ImageView::Planes(match rect {
+            Some((x, y, w, h)) if (x, y, w, h) != whole => planes.window(x, y, w, h),
+            _ => planes,
+        })
+    }
+
+    /// Width in pixels.
+    pub fn width(&self) -> usize {
+        match self {
+            ImageView::Opaque { rect, .. } => rect.2,
+            ImageView::Planes(p) => p.width,
+        }
+    }
+
+    /// Height in pixels.
+    pub fn height(&self) -> usize {
+        match self {
+            ImageView::Opaque { rect, .. } => rect.3,
+            ImageView::Planes(p) => p.height,
+        }
+    }
+
+    /// Channel `c` at (x, y) of the view.
+    #[inline]
+    pub fn value(&self, c: usize, x: usize, y: usize) -> f32 {
+        match self {
+            ImageView::Opaque { image, rect } => {
+                f32::from(image.data[((rect.1 + y) * image.width as usize + rect.0 + x) * 4 + c])
+            }
+            ImageView::Planes(p) => p.channels[c][y * p.width + x],
+        }
+    }
+
+    /// The view as planes (a copy).
+    pub fn to_planes(&self) -> ColorPlanes {
+        match self {
+            ImageView::Opaque { .. } => {
+                let (w, h) = (self.width(), self.height());
+                let channels = [0, 1, 2].map(|c| {
+                    (0..h)
+                        .flat_map(|y| (0..w).map(move |x| (x, y)))
+                        .map(|(x, y)| self.value(c, x, y))
+                        .collect()
+                });
+                ColorPlanes {
+                    width: w,
+                    height: h,
+                    channels,
+                }
+            }
+            ImageView::Planes(p) => p.clone(),
+        }
+    }
+
+    /// [`ColorPlanes::resized`] of the view, without making its full-size planes.
+    pub fn resized(&self, nw: usize, nh: usize) -> ColorPlanes {
+        match self {
+            ImageView::Planes(p) => p.resized(nw, nh),
+            ImageView::Opaque { .. } if (nw, nh) == (self.width(), self.height()) => {
+                self.to_planes()
+            }
+            ImageView::Opaque { image, rect } => {
+                let stride = image.width as usize;
+                let data = &image.data;
+                area_resize((rect.2, rect.3), (nw, nh), |c, x, y| {
+                    f32::from(data[((rect.1 + y) * stride + rect.0 + x) * 4 + c])
+                })
+            }
+        }
+    }
+
+    /// [`ColorPlanes::resized_to_fit`] of the view.
+    pub fn resized_to_fit(&self, max_side: usize) -> ColorPlanes {
+        let (w, h) = (self.width(), self.height());
+        match fitted((w, h), max_side) {
+            Some((nw, nh)) => self.resized(nw, nh),
+            None => self.to_planes(),
+        }
+    }
+
+    /// Each channel's median over the view's border pixels.
+    pub fn border_medians(&self) -> [f32; 3] {
+        let (w, h) = (self.width(), self.height());
+        [0, 1, 2].map(|c| {
+            let mut v: Vec<f32> = crate::threshold::border_indices(w, h)
+                .map(|i| self.value(c, i % w, i / w))
+                .collect();
+            v.sort_by(f32::total_cmp);
+            v.get(v.len() / 2).copied().unwrap_or(255.0)
+        })
+    }
+}
+
+/// The size that fits `max_side` (0: no limit) keeping the aspect ratio, or None when `size` already fits.
+fn fitted(size: (usize, usize), max_side: usize) -> Option<(usize, usize)> {
+    let long = size.0.max(size.1);
+    if max_side == 0 || long <= max_side {
+        return None;
+    }
+    let scale = max_side as f64 / long as f64;
+    Some((
+        ((size.0 as f64 * scale).round() as usize).max(1),
+        ((size.1 as f64 * scale).round() as usize).max(1),
+    ))
+}
+
+/// Area-averaging resize of three planes of `size` to `out`, reading input values through `value(c, x, y)`:
+/// horizontal pass, then vertical pass, each output the weighted sum of the inputs it covers in ascending order
+/// (so every caller gets the same bits for the same values).
+fn area_resize(
+    size: (usize, usize),
+    out: (usize, usize),
+    value: impl Fn(usize, usize, usize) -> f32,
+) -> ColorPlanes {
+    let ((w, h), (nw, nh)) = (size, out);
+    let xs = Taps::new(w, nw);
+    let ys = Taps::new(h, nh);
+    let channels = [0, 1, 2].map(|c| {
+        let mut tmp = vec![0f32; nw * h];
+        for y in 0..h {
+            let row = &mut tmp[y * nw..(y + 1) * nw];
+            for (ox, o) in row.iter_mut().enumerate() {
+                let (first, weights) = xs.of(ox);
+                let mut sum = 0f32;
+                for (k, &wgt) in weights.iter().enumerate() {
+                    sum += value(c, first + k, y) * wgt;
+                }
+                *o = sum;
+            }
+        }
+        // Row by row: each output row accumulates its input rows in ascending order, which vectorises.
+        let mut plane = vec![0f32; nw * nh];
+        for (oy, row) in plane.chunks_exact_mut(nw).enumerate() {
+            let (first, weights) = ys.of(oy);
+            for (k, &wgt) in weights.iter().enumerate() {
+                let src = &tmp[(first + k) * nw..(first + k + 1) * nw];
+                for (o, &v) in row.iter_mut().zip(src) {
+                    *o += v * wgt;
+                }
+            }
+        }
+        plane
+    });
+    ColorPlanes {
+        width: nw,
+        height: nh,
+        channels,
+    }
+}
+
+/// The area-averaging weights of one axis, flat: output `o` covers inputs `first[o]..` with `weights[span[o]]`.
+struct Taps {
+    first: Vec<usize>,
+    span: Vec<(usize, usize)>,
+    weights: Vec<f32>,
+}
+
+impl Taps {
+    fn new(n_in: usize, n_out: usize) -> Self {
+        let mut t = Taps {
+            first: Vec::with_capacity(n_out),
+            span: Vec::with_capacity(n_out),
+            weights: Vec::new(),
+        };
+        for taps in box_weights(n_in, n_out) {
+            let start = t.weights.len();
+            t.first.push(taps.first().map_or(0, |&(i, _)| i));
+            t.weights.extend(taps.iter().map(|&(_, w)| w));
+            t.span.push((start, t.weights.len()));
+        }
+        t
+    }
+
+    fn of(&self, o: usize) -> (usize, &[f32]) {
+        let (a, b) = self.span[o];
+        (self.first[o], &self.weights[a..b])
+    }
+}
+
 fn box_weights(n_in: usize, n_out: usize) -> Vec<Vec<(usize, f32)>> {
     let ratio = n_in as f64 / n_out as f64;
     (0..n_out)

@@ -18,7 +18,7 @@
 //! it and resolution follows the object rather than the frame.
 
 use crate::error::{Error, Result};
-use crate::imageio::ColorPlanes;
+use crate::imageio::{ColorPlanes, ImageView};
 use crate::silhouette::{run_components, Silhouette};
 use crate::threshold::{deviation_levels, object_side, Thresholds};
 
@@ -178,11 +178,11 @@ struct Region {
 
 /// Finds the object of `planes` (see the module documentation). Errors when neither the global nor the flattened
 /// thresholds find one; the message says what was tried.
-pub fn locate(planes: &ColorPlanes, thresholds: Thresholds) -> Result<Located> {
-    let coarse = planes.resized_to_fit(LOCATE_SIZE);
+pub fn locate(view: &ImageView, thresholds: Thresholds) -> Result<Located> {
+    let coarse = view.resized_to_fit(LOCATE_SIZE);
     let step = (
-        planes.width as f64 / coarse.width as f64,
-        planes.height as f64 / coarse.height as f64,
+        view.width() as f64 / coarse.width as f64,
+        view.height() as f64 / coarse.height as f64,
     );
     let global = Silhouette::from_planes(&coarse, thresholds).and_then(|g| {
         match crate::field::bounding_box(g.mask(), coarse.width, |m| m) {
@@ -199,7 +199,7 @@ pub fn locate(planes: &ColorPlanes, thresholds: Thresholds) -> Result<Located> {
         // Fixed levels are gray values of the image itself: they mean nothing on flattened channels.
         return global.map(|s| from_mask(s.mask(), coarse.width, step, None));
     }
-    let background = Background::estimate(&coarse, (planes.width, planes.height));
+    let background = Background::estimate(&coarse, (view.width(), view.height()));
     let flat = background.flatten(&coarse, (0.0, 0.0), step);
     let edges = gradient_magnitude(&coarse);
     let region = best_region(&flat, &edges);
@@ -434,28 +434,14 @@ impl Roi {
         Ok(())
     }
 
-    /// The region's planes.
-    pub fn crop(&self, planes: &ColorPlanes) -> ColorPlanes {
-        let (x, y, w, h) = (
+    /// The region as (x, y, width, height).
+    pub fn rect(&self) -> (usize, usize, usize, usize) {
+        (
             self.x as usize,
             self.y as usize,
             self.width as usize,
             self.height as usize,
-        );
-        let channels = planes.channels.each_ref().map(|p| {
-            (y..y + h)
-                .flat_map(|row| {
-                    p[row * planes.width + x..row * planes.width + x + w]
-                        .iter()
-                        .copied()
-                })
-                .collect()
-        });
-        ColorPlanes {
-            width: w,
-            height: h,
-            channels,
-        }
+        )
     }
 }
 
@@ -519,13 +505,13 @@ pub struct Framed {
 impl Framed {
     /// Cuts the square of side [`CROP_SIDE`] × radius about the object's centroid out of `planes` (the image, or
     /// its region of interest, which starts at `offset` in the input).
-    pub fn around(planes: &ColorPlanes, at: &Located, offset: (f64, f64)) -> Self {
+    pub fn around(view: &ImageView, at: &Located, offset: (f64, f64)) -> Self {
         let side =
             ((CROP_SIDE * at.radius).ceil() as usize).max(2 * crate::imageio::MIN_SIDE as usize);
         let x0 = (at.centroid.0 - 0.5 * side as f64).round() as i64;
         let y0 = (at.centroid.1 - 0.5 * side as f64).round() as i64;
-        let (w, h) = (planes.width as i64, planes.height as i64);
-        let fill = border_medians(planes);
+        let (w, h) = (view.width() as i64, view.height() as i64);
+        let fill = view.border_medians();
         let mut channels = [
             vec![0f32; side * side],
             vec![0f32; side * side],
@@ -537,7 +523,7 @@ impl Framed {
                 for i in 0..side {
                     let x = x0 + i as i64;
                     out[j * side + i] = if x >= 0 && y >= 0 && x < w && y < h {
-                        planes.channels[c][(y * w + x) as usize]
+                        view.value(c, x as usize, y as usize)
                     } else {
                         match &at.background {
                             Some(b) => b.sample(c, x as f64 + 0.5, y as f64 + 0.5),
@@ -599,21 +585,6 @@ impl Framed {
     }
 }
 
-/// Each channel's median over the frame border.
-fn border_medians(p: &ColorPlanes) -> [f32; 3] {
-    p.channels.each_ref().map(|plane| {
-        let mut v: Vec<f32> = crate::threshold::border_indices(p.width, p.height)
-            .filter_map(|i| plane.get(i).copied())
-            .collect();
-        let mid = v.len() / 2;
-        if v.is_empty() {
-            255.0
-        } else {
-            *v.select_nth_unstable_by(mid, f32::total_cmp).1
-        }
-    })
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -651,7 +622,7 @@ mod tests {
         paint(&mut p, 120, 70, 190, 80, 40.0);
         paint(&mut p, 120, 80, 130, 110, 40.0);
         paint(&mut p, 40, 100, 44, 104, 170.0);
-        let l = locate(&p, Thresholds::Otsu).expect("found");
+        let l = locate(&ImageView::Planes(p.clone()), Thresholds::Otsu).expect("found");
         assert!(
             l.background.is_some(),
             "a frame like this needs the flattened channels"
@@ -700,7 +671,7 @@ mod tests {
             ],
         };
         paint(&mut p, 15, 30, 85, 70, 30.0);
-        let l = locate(&p, Thresholds::Otsu).expect("found");
+        let l = locate(&ImageView::Planes(p.clone()), Thresholds::Otsu).expect("found");
         assert!(l.background.is_none());
         assert_eq!(l.bbox, (15.0, 30.0, 85.0, 70.0));
     }
@@ -708,7 +679,7 @@ mod tests {
     #[test]
     fn a_blank_bench_or_a_band_across_the_frame_is_no_object() {
         let p = bench(240, 140);
-        let e = locate(&p, Thresholds::Otsu).expect_err("nothing on it");
+        let e = locate(&ImageView::Planes(p.clone()), Thresholds::Otsu).expect_err("nothing on it");
         assert!(e.to_string().contains("set a region of interest"), "{e}");
     }
 
@@ -728,7 +699,8 @@ mod tests {
         assert!(Roi { width: 4, ..r }.check(100, 100, "roi").is_err());
         let mut p = bench(40, 20);
         paint(&mut p, 10, 5, 11, 6, 7.0);
-        let c = r.crop(&p);
+        let (x, y, w, h) = r.rect();
+        let c = p.window(x, y, w, h);
         assert_eq!((c.width, c.height, c.channels[1][0]), (20, 8, 7.0));
     }
 
@@ -736,8 +708,8 @@ mod tests {
     fn a_framed_square_is_filled_with_background_beyond_the_image() {
         let mut p = bench(240, 140);
         paint(&mut p, 200, 110, 236, 136, 40.0);
-        let l = locate(&p, Thresholds::Otsu).expect("found");
-        let f = Framed::around(&p, &l, (5.0, 7.0));
+        let l = locate(&ImageView::Planes(p.clone()), Thresholds::Otsu).expect("found");
+        let f = Framed::around(&ImageView::Planes(p.clone()), &l, (5.0, 7.0));
         assert!(f.flattened());
         let side = f.side();
         assert!(

@@ -6,7 +6,7 @@ use crate::edges::EdgePair;
 use crate::error::{Error, Result};
 use crate::field::Field;
 use crate::geometry::{angle_error, wrap_deg};
-use crate::imageio::{check_dimensions, ColorPlanes, RgbaImage, DEFAULT_MAX_PIXELS};
+use crate::imageio::{check_dimensions, ColorPlanes, ImageView, RgbaImage, DEFAULT_MAX_PIXELS};
 use crate::locate::{locate, Framed, Framing, Located, Location, Roi, CROP_SIDE};
 use crate::math;
 use crate::paper::{OverlapFitness, PaperGa};
@@ -158,27 +158,29 @@ fn edge_level(
 /// cut out before the working-size resize.
 const LARGE_OBJECT: f64 = 0.75;
 
-/// The image's planes, or only its region of interest's, and the region's offset.
-fn region_planes(
-    image: &RgbaImage,
+/// The image, or only its region of interest, and the region's offset.
+fn region<'a>(
+    image: &'a RgbaImage,
     roi: Option<Roi>,
     field: &'static str,
-) -> Result<(ColorPlanes, (f64, f64))> {
-    let planes = ColorPlanes::from_rgba(image);
+) -> Result<(ImageView<'a>, (f64, f64))> {
     match roi {
-        None => Ok((planes, (0.0, 0.0))),
+        None => Ok((ImageView::new(image, None), (0.0, 0.0))),
         Some(r) => {
             r.check(image.width(), image.height(), field)?;
-            Ok((r.crop(&planes), (f64::from(r.x), f64::from(r.y))))
+            Ok((
+                ImageView::new(image, Some(r.rect())),
+                (f64::from(r.x), f64::from(r.y)),
+            ))
         }
     }
 }
 
 /// Whether an object is cut out of its image before the working-size resize: when it was found on flattened
 /// channels (a camera frame), or when it is small in its frame.
-fn needs_cut(planes: &ColorPlanes, at: &Located) -> bool {
+fn needs_cut(view: &ImageView, at: &Located) -> bool {
     at.background.is_some()
-        || CROP_SIDE * at.radius < LARGE_OBJECT * planes.width.max(planes.height) as f64
+        || CROP_SIDE * at.radius < LARGE_OBJECT * view.width().max(view.height()) as f64
 }
 
 /// The framing of silhouette `s` made from the whole of `planes`, which start at `offset` in the input.
@@ -215,9 +217,10 @@ pub fn find_object(
     thresholds: Thresholds,
 ) -> Result<FoundObject> {
     check_dimensions(image.width(), image.height(), DEFAULT_MAX_PIXELS)?;
-    let (planes, offset) = region_planes(image, roi, "roi")?;
-    let at = locate(&planes, thresholds)?;
-    if !needs_cut(&planes, &at) {
+    let (view, offset) = region(image, roi, "roi")?;
+    let at = locate(&view, thresholds)?;
+    if !needs_cut(&view, &at) {
+        let planes = view.to_planes();
         let silhouette = at_working_size(
             &planes,
             roi.is_none().then_some(image),
@@ -233,7 +236,7 @@ pub fn find_object(
             deviations: None,
         });
     }
-    let framed = Framed::around(&planes, &at, offset);
+    let framed = Framed::around(&view, &at, offset);
     let n = match working_size {
         0 => framed.side(),
         w => w,
@@ -479,14 +482,15 @@ impl Evolution {
         for img in [reference, test] {
             check_dimensions(img.width(), img.height(), options.max_pixels)?;
         }
-        let (rp, r_off) = region_planes(reference, options.reference_roi, "referenceRoi")?;
-        let (tp, t_off) = region_planes(test, options.test_roi, "testRoi")?;
-        let lr = locate(&rp, options.thresholds).map_err(|e| in_image("reference", e))?;
-        let lt = locate(&tp, options.thresholds).map_err(|e| in_image("test", e))?;
-        let crop = needs_cut(&rp, &lr)
-            || needs_cut(&tp, &lt)
-            || (rp.width, rp.height) != (tp.width, tp.height);
+        let (rv, r_off) = region(reference, options.reference_roi, "referenceRoi")?;
+        let (tv, t_off) = region(test, options.test_roi, "testRoi")?;
+        let lr = locate(&rv, options.thresholds).map_err(|e| in_image("reference", e))?;
+        let lt = locate(&tv, options.thresholds).map_err(|e| in_image("test", e))?;
+        let crop = needs_cut(&rv, &lr)
+            || needs_cut(&tv, &lt)
+            || (rv.width(), rv.height()) != (tv.width(), tv.height());
         if !crop {
+            let (rp, tp) = (rv.to_planes(), tv.to_planes());
             // The paper's frame: one object filling two frames of one size, segmented as they are.
             let roi_free = (options.reference_roi.is_none(), options.test_roi.is_none());
             let r = at_working_size(
@@ -508,8 +512,8 @@ impl Evolution {
         // brought to the same working size, so the two objects are about the same size in working pixels however
         // differently the images frame them.
         let (fr, ft) = (
-            Framed::around(&rp, &lr, r_off),
-            Framed::around(&tp, &lt, t_off),
+            Framed::around(&rv, &lr, r_off),
+            Framed::around(&tv, &lt, t_off),
         );
         let n = match options.working_size {
             0 => fr.side().max(ft.side()),

@@ -34,17 +34,18 @@ pub struct EdgeLevel {
 }
 
 impl EdgeLevel {
-    /// Builds the model from the reference planes and silhouette (same resolution) and the test planes' gradient
-    /// directions; `pivot` is the reference pivot in working pixels, `factor` this level's pixels per working pixel.
-    pub fn new(
-        reference: &ColorPlanes,
+    /// Builds the model from the reference's gradient and silhouette (same resolution) and the test's gradient
+    /// directions (gradients from [`gradient`], with their planes' width and height); `pivot` is the reference
+    /// pivot in working pixels, `factor` this level's pixels per working pixel.
+    fn new(
+        reference: &Gradient,
         silhouette: &Silhouette,
-        test: &ColorPlanes,
+        test: &Gradient,
         pivot: (f64, f64),
         factor: f64,
     ) -> Self {
         let pivot = (pivot.0 * factor, pivot.1 * factor);
-        let (rgx, rgy) = gradient(reference);
+        let (rgx, rgy) = (&reference.x, &reference.y);
         let (w, h) = (reference.width, reference.height);
         // Candidates: pixels near the silhouette, strongest gradients first. (Magnitudes by sqrt, which is
         // IEEE-exact, not hypot, which is the platform's libm: see `crate::math`.)
@@ -72,11 +73,11 @@ impl EdgeLevel {
                 ]
             })
             .collect();
-        let (tgx, tgy) = gradient(test);
+        let (tgx, tgy) = (&test.x, &test.y);
         // τ: the test's typical gradient, so that noise and soft shadows count for little.
         let mut mags: Vec<f32> = tgx
             .iter()
-            .zip(&tgy)
+            .zip(tgy)
             .map(|(x, y)| (x * x + y * y).sqrt())
             .collect();
         let mid = mags.len() / 2;
@@ -157,9 +158,10 @@ impl EdgePair {
         pivots: ((f64, f64), (f64, f64)),
         factor: f64,
     ) -> Self {
+        let (r, t) = (gradient(planes.0), gradient(planes.1));
         EdgePair {
-            forward: EdgeLevel::new(planes.0, silhouettes.0, planes.1, pivots.0, factor),
-            reverse: EdgeLevel::new(planes.1, silhouettes.1, planes.0, pivots.1, factor),
+            forward: EdgeLevel::new(&r, silhouettes.0, &t, pivots.0, factor),
+            reverse: EdgeLevel::new(&t, silhouettes.1, &r, pivots.1, factor),
             pivots,
         }
     }
@@ -219,8 +221,16 @@ fn pattern_search(g: &Genes, score: impl Fn(&Genes) -> f64) -> (Genes, f64, usiz
 /// Bound on one pattern search.
 const MAX_EVALUATIONS: usize = 400;
 
+/// An image's gradient, x and y, row-major.
+struct Gradient {
+    width: usize,
+    height: usize,
+    x: Vec<f32>,
+    y: Vec<f32>,
+}
+
 /// Gray-level (mean of the channels) gradient by Sobel, after one 3 × 3 box blur against JPEG noise.
-fn gradient(p: &ColorPlanes) -> (Vec<f32>, Vec<f32>) {
+fn gradient(p: &ColorPlanes) -> Gradient {
     let (w, h) = (p.width, p.height);
     let gray: Vec<f32> = (0..w * h)
         .map(|i| (p.channels[0][i] + p.channels[1][i] + p.channels[2][i]) / 3.0)
@@ -250,7 +260,12 @@ fn gradient(p: &ColorPlanes) -> (Vec<f32>, Vec<f32>) {
                 (b(l, d) + 2.0 * b(x, d) + b(r, d) - b(l, u) - 2.0 * b(x, u) - b(r, u)) / 8.0;
         }
     }
-    (gx, gy)
+    Gradient {
+        width: w,
+        height: h,
+        x: gx,
+        y: gy,
+    }
 }
 
 /// Pixels within `reach` of the silhouette (a square neighbourhood, by two passes of running maxima).

@@ -269,8 +269,10 @@ impl ColorPlanes {
             return self.clone();
         }
         let w = self.width;
-        area_resize((w, self.height), (nw, nh), |c, x, y| {
-            self.channels[c][y * w + x]
+        let [r, g, b] = &self.channels;
+        area_resize((w, self.height), (nw, nh), |x, y| {
+            let i = y * w + x;
+            [r[i], g[i], b[i]]
         })
     }
 
@@ -400,8 +402,10 @@ impl<'a> ImageView<'a> {
             ImageView::Opaque { image, rect } => {
                 let stride = image.width as usize;
                 let data = &image.data;
-                area_resize((rect.2, rect.3), (nw, nh), |c, x, y| {
-                    f32::from(data[((rect.1 + y) * stride + rect.0 + x) * 4 + c])
+                area_resize((rect.2, rect.3), (nw, nh), |x, y| {
+                    let i = ((rect.1 + y) * stride + rect.0 + x) * 4;
+                    let px = &data[i..i + 3];
+                    [f32::from(px[0]), f32::from(px[1]), f32::from(px[2])]
                 })
             }
         }
@@ -442,31 +446,36 @@ fn fitted(size: (usize, usize), max_side: usize) -> Option<(usize, usize)> {
     ))
 }
 
-/// Area-averaging resize of three planes of `size` to `out`, reading input values through `value(c, x, y)`:
-/// horizontal pass, then vertical pass, each output the weighted sum of the inputs it covers in ascending order
-/// (so every caller gets the same bits for the same values).
+/// Area-averaging resize of three planes of `size` to `out`, reading an input pixel's three values through
+/// `value(x, y)`: horizontal pass, then vertical pass, each output the weighted sum of the inputs it covers in
+/// ascending order (so every caller gets the same bits for the same values).
 fn area_resize(
     size: (usize, usize),
     out: (usize, usize),
-    value: impl Fn(usize, usize, usize) -> f32,
+    value: impl Fn(usize, usize) -> [f32; 3],
 ) -> ColorPlanes {
     let ((w, h), (nw, nh)) = (size, out);
     let xs = Taps::new(w, nw);
     let ys = Taps::new(h, nh);
-    let channels = [0, 1, 2].map(|c| {
-        let mut tmp = vec![0f32; nw * h];
-        for y in 0..h {
-            let row = &mut tmp[y * nw..(y + 1) * nw];
-            for (ox, o) in row.iter_mut().enumerate() {
-                let (first, weights) = xs.of(ox);
-                let mut sum = 0f32;
-                for (k, &wgt) in weights.iter().enumerate() {
-                    sum += value(c, first + k, y) * wgt;
+    // The three channels in one pass over the input: it is read once, however it is stored.
+    let mut tmp = [vec![0f32; nw * h], vec![0f32; nw * h], vec![0f32; nw * h]];
+    for y in 0..h {
+        for ox in 0..nw {
+            let (first, weights) = xs.of(ox);
+            let mut sum = [0f32; 3];
+            for (k, &wgt) in weights.iter().enumerate() {
+                let v = value(first + k, y);
+                for c in 0..3 {
+                    sum[c] += v[c] * wgt;
                 }
-                *o = sum;
+            }
+            for c in 0..3 {
+                tmp[c][y * nw + ox] = sum[c];
             }
         }
-        // Row by row: each output row accumulates its input rows in ascending order, which vectorises.
+    }
+    // Row by row: each output row accumulates its input rows in ascending order, which vectorises.
+    let channels = tmp.each_ref().map(|tmp| {
         let mut plane = vec![0f32; nw * nh];
         for (oy, row) in plane.chunks_exact_mut(nw).enumerate() {
             let (first, weights) = ys.of(oy);

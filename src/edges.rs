@@ -97,12 +97,12 @@ impl EdgeLevel {
                 Field {
                     width: tw,
                     height: th,
-                    data: norm(&tgx, &tgy, true),
+                    data: norm(tgx, tgy, true),
                 },
                 Field {
                     width: tw,
                     height: th,
-                    data: norm(&tgx, &tgy, false),
+                    data: norm(tgx, tgy, false),
                 },
             ),
             points,

@@ -269,10 +269,10 @@ impl ColorPlanes {
             return self.clone();
         }
         let w = self.width;
-        let [r, g, b] = &self.channels;
-        area_resize((w, self.height), (nw, nh), |x, y| {
-            let i = y * w + x;
-            [r[i], g[i], b[i]]
+        area_resize((w, self.height), (nw, nh), |y, rows| {
+            for (row, plane) in rows.iter_mut().zip(&self.channels) {
+                row.copy_from_slice(&plane[y * w..(y + 1) * w]);
+            }
         })
     }
 
@@ -402,10 +402,13 @@ impl<'a> ImageView<'a> {
             ImageView::Opaque { image, rect } => {
                 let stride = image.width as usize;
                 let data = &image.data;
-                area_resize((rect.2, rect.3), (nw, nh), |x, y| {
-                    let i = ((rect.1 + y) * stride + rect.0 + x) * 4;
-                    let px = &data[i..i + 3];
-                    [f32::from(px[0]), f32::from(px[1]), f32::from(px[2])]
+                area_resize((rect.2, rect.3), (nw, nh), |y, rows| {
+                    let start = ((rect.1 + y) * stride + rect.0) * 4;
+                    let bytes = &data[start..start + rect.2 * 4];
+                    let [r, g, b] = rows;
+                    for (((px, r), g), b) in bytes.chunks_exact(4).zip(r).zip(g).zip(b) {
+                        (*r, *g, *b) = (f32::from(px[0]), f32::from(px[1]), f32::from(px[2]));
+                    }
                 })
             }
         }
@@ -446,31 +449,29 @@ fn fitted(size: (usize, usize), max_side: usize) -> Option<(usize, usize)> {
     ))
 }
 
-/// Area-averaging resize of three planes of `size` to `out`, reading an input pixel's three values through
-/// `value(x, y)`: horizontal pass, then vertical pass, each output the weighted sum of the inputs it covers in
-/// ascending order (so every caller gets the same bits for the same values).
+/// Area-averaging resize of three planes of `size` to `out`; `fill_row(y, rows)` writes input row `y` of each
+/// channel into `rows`. Horizontal pass, then vertical pass, each output the weighted sum of the inputs it covers
+/// in ascending order (so every caller gets the same bits for the same values).
 fn area_resize(
     size: (usize, usize),
     out: (usize, usize),
-    value: impl Fn(usize, usize) -> [f32; 3],
+    fill_row: impl Fn(usize, &mut [Vec<f32>; 3]),
 ) -> ColorPlanes {
     let ((w, h), (nw, nh)) = (size, out);
     let xs = Taps::new(w, nw);
     let ys = Taps::new(h, nh);
-    // The three channels in one pass over the input: it is read once, however it is stored.
+    let mut rows = [vec![0f32; w], vec![0f32; w], vec![0f32; w]];
     let mut tmp = [vec![0f32; nw * h], vec![0f32; nw * h], vec![0f32; nw * h]];
     for y in 0..h {
-        for ox in 0..nw {
-            let (first, weights) = xs.of(ox);
-            let mut sum = [0f32; 3];
-            for (k, &wgt) in weights.iter().enumerate() {
-                let v = value(first + k, y);
-                for c in 0..3 {
-                    sum[c] += v[c] * wgt;
+        fill_row(y, &mut rows);
+        for (row, tmp) in rows.iter().zip(tmp.iter_mut()) {
+            for (ox, o) in tmp[y * nw..(y + 1) * nw].iter_mut().enumerate() {
+                let (first, weights) = xs.of(ox);
+                let mut sum = 0f32;
+                for (&v, &wgt) in row[first..first + weights.len()].iter().zip(weights) {
+                    sum += v * wgt;
                 }
-            }
-            for c in 0..3 {
-                tmp[c][y * nw + ox] = sum[c];
+                *o = sum;
             }
         }
     }

@@ -253,7 +253,11 @@ impl ColorPlanes {
     pub fn window(&self, x: usize, y: usize, w: usize, h: usize) -> Self {
         let channels = self.channels.each_ref().map(|p| {
             (y..y + h)
-                .flat_map(|row| p[row * self.width + x..row * self.width + x + w].iter().copied())
+                .flat_map(|row| {
+                    p[row * self.width + x..row * self.width + x + w]
+                        .iter()
+                        .copied()
+                })
                 .collect()
         });
         ColorPlanes {
@@ -374,14 +378,18 @@ impl<'a> ImageView<'a> {
     /// The view as planes (a copy).
     pub fn to_planes(&self) -> ColorPlanes {
         match self {
-            ImageView::Opaque { .. } => {
-                let (w, h) = (self.width(), self.height());
-                let channels = [0, 1, 2].map(|c| {
-                    (0..h)
-                        .flat_map(|y| (0..w).map(move |x| (x, y)))
-                        .map(|(x, y)| self.value(c, x, y))
-                        .collect()
-                });
+            ImageView::Opaque { image, rect } => {
+                let (x0, y0, w, h) = *rect;
+                let stride = image.width as usize;
+                let mut channels = [0, 1, 2].map(|_| Vec::with_capacity(w * h));
+                for y in y0..y0 + h {
+                    let row = &image.data[(y * stride + x0) * 4..(y * stride + x0 + w) * 4];
+                    for px in row.chunks_exact(4) {
+                        for (plane, &v) in channels.iter_mut().zip(px) {
+                            plane.push(f32::from(v));
+                        }
+                    }
+                }
                 ColorPlanes {
                     width: w,
                     height: h,

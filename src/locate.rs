@@ -167,6 +167,9 @@ pub struct Located {
     /// The background the object was found against, when the flattened channels found it (None: the global
     /// thresholds did, as in the paper).
     pub background: Option<Background>,
+    /// The global thresholds' silhouette when it was kept and made from the image at its own size: the same one
+    /// a segmentation of the whole image would make again.
+    pub silhouette: Option<Silhouette>,
 }
 
 /// A candidate region of the flattened binary image.
@@ -197,7 +200,7 @@ pub fn locate(view: &ImageView, thresholds: Thresholds) -> Result<Located> {
     });
     if let Thresholds::Fixed(_) = thresholds {
         // Fixed levels are gray values of the image itself: they mean nothing on flattened channels.
-        return global.map(|s| from_mask(s.mask(), coarse.width, step, None));
+        return global.map(|s| with_global(from_mask(s.mask(), coarse.width, step, None), s, step));
     }
     let background = Background::estimate(&coarse, (view.width(), view.height()));
     let flat = background.flatten(&coarse, (0.0, 0.0), step);
@@ -212,12 +215,20 @@ pub fn locate(view: &ImageView, thresholds: Thresholds) -> Result<Located> {
             if gb.is_some_and(|gb| box_iou(gb, r.bbox) >= AGREEMENT_IOU)
                 || global.score >= GLOBAL_PREFERENCE * r.score
             {
-                Ok(from_pixels(&global.pixels, coarse.width, step, None))
+                Ok(with_global(
+                    from_pixels(&global.pixels, coarse.width, step, None),
+                    g,
+                    step,
+                ))
             } else {
                 Ok(from_pixels(&r.pixels, coarse.width, step, Some(background)))
             }
         }
-        (Ok(g), None) => Ok(from_mask(g.mask(), coarse.width, step, None)),
+        (Ok(g), None) => Ok(with_global(
+            from_mask(g.mask(), coarse.width, step, None),
+            g,
+            step,
+        )),
         (Err(_), Some(r)) => Ok(from_pixels(&r.pixels, coarse.width, step, Some(background))),
         (Err(e), None) => Err(Error::NoObject(format!(
             "tried one gray level per colour channel on the whole image ({}) and on the image with its uneven \
@@ -342,6 +353,14 @@ fn box_iou(a: (usize, usize, usize, usize), b: (usize, usize, usize, usize)) -> 
     inter as f64 / (area(a) + area(b) - inter) as f64
 }
 
+/// Keeps the global silhouette in the location when it was made at the image's own size (`step` 1).
+fn with_global(mut at: Located, s: Silhouette, step: (f64, f64)) -> Located {
+    if step == (1.0, 1.0) {
+        at.silhouette = Some(s);
+    }
+    at
+}
+
 fn from_mask(mask: &[bool], w: usize, step: (f64, f64), bg: Option<Background>) -> Located {
     let pixels: Vec<usize> = (0..mask.len()).filter(|&i| mask[i]).collect();
     from_pixels(&pixels, w, step, bg)
@@ -388,6 +407,7 @@ fn from_pixels(
         ),
         radius,
         background,
+        silhouette: None,
     }
 }
 

@@ -221,12 +221,15 @@ pub fn find_object(
     let at = locate(&view, thresholds)?;
     if !needs_cut(&view, &at) {
         let planes = view.to_planes();
-        let silhouette = at_working_size(
-            &planes,
-            roi.is_none().then_some(image),
-            working_size,
-            thresholds,
-        )?;
+        let silhouette = match at.silhouette {
+            Some(s) if planes.fits_within(working_size) => s,
+            _ => at_working_size(
+                &planes,
+                roi.is_none().then_some(image),
+                working_size,
+                thresholds,
+            )?,
+        };
         let view = planes.resized(silhouette.width(), silhouette.height());
         let location = whole(&planes, &silhouette, offset).locate(&silhouette);
         return Ok(FoundObject {
@@ -493,18 +496,14 @@ impl Evolution {
             let (rp, tp) = (rv.to_planes(), tv.to_planes());
             // The paper's frame: one object filling two frames of one size, segmented as they are.
             let roi_free = (options.reference_roi.is_none(), options.test_roi.is_none());
-            let r = at_working_size(
-                &rp,
-                roi_free.0.then_some(reference),
-                options.working_size,
-                options.thresholds,
-            )?;
-            let t = at_working_size(
-                &tp,
-                roi_free.1.then_some(test),
-                options.working_size,
-                options.thresholds,
-            )?;
+            // Locating an image that fits the working size segmented it as this would: keep that silhouette.
+            let segmented =
+                |l: Located, p: &ColorPlanes, image: Option<&RgbaImage>| match l.silhouette {
+                    Some(s) if p.fits_within(options.working_size) => Ok(s),
+                    _ => at_working_size(p, image, options.working_size, options.thresholds),
+                };
+            let r = segmented(lr, &rp, roi_free.0.then_some(reference))?;
+            let t = segmented(lt, &tp, roi_free.1.then_some(test))?;
             let framings = (whole(&rp, &r, r_off), whole(&tp, &t, t_off));
             return Self::prepare(r, t, Sources::Planes(&rp, &tp), framings, options);
         }

@@ -415,6 +415,9 @@ fn kept_components(
         }
     };
     let main_size = main.map_or(0, |c| size[c]);
+    // In a frame cut about an object, a fragment from one side of the frame to the other is a band of the scene
+    // (a shadow band, a bench edge), not a part of the object.
+    let across = |b: BBox| (b.0 == 0 && b.2 + 1 == w) || (b.1 == 0 && b.3 + 1 == h);
     let keep: Vec<bool> = size
         .iter()
         .enumerate()
@@ -423,7 +426,7 @@ fn kept_components(
                 && (Some(c) == main
                     || (share < 1.0
                         && s as f64 >= share * main_size as f64
-                        && (focus.is_none() || near[c].1)))
+                        && (focus.is_none() || (near[c].1 && !across(boxes[c])))))
         })
         .collect();
     let bbox = boxes
@@ -580,6 +583,31 @@ mod tests {
         let (w, h, m) = parse(&["###.##..", "###.##..", "###.....", "###....#"]);
         let (_, _, want) = parse(&["###.##..", "###.##..", "###.....", "###....."]);
         assert_eq!(main_components(&m, w, h, 0.3), want);
+    }
+
+    #[test]
+    fn in_a_frame_cut_about_an_object_a_band_across_it_is_not_a_fragment() {
+        // Deviations from the background: a 20 × 20 object at the centre of a 64 × 64 cut, a shadow band along the
+        // top from side to side, and a short fragment beside the object; both reach into the object's circle.
+        let (w, h) = (64, 64);
+        let mut dev = vec![0f32; w * h];
+        let mut paint = |x0: usize, y0: usize, x1: usize, y1: usize| {
+            for y in y0..y1 {
+                dev[y * w + x0..y * w + x1].fill(120.0);
+            }
+        };
+        paint(22, 22, 42, 42);
+        paint(0, 0, 64, 8);
+        paint(45, 25, 55, 35);
+        let planes = ColorPlanes {
+            width: w,
+            height: h,
+            channels: [dev.clone(), dev.clone(), dev],
+        };
+        let s = Silhouette::from_planes_centred(&planes, w as f64 / 2.3).expect("segments");
+        let at = |x: usize, y: usize| s.mask()[y * w + x];
+        assert!(at(32, 32) && at(50, 30), "the object and its fragment");
+        assert!((0..w).all(|x| !at(x, 3)), "the band is background");
     }
 
     #[test]

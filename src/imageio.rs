@@ -275,7 +275,7 @@ impl ColorPlanes {
         let w = self.width;
         area_resize((w, self.height), (nw, nh), |y, rows| {
             for (row, plane) in rows.iter_mut().zip(&self.channels) {
-                row.copy_from_slice(&plane[y * w..(y + 1) * w]);
+                row[..w].copy_from_slice(&plane[y * w..(y + 1) * w]);
             }
         })
     }
@@ -470,16 +470,39 @@ fn area_resize(
     let ys = Taps::new(h, nh);
     let mut rows = [vec![0f32; w], vec![0f32; w], vec![0f32; w]];
     let mut tmp = [vec![0f32; nw * h], vec![0f32; nw * h], vec![0f32; nw * h]];
+    // Up to FIXED taps an output (any shrink by less than 5×), each output's taps are padded with zero weights to
+    // a fixed count, which unrolls; a zero-weight term adds +0 to a non-negative sum, so the bits are the same.
+    let padded = xs.padded::<FIXED>();
+    if padded.is_some() {
+        for row in &mut rows {
+            row.resize(w + FIXED, 0.0);
+        }
+    }
     for y in 0..h {
         fill_row(y, &mut rows);
         for (row, tmp) in rows.iter().zip(tmp.iter_mut()) {
-            for (ox, o) in tmp[y * nw..(y + 1) * nw].iter_mut().enumerate() {
-                let (first, weights) = xs.of(ox);
-                let mut sum = 0f32;
-                for (&v, &wgt) in row[first..first + weights.len()].iter().zip(weights) {
-                    sum += v * wgt;
+            let out = &mut tmp[y * nw..(y + 1) * nw];
+            match &padded {
+                Some(padded) => {
+                    for (o, (first, weights)) in out.iter_mut().zip(padded) {
+                        let seg = &row[*first..*first + FIXED];
+                        let mut sum = 0f32;
+                        for k in 0..FIXED {
+                            sum += seg[k] * weights[k];
+                        }
+                        *o = sum;
+                    }
                 }
-                *o = sum;
+                None => {
+                    for (ox, o) in out.iter_mut().enumerate() {
+                        let (first, weights) = xs.of(ox);
+                        let mut sum = 0f32;
+                        for (&v, &wgt) in row[first..first + weights.len()].iter().zip(weights) {
+                            sum += v * wgt;
+                        }
+                        *o = sum;
+                    }
+                }
             }
         }
     }
@@ -504,6 +527,9 @@ fn area_resize(
     }
 }
 
+/// Taps of the unrolled horizontal pass of [`area_resize`].
+const FIXED: usize = 6;
+
 /// The area-averaging weights of one axis, flat: output `o` covers inputs `first[o]..` with `weights[span[o]]`.
 struct Taps {
     first: Vec<usize>,
@@ -525,6 +551,20 @@ impl Taps {
             t.span.push((start, t.weights.len()));
         }
         t
+    }
+
+    /// Every output's taps padded with zero weights to `N`, when none has more.
+    fn padded<const N: usize>(&self) -> Option<Vec<(usize, [f32; N])>> {
+        (0..self.first.len())
+            .map(|o| {
+                let (first, weights) = self.of(o);
+                (weights.len() <= N).then(|| {
+                    let mut w = [0f32; N];
+                    w[..weights.len()].copy_from_slice(weights);
+                    (first, w)
+                })
+            })
+            .collect()
     }
 
     fn of(&self, o: usize) -> (usize, &[f32]) {

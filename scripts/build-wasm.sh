@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
-# Builds the npm package in pkg/: the wasm module (profile wasm-release: LTO, one codegen unit, opt-level 3), its JS bindings
-# (wasm-bindgen --target web --weak-refs), wasm-opt from npm binaryen, a Node entry point and package.json.
+# Builds the npm package in pkg/: two wasm modules of one API (profile wasm-release: LTO, one codegen unit, opt-level 3) —
+# the browsers' without an image decoder, Node's (pkg/node/) with it — their JS bindings (wasm-bindgen --target web
+# --weak-refs), wasm-opt from npm binaryen, a Node entry point and package.json.
 #   bash scripts/build-wasm.sh            # → pkg/
 #   bash scripts/build-wasm.sh --pack     # … and `npm pack` → pkg/ga-orient-<version>.tgz (path printed last)
 # Environment: WASM_PROFILE (default wasm-release), WASM_OPT (default -O3; "none" to skip), OUT (default pkg).
@@ -14,36 +15,47 @@ PACK=0
 [ "${1:-}" = "--pack" ] && PACK=1
 
 version=$(sed -n 's/^version = "\(.*\)"/\1/p' Cargo.toml | head -n1)
-cargo build --quiet --lib --target wasm32-unknown-unknown --profile "$PROFILE"
-raw=${CARGO_TARGET_DIR:-target}/wasm32-unknown-unknown/$PROFILE/ga_orient.wasm
+target=${CARGO_TARGET_DIR:-target}
+
+# Two modules of one API: browsers decode images themselves, so theirs is built without the `decode` feature
+# (`decodeImage` then throws NO_DECODER) and stays small; Node's has it. Separate target folders, so that neither
+# build invalidates the other.
+build() { # feature-flags, target dir, out dir
+  cargo build --quiet --lib --target wasm32-unknown-unknown --profile "$PROFILE" $1 --target-dir "$2"
+  mkdir -p "$3"
+  wasm-bindgen --target web --weak-refs --out-dir "$3" --out-name ga_orient \
+    "$2/wasm32-unknown-unknown/$PROFILE/ga_orient.wasm"
+  if [ "$WASM_OPT" != none ]; then
+    [ -x node_modules/.bin/wasm-opt ] || npm install --no-audit --no-fund
+    # wasm-opt is slow (20–60 s): reuse its output while the bindgen output is byte-identical.
+    local key cache
+    key=$(cat "$3/ga_orient_bg.wasm" <(echo "$WASM_OPT") | sha256sum | cut -c1-16)
+    cache=target/wasm-opt-cache/$key.wasm
+    if [ ! -f "$cache" ]; then
+      mkdir -p target/wasm-opt-cache
+      # shellcheck disable=SC2086
+      node_modules/.bin/wasm-opt $WASM_OPT "$3/ga_orient_bg.wasm" -o "$cache.tmp"
+      mv "$cache.tmp" "$cache"
+    fi
+    cp "$cache" "$3/ga_orient_bg.wasm"
+  fi
+}
 
 rm -rf "$OUT"
-mkdir -p "$OUT"
-wasm-bindgen --target web --weak-refs --out-dir "$OUT" --out-name ga_orient "$raw"
-
-if [ "$WASM_OPT" != none ]; then
-  [ -x node_modules/.bin/wasm-opt ] || npm install --no-audit --no-fund
-  # wasm-opt is slow (20–60 s): reuse its output while the bindgen output is byte-identical.
-  key=$(cat "$OUT/ga_orient_bg.wasm" <(echo "$WASM_OPT") | sha256sum | cut -c1-16)
-  cache=target/wasm-opt-cache/$key.wasm
-  if [ ! -f "$cache" ]; then
-    mkdir -p target/wasm-opt-cache
-    # shellcheck disable=SC2086
-    node_modules/.bin/wasm-opt $WASM_OPT "$OUT/ga_orient_bg.wasm" -o "$cache.tmp"
-    mv "$cache.tmp" "$cache"
-  fi
-  cp "$cache" "$OUT/ga_orient_bg.wasm"
-fi
+build --no-default-features "$target" "$OUT"
+build "" "$target/wasm-node" "$OUT/node"
+rm -f "$OUT/node/package.json" "$OUT/node/.gitignore"
 
 # Node: load the bytes with fs and instantiate synchronously, so `import { estimate } from 'ga-orient'` just works;
 # the default export is a no-op `init()` so code written for browsers (`await init()`) runs unchanged.
 cat >"$OUT/node.js" <<'EOF'
 import { readFileSync } from "node:fs";
-import { initSync } from "./ga_orient.js";
+import { initSync } from "./node/ga_orient.js";
 
-const exports = initSync({ module: readFileSync(new URL("./ga_orient_bg.wasm", import.meta.url)) });
+// Node's module carries the image decoder (decodeImage); the browsers' one does not.
+const exports = initSync({ module: readFileSync(new URL("./node/ga_orient_bg.wasm", import.meta.url)) });
 
-export * from "./ga_orient.js";
+export * from "./node/ga_orient.js";
 
 /** Already initialised in Node; returns the wasm exports like the browser's `init()`. */
 export default async function init() {
@@ -72,7 +84,7 @@ cat >"$OUT/package.json" <<EOF
     "./ga_orient_bg.wasm": "./ga_orient_bg.wasm",
     "./package.json": "./package.json"
   },
-  "files": ["ga_orient.js", "ga_orient.d.ts", "ga_orient_bg.wasm", "ga_orient_bg.wasm.d.ts", "snippets/", "node.js", "README.md"],
+  "files": ["ga_orient.js", "ga_orient.d.ts", "ga_orient_bg.wasm", "ga_orient_bg.wasm.d.ts", "snippets/", "node/", "node.js", "README.md"],
   "sideEffects": false,
   "keywords": ["orientation", "genetic-algorithm", "image", "webassembly", "wasm"]
 }
@@ -85,20 +97,25 @@ Estimates the in-plane orientation (0–360°, counter-clockwise on screen) of a
 a reference image: per-channel gray-level thresholding and a genetic algorithm.
 
 ```js
-import init, { decodeImage, estimate, Estimator } from "ga-orient";
+import init, { estimate, Estimator } from "ga-orient";
 await init(); // fetches ga_orient_bg.wasm in browsers; a no-op in Node
-const reference = decodeImage(new Uint8Array(await (await fetch("ref.png")).arrayBuffer()));
-const test = decodeImage(new Uint8Array(await (await fetch("test.png")).arrayBuffer()));
-console.log(estimate(reference, test, { seed: 1 }).angleDeg);
+const pixels = async (url) => {
+  const bitmap = await createImageBitmap(await (await fetch(url)).blob());
+  const g = new OffscreenCanvas(bitmap.width, bitmap.height).getContext("2d");
+  g.drawImage(bitmap, 0, 0);
+  return g.getImageData(0, 0, bitmap.width, bitmap.height);
+};
+console.log(estimate(await pixels("ref.png"), await pixels("test.png"), { seed: 1 }).angleDeg);
 ```
 
-Images are `ImageData` or `{ width, height, data }` RGBA objects. Every failure is a thrown `Error` whose
-message names the bad field. With a bundler, serve `ga-orient/ga_orient_bg.wasm` and pass its URL to `init()`.
+Images are `ImageData` or `{ width, height, data }` RGBA objects. Browsers decode image files themselves, so the
+browser module has no decoder (`decodeImage` throws `NO_DECODER`); in Node, `decodeImage(bytes)` reads PNG, JPEG,
+BMP and TIFF. Every failure is a thrown `Error` whose message names the bad field and whose `code` says what kind
+of failure it is. With a bundler, serve `ga-orient/ga_orient_bg.wasm` and pass its URL to `init()`.
 EOF
 
-wasm_bytes=$(stat -c %s "$OUT/ga_orient_bg.wasm")
-gz_bytes=$(gzip -9 -c "$OUT/ga_orient_bg.wasm" | wc -c)
-echo "built $OUT/ (profile $PROFILE, wasm-opt $WASM_OPT): ga_orient_bg.wasm $wasm_bytes bytes, $gz_bytes gzipped" >&2
+size() { echo "$(stat -c %s "$1") bytes, $(gzip -9 -c "$1" | wc -c) gzipped"; }
+echo "built $OUT/ (profile $PROFILE, wasm-opt $WASM_OPT): ga_orient_bg.wasm (browsers) $(size "$OUT/ga_orient_bg.wasm"); node/ga_orient_bg.wasm (Node, with the decoder) $(size "$OUT/node/ga_orient_bg.wasm")" >&2
 
 if [ "$PACK" = 1 ]; then
   (cd "$OUT" && npm pack --silent >/dev/null)

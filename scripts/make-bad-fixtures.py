@@ -109,25 +109,25 @@ def main():
     row("empty.png", "Decode", message="the file is empty", notes="zero bytes")
     row("empty.png", "Decode", role="reference", message="the file is empty", notes="zero bytes as the reference")
     write("text_renamed.png", b"This is a plain text file that someone renamed to .png\n")
-    row("text_renamed.png", "Decode", message="not a PNG, JPEG or BMP", notes="text file renamed .png")
+    row("text_renamed.png", "Decode", message="not a PNG, JPEG, BMP or TIFF", notes="text file renamed .png")
     write("html_renamed.jpg", b"<!DOCTYPE html><html><body>404 Not Found</body></html>\n")
-    row("html_renamed.jpg", "Decode", message="not a PNG, JPEG or BMP", notes="an HTTP error page saved as .jpg")
+    row("html_renamed.jpg", "Decode", message="not a PNG, JPEG, BMP or TIFF", notes="an HTTP error page saved as .jpg")
     write("random_bytes.png", np.random.default_rng(7).integers(0, 256, 4096, dtype=np.uint8).tobytes())
-    row("random_bytes.png", "Decode", message="not a PNG, JPEG or BMP", notes="4 KiB of random bytes")
+    row("random_bytes.png", "Decode", message="not a PNG, JPEG, BMP or TIFF", notes="4 KiB of random bytes")
     write("nul_bytes.png", bytes(1024))
-    row("nul_bytes.png", "Decode", message="not a PNG, JPEG or BMP", notes="1 KiB of zeros")
+    row("nul_bytes.png", "Decode", message="not a PNG, JPEG, BMP or TIFF", notes="1 KiB of zeros")
 
     # --- Wrong magic bytes ---------------------------------------------------------------------------------
     write("png_bad_magic.png", b"\x89PNX" + png[4:])
-    row("png_bad_magic.png", "Decode", message="not a PNG, JPEG or BMP", notes="PNG with a corrupted signature")
+    row("png_bad_magic.png", "Decode", message="not a PNG, JPEG, BMP or TIFF", notes="PNG with a corrupted signature")
     write("jpeg_bad_magic.jpg", b"\xff\xd9" + jpg[2:])
-    row("jpeg_bad_magic.jpg", "Decode", message="not a PNG, JPEG or BMP", notes="JPEG whose SOI marker is EOI")
+    row("jpeg_bad_magic.jpg", "Decode", message="not a PNG, JPEG, BMP or TIFF", notes="JPEG whose SOI marker is EOI")
     write("bmp_bad_magic.bmp", b"BX" + bmp[2:])
-    row("bmp_bad_magic.bmp", "Decode", message="not a PNG, JPEG or BMP", notes="BMP whose magic is BX")
+    row("bmp_bad_magic.bmp", "Decode", message="not a PNG, JPEG, BMP or TIFF", notes="BMP whose magic is BX")
     gif = save("gif_renamed.png", key_rot30, fmt="GIF")
     row("gif_renamed.png", "Decode", message="unsupported format", notes="a real GIF named .png")
     save("tiff_renamed.png", key_rot30, fmt="TIFF")
-    row("tiff_renamed.png", "Decode", message="unsupported format", notes="a real TIFF named .png")
+    row("tiff_renamed.png", "ok", angle=30, tol=2, decoded="100x100", notes="a real TIFF named .png: read by its content (TIFF is supported)")
     write("webp_magic.png", b"RIFF\x24\x00\x00\x00WEBPVP8 " + bytes(24))
     row("webp_magic.png", "Decode", message="unsupported format", notes="WebP signature")
     del gif
@@ -136,12 +136,12 @@ def main():
     for n in [4, 8, 20, 33, 60, len(png) // 2, len(png) - 12]:
         name = f"png_trunc_{n}.png"
         write(name, png[:n])
-        msg = "not a PNG, JPEG or BMP" if n < 8 else "cannot decode image"
+        msg = "not a PNG, JPEG, BMP or TIFF" if n < 8 else "cannot decode image"
         row(name, "Decode", message=msg, notes=f"first {n} of {len(png)} bytes of a PNG")
     for n in [2, 100, 400, len(jpg) // 2]:
         name = f"jpeg_trunc_{n}.jpg"
         write(name, jpg[:n])
-        msg = "not a PNG, JPEG or BMP" if n < 3 else "cannot decode image"
+        msg = "not a PNG, JPEG, BMP or TIFF" if n < 3 else "cannot decode image"
         row(name, "Decode", message=msg, notes=f"first {n} of {len(jpg)} bytes of a JPEG")
     for n in [10, 30, 54, len(bmp) // 2]:
         name = f"bmp_trunc_{n}.bmp"

@@ -7,8 +7,8 @@ PNG files are written by hand here (every colour type and bit depth, palette and
 BMP files mostly too (core and V1-V5 headers, palettes, RLE4/RLE8 with deltas, 16/24/32-bit, bit fields, top-down,
 and malformed ones), JPEG files by Pillow (baseline, progressive, subsampling, gray, CMYK, restart markers).
 tests/fixtures/decode/expected.csv holds, for each file, the size and FNV-1a 64 hash of the RGBA8 pixels (or
-`error`) that the `image` 0.25 based decoder produced before src/decoders.rs replaced it; tests/decode_fixtures.rs
-checks that the decoder still produces exactly those bytes. Re-running the script rewrites the files (JPEG bytes
+`error`) that the `image` 0.25 based decoder produces; tests/decode_fixtures.rs checks that decoding still produces
+exactly those bytes. Re-running the script rewrites the files (JPEG bytes
 depend on Pillow's libjpeg), after which expected.csv would have to be re-derived from a trusted decoder.
 """
 import os

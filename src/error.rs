@@ -6,8 +6,10 @@ use std::fmt;
 /// algorithms themselves cannot fail.
 #[derive(Debug, Clone, PartialEq)]
 pub enum Error {
-    /// The bytes are not a PNG, JPEG or BMP image we can decode (or are truncated / corrupt).
+    /// The bytes are not a PNG, JPEG, BMP or TIFF image we can decode (or are truncated / corrupt).
     Decode(String),
+    /// This build has no image decoder (the module browsers load: they decode images themselves).
+    NoDecoder,
     /// The image is larger than the configured pixel limit; refused before any pixel buffer is allocated.
     TooLarge {
         /// Width in pixels as declared by the image header (or given by the caller).
@@ -39,10 +41,11 @@ pub enum Error {
 
 impl Error {
     /// A stable name for the kind of error, for programs to branch on (the message is for people): `DECODE_FAILED`,
-    /// `TOO_LARGE`, `TOO_SMALL`, `BAD_PIXELS`, `NO_OBJECT`, `BAD_OPTION`.
+    /// `NO_DECODER`, `TOO_LARGE`, `TOO_SMALL`, `BAD_PIXELS`, `NO_OBJECT`, `BAD_OPTION`.
     pub fn code(&self) -> &'static str {
         match self {
             Error::Decode(_) => "DECODE_FAILED",
+            Error::NoDecoder => "NO_DECODER",
             Error::TooLarge { .. } => "TOO_LARGE",
             Error::TooSmall { .. } => "TOO_SMALL",
             Error::BadPixels(_) => "BAD_PIXELS",
@@ -64,6 +67,11 @@ impl fmt::Display for Error {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
             Error::Decode(m) => write!(f, "cannot decode image: {m}"),
+            Error::NoDecoder => write!(
+                f,
+                "this build has no image decoder (the browser module): decode the image in the browser \
+                 (createImageBitmap, a canvas' getImageData) and pass its RGBA, or use the Node entry"
+            ),
             Error::TooLarge { width, height, limit } => write!(
                 f,
                 "image is too large: {width} x {height} = {} pixels exceeds the limit of {limit} pixels",

@@ -84,30 +84,81 @@ pub fn check_dimensions(width: u32, height: u32, max_pixels: u64) -> Result<()> 
     Ok(())
 }
 
-/// Decodes PNG, JPEG or BMP bytes into RGBA with the default pixel limit.
+/// Decodes PNG, JPEG, BMP or TIFF bytes into RGBA with the default pixel limit.
 pub fn decode(bytes: &[u8]) -> Result<RgbaImage> {
     decode_with_limit(bytes, DEFAULT_MAX_PIXELS)
 }
 
-/// Decodes PNG, JPEG or BMP bytes into RGBA, refusing images above `max_pixels` before decoding them.
+/// Decodes PNG, JPEG, BMP or TIFF bytes into RGBA (16-bit samples to 8), refusing images above `max_pixels`
+/// before decoding them.
+#[cfg(feature = "decode")]
 pub fn decode_with_limit(bytes: &[u8], max_pixels: u64) -> Result<RgbaImage> {
-    use crate::decoders::{self, Format};
+    use image::ImageFormat;
+    use std::io::Cursor;
     if bytes.is_empty() {
         return Err(Error::Decode("the file is empty".into()));
     }
-    let format = decoders::sniff(bytes)?;
-    // The header alone tells the size: a too large or too small PNG or BMP is refused here, before any decoding.
-    // Each decoder checks again the size it parsed from its header (JPEG's is only there), before allocating pixels.
+    // The header alone tells the size: a too large or too small PNG or BMP is refused here, before the decoder
+    // reserves its row buffers (a 2^31-pixel-wide PNG would otherwise fail with an opaque memory error).
     if let Some((w, h)) = header_dimensions(bytes) {
         check_dimensions(w, h, max_pixels)?;
     }
-    let (w, h, data) = match format {
-        Format::Png => decoders::png(bytes, max_pixels)?,
-        // Also refuses a truncated JPEG (see [`jpeg_is_complete`]).
-        Format::Jpeg => decoders::jpeg(bytes, max_pixels)?,
-        Format::Bmp => decoders::bmp(bytes, max_pixels)?,
+    let reader = || -> Result<image::ImageReader<Cursor<&[u8]>>> {
+        let r = image::ImageReader::new(Cursor::new(bytes))
+            .with_guessed_format()
+            .map_err(decode_error)?;
+        match r.format() {
+            Some(ImageFormat::Png | ImageFormat::Jpeg | ImageFormat::Bmp | ImageFormat::Tiff) => {
+                Ok(r)
+            }
+            Some(f) => Err(Error::Decode(format!(
+                "unsupported format {f:?} (PNG, JPEG, BMP or TIFF expected)"
+            ))),
+            None => Err(Error::Decode(
+                "not a PNG, JPEG, BMP or TIFF image (unrecognised signature)".into(),
+            )),
+        }
     };
-    RgbaImage::from_rgba(w, h, data)
+    let format = reader()?.format();
+    let (w, h) = reader()?.into_dimensions().map_err(decode_error)?;
+    check_dimensions(w, h, max_pixels)?;
+    if format == Some(ImageFormat::Jpeg) && !jpeg_is_complete(bytes) {
+        // The JPEG decoder pads a truncated scan with gray and succeeds; a half-gray image is not what was sent.
+        return Err(Error::Decode(
+            "the JPEG is truncated (no end-of-image marker after the last scan)".into(),
+        ));
+    }
+    let mut r = reader()?;
+    let mut limits = image::Limits::default();
+    limits.max_image_width = Some(w);
+    limits.max_image_height = Some(h);
+    // Room for the decoded buffer at 16 bits per channel plus the RGBA8 copy.
+    limits.max_alloc = Some(max_pixels.saturating_mul(16).max(64 << 20));
+    r.limits(limits);
+    let rgba = r.decode().map_err(decode_error)?.into_rgba8();
+    let (w, h) = rgba.dimensions();
+    RgbaImage::from_rgba(w, h, rgba.into_raw())
+}
+
+/// Without the `decode` feature (the module browsers load, which decode images themselves) there is no decoder;
+/// a PNG or BMP header that declares a too large image still gets the clearer "too large".
+#[cfg(not(feature = "decode"))]
+pub fn decode_with_limit(bytes: &[u8], max_pixels: u64) -> Result<RgbaImage> {
+    if let Some((w, h)) = header_dimensions(bytes) {
+        check_dimensions(w, h, max_pixels)?;
+    }
+    Err(Error::NoDecoder)
+}
+
+/// A decoder's error as one line (some decoders end their messages with a newline; the CLI prints one line).
+#[cfg(feature = "decode")]
+fn decode_error(e: impl std::fmt::Display) -> Error {
+    Error::Decode(
+        e.to_string()
+            .split_whitespace()
+            .collect::<Vec<_>>()
+            .join(" "),
+    )
 }
 
 /// Width and height declared by a PNG (IHDR) or BMP (BITMAPINFOHEADER or later) header, if the bytes start with one.
@@ -185,7 +236,17 @@ pub fn jpeg_is_complete(bytes: &[u8]) -> bool {
 
 /// Encodes an RGBA image as PNG bytes (for the CLI's outputs and the page's downloads).
 pub fn encode_png(img: &RgbaImage) -> Result<Vec<u8>> {
-    crate::decoders::encode_png(img.width(), img.height(), img.data())
+    let err = |e: png::EncodingError| Error::Decode(format!("cannot encode PNG: {e}"));
+    let mut out = Vec::new();
+    let mut encoder = png::Encoder::new(&mut out, img.width(), img.height());
+    encoder.set_color(png::ColorType::Rgba);
+    encoder.set_depth(png::BitDepth::Eight);
+    encoder.set_compression(png::Compression::Fast);
+    encoder.set_filter(png::Filter::Adaptive);
+    let mut writer = encoder.write_header().map_err(err)?;
+    writer.write_image_data(img.data()).map_err(err)?;
+    writer.finish().map_err(err)?;
+    Ok(out)
 }
 
 /// Three gray images (R, G, B) as `f32` in 0..=255, the form the paper thresholds (§III.A).

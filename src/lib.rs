@@ -8,7 +8,6 @@
 
 pub mod baselines;
 pub mod cases;
-mod decoders;
 pub mod edges;
 pub mod error;
 pub mod field;

@@ -561,7 +561,7 @@ fn candidate_to_js(c: &Candidate) -> Result<JsValue, Fault> {
     Ok(o.into())
 }
 
-/// Decodes PNG, JPEG or BMP bytes into RGBA.
+/// Decodes PNG, JPEG, BMP or TIFF bytes into RGBA (the Node entry; the browser module has no decoder).
 #[wasm_bindgen(js_name = decodeImage, unchecked_return_type = "RgbaImageResult")]
 pub fn decode_image(
     #[wasm_bindgen(unchecked_param_type = "Uint8Array")] bytes: JsValue,

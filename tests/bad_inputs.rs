@@ -121,6 +121,7 @@ fn manifest() -> Vec<Row> {
 fn kind(e: &Error) -> &'static str {
     match e {
         Error::Decode(_) => "Decode",
+        Error::NoDecoder => "NoDecoder",
         Error::TooLarge { .. } => "TooLarge",
         Error::TooSmall { .. } => "TooSmall",
         Error::BadPixels(_) => "BadPixels",
@@ -391,7 +392,7 @@ fn cli_issue_2_bad_inputs_exit_2_with_a_clear_message() {
         (
             "text file renamed .png",
             path("tests/fixtures/bad/text_renamed.png"),
-            "not a PNG, JPEG or BMP",
+            "not a PNG, JPEG, BMP or TIFF",
         ),
         (
             "1 x 1 image",

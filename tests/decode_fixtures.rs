@@ -1,6 +1,7 @@
-//! Pixel identity of the decoders (src/decoders.rs): every file in `tests/fixtures/decode/` (made by
-//! `scripts/make-decode-fixtures.py`) must decode to the size and RGBA bytes recorded in its `expected.csv`, which
-//! were taken from the `image` 0.25 based decoder this crate used before — or fail, where that one failed.
+//! Pixel identity of decoding (`image` 0.25): every file in `tests/fixtures/decode/` (made by
+//! `scripts/make-decode-fixtures.py`) must decode to the size and RGBA bytes recorded in its `expected.csv` — or
+//! fail, where it is recorded to fail. (The hand-written decoders that replaced `image` for a while produced the
+//! same bytes; the browser module has no decoder at all now, so `image` is back.)
 
 use ga_orient::imageio::{decode_with_limit, DEFAULT_MAX_PIXELS};
 use std::path::PathBuf;

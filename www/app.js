@@ -119,8 +119,12 @@ async function loadImage(role, blob, name, { truth } = {}) {
     } else {
       const bytes = await blob.arrayBuffer();
       if (token !== state.loadToken[role]) return false;
+      // The browser could not decode it. The page's wasm module has no decoder of its own (browsers decode), but
+      // it still reads a PNG or BMP header, to say when an image is too large rather than unreadable.
       reply = await worker.call({ type: 'decode', role, bytes, name }, [bytes]).catch((err) => {
-        throw new Error(`The ${role} image ${name} could not be read: ${err.message}`);
+        throw new Error(err.code === 'NO_DECODER'
+          ? `The ${role} image ${name} is not an image this browser can read (PNG, JPEG, BMP, GIF, WebP…), or it is damaged.`
+          : `The ${role} image ${name} could not be read: ${err.message}`);
       });
     }
     if (token !== state.loadToken[role]) return false;

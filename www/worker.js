@@ -6,7 +6,9 @@
 //   { type: 'init' }                                   → { type: 'ready' }
 //   { type: 'set', role, image, name }                 → { type: 'thresholded', role, name, result }
 //       role = 'reference' | 'test'; image = { width, height, data }; result = threshold() output
-//   { type: 'decode', role, bytes, name }              → same as 'set' (wasm decoder, when the browser cannot)
+//   { type: 'decode', role, bytes, name }              → same as 'set', when the browser could not decode: the
+//                                                        browser module has no decoder, so this is a NO_DECODER
+//                                                        (or TOO_LARGE, read from a PNG or BMP header) error
 //   { type: 'roi', roi }                               → 'thresholded' for the reference inside roi (null: all)
 //   { type: 'make-test', angle }                       → { type: 'made-test', angle, image, result }
 //   { type: 'start', options }                         → { type: 'started', referenceEdges, testEdges, overlay }

@@ -8,17 +8,27 @@ async function bytes(url) {
   return new Uint8Array(await res.arrayBuffer());
 }
 
+/** The file's pixels as the browser decodes them, untouched by colour management (as a page would get them). */
+async function pixels(url) {
+  const bitmap = await createImageBitmap(new Blob([await bytes(url)]), { colorSpaceConversion: "none", premultiplyAlpha: "none" });
+  const g = new OffscreenCanvas(bitmap.width, bitmap.height).getContext("2d", { willReadFrequently: true });
+  g.drawImage(bitmap, 0, 0);
+  return g.getImageData(0, 0, bitmap.width, bitmap.height);
+}
+
 async function main() {
   const cases = await (await fetch("./cases.json")).json();
   const t0 = performance.now();
   await init({ module_or_path: new URL("./ga_orient_bg.wasm", import.meta.url) });
   const out = { initMs: performance.now() - t0, estimates: [], errors: [], worker: [] };
 
-  // ImageData in, as a page would get it from a canvas.
-  const load = async (name) => {
-    const img = decodeImage(await bytes(`./samples/${name}`));
-    return new ImageData(img.data, img.width, img.height);
-  };
+  // ImageData in, decoded by the browser, as a page gets it from a canvas: the browser module has no decoder.
+  const load = (name) => pixels(`./samples/${name}`);
+  try {
+    decodeImage(await bytes(`./samples/${cases[0].reference}`));
+  } catch (e) {
+    out.noDecoder = e.code;
+  }
   for (const c of cases) {
     const e = estimate(await load(c.reference), await load(c.test), { mode: c.mode, seed: c.seed });
     out.estimates.push({ ...c, angleDeg: e.angleDeg });

@@ -79,7 +79,7 @@ try {
   const installed = join(project, "node_modules/ga-orient");
   const manifest = JSON.parse(readFileSync(join(installed, "package.json"), "utf8"));
   check(manifest.name === "ga-orient" && manifest.type === "module" && manifest.sideEffects === false, "package.json: name, type module, sideEffects false");
-  for (const f of ["ga_orient.js", "ga_orient.d.ts", "ga_orient_bg.wasm", "node.js"]) {
+  for (const f of ["ga_orient.js", "ga_orient.d.ts", "ga_orient_bg.wasm", "node.js", "node/ga_orient.js", "node/ga_orient_bg.wasm"]) {
     check(existsSync(join(installed, f)), `installed package has ${f}`);
   }
   const dts = readFileSync(join(installed, "ga_orient.d.ts"), "utf8");
@@ -132,6 +132,7 @@ try {
     checkEstimates("chromium (esbuild bundle, ImageData)", results.estimates);
     check(results.thresholdEdgesOk, "chromium: threshold edges go straight into new ImageData");
     check(results.binarizeOk, "chromium: binarize() from the bundle (its JS snippet included) gives a full-size mask");
+    check(results.noDecoder === "NO_DECODER", `chromium: the browser module has no decoder (decodeImage throws NO_DECODER): ${results.noDecoder}`);
     check(results.errors.length === 1 && results.errors[0].isError && results.errors[0].message.includes("populationSize"), `chromium: thrown Error names the field: ${results.errors[0]?.message}`);
     check(angleError(results.afterError, CASES[0].truth) < MODES[CASES[0].mode], "chromium: usable after an error");
     check(!results.workerError, `chromium: worker loaded ${results.workerError ?? ""}`);

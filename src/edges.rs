@@ -55,8 +55,12 @@ impl EdgeLevel {
             .map(|i| ((rgx[i] * rgx[i] + rgy[i] * rgy[i]).sqrt(), i))
             .filter(|&(m, _)| m > 1.0)
             .collect();
-        candidates.sort_by(|a, b| b.0.total_cmp(&a.0).then(a.1.cmp(&b.1)));
-        // The strongest 2N, thinned to N in raster order so that the points spread along the outline.
+        // The strongest 2N (a strict order: ties go to the earlier pixel, so the set is unique), thinned to N in
+        // raster order so that the points spread along the outline.
+        let order = |a: &(f32, usize), b: &(f32, usize)| b.0.total_cmp(&a.0).then(a.1.cmp(&b.1));
+        if candidates.len() > 2 * EDGE_POINTS {
+            candidates.select_nth_unstable_by(2 * EDGE_POINTS, order);
+        }
         candidates.truncate(2 * EDGE_POINTS);
         candidates.sort_by_key(|c| c.1);
         let stride = candidates.len().div_ceil(EDGE_POINTS).max(1);

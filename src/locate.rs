@@ -332,17 +332,19 @@ fn gradient_magnitude(p: &ColorPlanes) -> Vec<f32> {
 
 /// The mask dilated by one pixel (3 × 3).
 fn dilated(mask: &[bool], w: usize, h: usize) -> Vec<bool> {
-    let mut out = vec![false; w * h];
-    for y in 0..h {
+    // Separable: each row's pixels OR their left and right neighbours, then each of those its upper and lower.
+    let mut rows = vec![false; w * h];
+    for (src, dst) in mask.chunks_exact(w).zip(rows.chunks_exact_mut(w)) {
         for x in 0..w {
-            if mask[y * w + x] {
-                for yy in y.saturating_sub(1)..=(y + 1).min(h - 1) {
-                    out[yy * w + x.saturating_sub(1)..=yy * w + (x + 1).min(w - 1)].fill(true);
-                }
-            }
+            dst[x] = src[x.saturating_sub(1)] || src[x] || src[(x + 1).min(w - 1)];
         }
     }
-    out
+    (0..w * h)
+        .map(|i| {
+            let (x, y) = (i % w, i / w);
+            rows[y.saturating_sub(1) * w + x] || rows[i] || rows[(y + 1).min(h - 1) * w + x]
+        })
+        .collect()
 }
 
 fn box_iou(a: (usize, usize, usize, usize), b: (usize, usize, usize, usize)) -> f64 {

@@ -137,7 +137,12 @@ impl EdgeLevel {
         let mut sum = 0f32;
         for &[u, v, dx, dy] in &self.points {
             let (x, y) = (tx + a * u + b * v, ty - b * u + a * v);
-            let (ex, ey) = (self.test.0.sample(x, y), self.test.1.sample(x, y));
+            // The two fields share their size: one cell lookup serves both.
+            let (idx, ax, ay) = self.test.0.cell(x, y);
+            let (ex, ey) = (
+                self.test.0.bilinear(idx, ax, ay),
+                self.test.1.bilinear(idx, ax, ay),
+            );
             sum += ((cs * dx + sn * dy) * ex + (-sn * dx + cs * dy) * ey).abs();
         }
         (sum / self.points.len() as f32) as f64

@@ -53,7 +53,7 @@ impl Field {
 
     /// The bilinear interpolant in the cell whose top-left sample is `idx`, at fractions (ax, ay).
     #[inline(always)]
-    fn bilinear(&self, idx: usize, ax: f32, ay: f32) -> f32 {
+    pub(crate) fn bilinear(&self, idx: usize, ax: f32, ay: f32) -> f32 {
         let w = self.width;
         let d = &self.data;
         let (v00, v10, v01, v11) = (d[idx], d[idx + 1], d[idx + w], d[idx + w + 1]);
@@ -122,7 +122,7 @@ impl Field {
     /// Index of the top-left sample of the bilinear cell and the fractions, clamped to the frame so that the
     /// cell's right and lower neighbours exist. (Plain comparisons, not `clamp`, keep this branch-free.)
     #[inline(always)]
-    fn cell(&self, x: f32, y: f32) -> (usize, f32, f32) {
+    pub(crate) fn cell(&self, x: f32, y: f32) -> (usize, f32, f32) {
         let xmax = (self.width - 1) as f32 - 1e-3;
         let ymax = (self.height - 1) as f32 - 1e-3;
         let mut fx = x - 0.5;

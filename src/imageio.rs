@@ -499,8 +499,11 @@ impl<'a> ImageView<'a> {
             let mut v: Vec<f32> = crate::threshold::border_indices(w, h)
                 .map(|i| self.value(c, i % w, i / w))
                 .collect();
-            v.sort_by(f32::total_cmp);
-            v.get(v.len() / 2).copied().unwrap_or(255.0)
+            if v.is_empty() {
+                return 255.0;
+            }
+            let mid = v.len() / 2;
+            *v.select_nth_unstable_by(mid, f32::total_cmp).1
         })
     }
 }

@@ -218,26 +218,30 @@ pub fn find_object(
 ) -> Result<FoundObject> {
     check_dimensions(image.width(), image.height(), DEFAULT_MAX_PIXELS)?;
     let (view, offset) = region(image, roi, "roi")?;
-    let at = locate(&view, thresholds)?;
+    let mut at = locate(&view, thresholds)?;
     if !needs_cut(&view, &at) {
         let planes = view.to_planes();
-        let silhouette = match at.silhouette {
-            Some(s) if planes.fits_within(working_size) => s,
+        let silhouette = match at.silhouette.take() {
+            Some(s) if planes.fits_within(working_size) => Ok(s),
             _ => at_working_size(
                 &planes,
                 roi.is_none().then_some(image),
                 working_size,
                 thresholds,
-            )?,
+            ),
         };
-        let view = planes.resized(silhouette.width(), silhouette.height());
-        let location = whole(&planes, &silhouette, offset).locate(&silhouette);
-        return Ok(FoundObject {
-            silhouette,
-            location,
-            view,
-            deviations: None,
-        });
+        // As in an estimate: when the whole frame does not segment at the working size, the square cut about
+        // the object still may.
+        if let Ok(silhouette) = silhouette {
+            let view = planes.resized(silhouette.width(), silhouette.height());
+            let location = whole(&planes, &silhouette, offset).locate(&silhouette);
+            return Ok(FoundObject {
+                silhouette,
+                location,
+                view,
+                deviations: None,
+            });
+        }
     }
     let framed = Framed::around(&view, &at, offset);
     let n = match working_size {
@@ -487,8 +491,8 @@ impl Evolution {
         }
         let (rv, r_off) = region(reference, options.reference_roi, "referenceRoi")?;
         let (tv, t_off) = region(test, options.test_roi, "testRoi")?;
-        let lr = locate(&rv, options.thresholds).map_err(|e| in_image("reference", e))?;
-        let lt = locate(&tv, options.thresholds).map_err(|e| in_image("test", e))?;
+        let mut lr = locate(&rv, options.thresholds).map_err(|e| in_image("reference", e))?;
+        let mut lt = locate(&tv, options.thresholds).map_err(|e| in_image("test", e))?;
         let crop = needs_cut(&rv, &lr)
             || needs_cut(&tv, &lt)
             || (rv.width(), rv.height()) != (tv.width(), tv.height());
@@ -497,15 +501,21 @@ impl Evolution {
             // The paper's frame: one object filling two frames of one size, segmented as they are.
             let roi_free = (options.reference_roi.is_none(), options.test_roi.is_none());
             // Locating an image that fits the working size segmented it as this would: keep that silhouette.
-            let segmented =
-                |l: Located, p: &ColorPlanes, image: Option<&RgbaImage>| match l.silhouette {
-                    Some(s) if p.fits_within(options.working_size) => Ok(s),
-                    _ => at_working_size(p, image, options.working_size, options.thresholds),
-                };
-            let r = segmented(lr, &rp, roi_free.0.then_some(reference))?;
-            let t = segmented(lt, &tp, roi_free.1.then_some(test))?;
-            let framings = (whole(&rp, &r, r_off), whole(&tp, &t, t_off));
-            return Self::prepare(r, t, Sources::Planes(&rp, &tp), framings, options);
+            let segmented = |l: &mut Located, p: &ColorPlanes, image: Option<&RgbaImage>| match l
+                .silhouette
+                .take()
+            {
+                Some(s) if p.fits_within(options.working_size) => Ok(s),
+                _ => at_working_size(p, image, options.working_size, options.thresholds),
+            };
+            let r = segmented(&mut lr, &rp, roi_free.0.then_some(reference));
+            let t = segmented(&mut lt, &tp, roi_free.1.then_some(test));
+            // If the whole frame does not segment at the working size (the gray levels found the object in the
+            // 256-px copy, but not once it is shrunk further), the square cut about it below still may.
+            if let (Ok(r), Ok(t)) = (r, t) {
+                let framings = (whole(&rp, &r, r_off), whole(&tp, &t, t_off));
+                return Self::prepare(r, t, Sources::Planes(&rp, &tp), framings, options);
+            }
         }
         // Resolution follows the object: each image is cut to a square about its object, and both squares are
         // brought to the same working size, so the two objects are about the same size in working pixels however

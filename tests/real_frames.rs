@@ -167,14 +167,15 @@ fn shared_real_cases_meet_their_floor_when_present() {
     let mut by_variant: std::collections::BTreeMap<String, Vec<f64>> = Default::default();
     for c in &cases {
         let load = |p: &Path| decode(&std::fs::read(p).expect("readable")).expect("decodes");
-        let err = match estimate(&load(&c.reference), &load(&c.test), &Options::default()) {
-            Ok(e) => angle_error(e.angle_deg, c.true_angle_deg, 360.0),
-            Err(_) => 180.0,
-        };
+        // Every pair gives an estimate: a frame that does not segment whole at the working size is cut about its
+        // object instead (crop …150119 did not, once).
+        let e = estimate(&load(&c.reference), &load(&c.test), &Options::default())
+            .unwrap_or_else(|e| panic!("{}: {e}", c.id));
+        let err = angle_error(e.angle_deg, c.true_angle_deg, 360.0);
         by_variant.entry(c.variant.clone()).or_default().push(err);
     }
     // Regression floors: what the current build measures, less a margin (README "Real camera frames").
-    for (variant, floor) in [("frame", 0.93), ("roi", 0.86), ("crop", 0.90)] {
+    for (variant, floor) in [("frame", 0.93), ("roi", 0.86), ("crop", 0.93)] {
         let errs = &by_variant[variant];
         let within = errs.iter().filter(|&&e| e <= 5.0).count() as f64 / errs.len() as f64;
         assert!(

@@ -85,6 +85,16 @@ impl Silhouette {
             .collect();
         // Every stage after labelling works inside the object's box, grown by one pixel.
         let (kept, bbox) = kept_components(&raw, w, h, FRAGMENT_SHARE, focus);
+        // On flattened channels, reflections on chrome leave one-pixel cracks and bays in the object: a 3 × 3
+        // closing bridges them.
+        let (kept, bbox) = match focus {
+            Some(_) => {
+                let k = closed(&kept, w, h);
+                let b = bounding_box(&k, w);
+                (k, b)
+            }
+            None => (kept, bbox),
+        };
         let grown = bbox.map(|b| grow(b, w, h));
         let mask = match grown {
             Some(g) => fill_holes_in(&kept, w, g),
@@ -518,6 +528,46 @@ pub(crate) fn run_components(
     (runs, parent)
 }
 
+/// Morphological closing by a 3 × 3 square: dilation, then erosion, on the frame grown by one pixel of
+/// background, so that the dilation has room and the closing only ever adds pixels.
+fn closed(m: &[bool], w: usize, h: usize) -> Vec<bool> {
+    let (pw, ph) = (w + 2, h + 2);
+    let mut padded = vec![false; pw * ph];
+    for (y, row) in m.chunks_exact(w).enumerate() {
+        padded[(y + 1) * pw + 1..(y + 1) * pw + 1 + w].copy_from_slice(row);
+    }
+    // Separable: a 3 × 3 square is a row of three then a column of three; `any` dilates, `!any` erodes.
+    let pass = |m: &[bool], any: bool, (dx, dy): (usize, usize)| -> Vec<bool> {
+        (0..pw * ph)
+            .map(|i| {
+                let (x, y) = (i % pw, i / pw);
+                let at = |k: i64| {
+                    let (xx, yy) = (x as i64 + k * dx as i64, y as i64 + k * dy as i64);
+                    xx >= 0
+                        && yy >= 0
+                        && (xx as usize) < pw
+                        && (yy as usize) < ph
+                        && m[yy as usize * pw + xx as usize]
+                };
+                if any {
+                    at(-1) || at(0) || at(1)
+                } else {
+                    at(-1) && at(0) && at(1)
+                }
+            })
+            .collect()
+    };
+    let dilated = pass(&pass(&padded, true, (1, 0)), true, (0, 1));
+    let closed = pass(&pass(&dilated, false, (1, 0)), false, (0, 1));
+    (0..h)
+        .flat_map(|y| {
+            closed[(y + 1) * pw + 1..(y + 1) * pw + 1 + w]
+                .iter()
+                .copied()
+        })
+        .collect()
+}
+
 /// Fills holes: background pixels not 4-connected to the frame border become object.
 pub fn fill_holes(mask: &[bool], w: usize, h: usize) -> Vec<bool> {
     match bounding_box(mask, w) {
@@ -608,6 +658,28 @@ mod tests {
         let at = |x: usize, y: usize| s.mask()[y * w + x];
         assert!(at(32, 32) && at(50, 30), "the object and its fragment");
         assert!((0..w).all(|x| !at(x, 3)), "the band is background");
+    }
+
+    #[test]
+    fn closing_bridges_one_pixel_cracks_and_keeps_the_outline() {
+        let (w, h, m) = parse(&[
+            "..........",
+            ".####.###.",
+            ".####.###.",
+            ".########.",
+            "..........",
+        ]);
+        let (_, _, want) = parse(&[
+            "..........",
+            ".########.",
+            ".########.",
+            ".########.",
+            "..........",
+        ]);
+        assert_eq!(closed(&m, w, h), want);
+        // An object with no crack is unchanged, at the frame border too.
+        let (w, h, solid) = parse(&["###...", "###...", "......"]);
+        assert_eq!(closed(&solid, w, h), solid);
     }
 
     #[test]

@@ -175,7 +175,7 @@ fn shared_real_cases_meet_their_floor_when_present() {
         by_variant.entry(c.variant.clone()).or_default().push(err);
     }
     // Regression floors: what the current build measures, less a margin (README "Real camera frames").
-    for (variant, floor) in [("frame", 0.93), ("roi", 0.86), ("crop", 0.93)] {
+    for (variant, floor) in [("frame", 0.93), ("roi", 0.93), ("crop", 0.93)] {
         let errs = &by_variant[variant];
         let within = errs.iter().filter(|&&e| e <= 5.0).count() as f64 / errs.len() as f64;
         assert!(

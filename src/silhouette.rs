@@ -87,13 +87,10 @@ impl Silhouette {
         let (kept, bbox) = kept_components(&raw, w, h, FRAGMENT_SHARE, focus);
         // On flattened channels, reflections on chrome leave one-pixel cracks and bays in the object: a 3 × 3
         // closing bridges them.
-        let (kept, bbox) = match focus {
-            Some(_) => {
-                let k = closed(&kept, w, h);
-                let b = bounding_box(&k, w);
-                (k, b)
-            }
-            None => (kept, bbox),
+        // (A closing stays inside the object's box, so the box holds.)
+        let kept = match (focus, bbox) {
+            (Some(_), Some(b)) => closed_in(&kept, w, h, b),
+            _ => kept,
         };
         let grown = bbox.map(|b| grow(b, w, h));
         let mask = match grown {
@@ -528,6 +525,22 @@ pub(crate) fn run_components(
     (runs, parent)
 }
 
+/// [`closed`] of a mask whose object lies in `bbox`: only the box, grown by one pixel, is worked on (the same
+/// result: a closing adds pixels only inside the object's box).
+fn closed_in(m: &[bool], w: usize, h: usize, bbox: BBox) -> Vec<bool> {
+    let (x0, y0, x1, y1) = grow(bbox, w, h);
+    let sw = x1 + 1 - x0;
+    let sub: Vec<bool> = (y0..=y1)
+        .flat_map(|y| m[y * w + x0..=y * w + x1].iter().copied())
+        .collect();
+    let c = closed(&sub, sw, y1 + 1 - y0);
+    let mut out = m.to_vec();
+    for (row, y) in c.chunks_exact(sw).zip(y0..=y1) {
+        out[y * w + x0..=y * w + x1].copy_from_slice(row);
+    }
+    out
+}
+
 /// Morphological closing by a 3 × 3 square: dilation, then erosion, on the frame grown by one pixel of
 /// background, so that the dilation has room and the closing only ever adds pixels.
 fn closed(m: &[bool], w: usize, h: usize) -> Vec<bool> {
@@ -536,29 +549,41 @@ fn closed(m: &[bool], w: usize, h: usize) -> Vec<bool> {
     for (y, row) in m.chunks_exact(w).enumerate() {
         padded[(y + 1) * pw + 1..(y + 1) * pw + 1 + w].copy_from_slice(row);
     }
-    // Separable: a 3 × 3 square is a row of three then a column of three; `any` dilates, `!any` erodes.
-    let pass = |m: &[bool], any: bool, (dx, dy): (usize, usize)| -> Vec<bool> {
-        (0..pw * ph)
-            .map(|i| {
-                let (x, y) = (i % pw, i / pw);
-                let at = |k: i64| {
-                    let (xx, yy) = (x as i64 + k * dx as i64, y as i64 + k * dy as i64);
-                    xx >= 0
-                        && yy >= 0
-                        && (xx as usize) < pw
-                        && (yy as usize) < ph
-                        && m[yy as usize * pw + xx as usize]
-                };
-                if any {
-                    at(-1) || at(0) || at(1)
+    // Separable: a 3 × 3 square is a row of three, then a column of three. Dilation ORs the neighbours, erosion
+    // ANDs them; past the padded frame is background.
+    let rows = |m: &[bool], dilate: bool| -> Vec<bool> {
+        let mut out = vec![false; pw * ph];
+        for (src, dst) in m.chunks_exact(pw).zip(out.chunks_exact_mut(pw)) {
+            for x in 0..pw {
+                let left = x > 0 && src[x - 1];
+                let right = x + 1 < pw && src[x + 1];
+                dst[x] = if dilate {
+                    left || src[x] || right
                 } else {
-                    at(-1) && at(0) && at(1)
-                }
-            })
-            .collect()
+                    left && src[x] && right
+                };
+            }
+        }
+        out
     };
-    let dilated = pass(&pass(&padded, true, (1, 0)), true, (0, 1));
-    let closed = pass(&pass(&dilated, false, (1, 0)), false, (0, 1));
+    let columns = |m: &[bool], dilate: bool| -> Vec<bool> {
+        let mut out = vec![false; pw * ph];
+        for y in 0..ph {
+            for x in 0..pw {
+                let i = y * pw + x;
+                let up = y > 0 && m[i - pw];
+                let down = y + 1 < ph && m[i + pw];
+                out[i] = if dilate {
+                    up || m[i] || down
+                } else {
+                    up && m[i] && down
+                };
+            }
+        }
+        out
+    };
+    let dilated = columns(&rows(&padded, true), true);
+    let closed = columns(&rows(&dilated, false), false);
     (0..h)
         .flat_map(|y| {
             closed[(y + 1) * pw + 1..(y + 1) * pw + 1 + w]
@@ -677,6 +702,8 @@ mod tests {
             "..........",
         ]);
         assert_eq!(closed(&m, w, h), want);
+        // Worked on the object's box alone, the same.
+        assert_eq!(closed_in(&m, w, h, bounding_box(&m, w).unwrap()), want);
         // An object with no crack is unchanged, at the frame border too.
         let (w, h, solid) = parse(&["###...", "###...", "......"]);
         assert_eq!(closed(&solid, w, h), solid);

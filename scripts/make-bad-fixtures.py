@@ -46,6 +46,16 @@ def row(file, expected, *, role="test", partner=KEY, mode="robust", message="", 
                      angle_deg=angle, tolerance_deg=tol, period_deg=period, decoded=decoded, notes=notes))
 
 
+def palette_png_with_plte(plte, w=20, h=20):
+    """An 8-bit indexed PNG (vertical stripes of indices 0 and 1) with the given PLTE bytes."""
+    import struct, zlib
+    def chunk(t, d):
+        return struct.pack(">I", len(d)) + t + d + struct.pack(">I", zlib.crc32(t + d) & 0xFFFFFFFF)
+    raw = b"".join(b"\x00" + bytes((x // 5) % 2 for x in range(w)) for _ in range(h))
+    return (b"\x89PNG\r\n\x1a\n" + chunk(b"IHDR", struct.pack(">IIBBBBB", w, h, 8, 3, 0, 0, 0))
+            + chunk(b"PLTE", plte) + chunk(b"IDAT", zlib.compress(raw)) + chunk(b"IEND", b""))
+
+
 def write(name, data):
     (OUT / name).write_bytes(data)
 
@@ -120,6 +130,8 @@ def main():
     # --- Wrong magic bytes ---------------------------------------------------------------------------------
     write("png_bad_magic.png", b"\x89PNX" + png[4:])
     row("png_bad_magic.png", "Decode", message="not a PNG, JPEG, BMP or TIFF", notes="PNG with a corrupted signature")
+    write("png_plte_7.png", palette_png_with_plte(bytes([0, 0, 0, 255, 255, 255, 7])))
+    row("png_plte_7.png", "Decode", message="palette", notes="indexed PNG whose PLTE is 7 bytes (png 0.18 panics on it)")
     write("jpeg_bad_magic.jpg", b"\xff\xd9" + jpg[2:])
     row("jpeg_bad_magic.jpg", "Decode", message="not a PNG, JPEG, BMP or TIFF", notes="JPEG whose SOI marker is EOI")
     write("bmp_bad_magic.bmp", b"BX" + bmp[2:])

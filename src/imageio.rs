@@ -120,6 +120,9 @@ pub fn decode_with_limit(bytes: &[u8], max_pixels: u64) -> Result<RgbaImage> {
         }
     };
     let format = reader()?.format();
+    if format == Some(ImageFormat::Png) {
+        png_palette_check(bytes)?;
+    }
     let (w, h) = reader()?.into_dimensions().map_err(decode_error)?;
     check_dimensions(w, h, max_pixels)?;
     if format == Some(ImageFormat::Jpeg) && !jpeg_is_complete(bytes) {
@@ -159,6 +162,28 @@ fn decode_error(e: impl std::fmt::Display) -> Error {
             .collect::<Vec<_>>()
             .join(" "),
     )
+}
+
+/// Refuses a PNG whose palette (PLTE) is not 1 to 256 entries of three bytes: the `png` crate (0.18) indexes
+/// such a palette out of bounds and panics, and bad input must be an error.
+#[cfg(feature = "decode")]
+fn png_palette_check(bytes: &[u8]) -> Result<()> {
+    let mut i = 8;
+    while let Some(head) = bytes.get(i..i + 8) {
+        let len = u32::from_be_bytes([head[0], head[1], head[2], head[3]]) as usize;
+        match &head[4..8] {
+            b"PLTE" if len == 0 || len % 3 != 0 || len > 3 * 256 => {
+                return Err(Error::Decode(format!(
+                    "the PNG palette (PLTE) has {len} bytes: it must be 1 to 256 RGB entries of 3 bytes"
+                )))
+            }
+            // The palette comes before the image data; the decoder checks the rest.
+            b"IDAT" | b"IEND" => return Ok(()),
+            _ => {}
+        }
+        i = i.saturating_add(12).saturating_add(len);
+    }
+    Ok(())
 }
 
 /// Width and height declared by a PNG (IHDR) or BMP (BITMAPINFOHEADER or later) header, if the bytes start with one.

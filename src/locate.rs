@@ -589,9 +589,19 @@ impl Framed {
     /// The object's silhouette at `n` × `n` pixels: the paper's thresholds on the square as it is when they found
     /// the object, else on its flattened channels, keeping the region at the centre.
     pub fn silhouette(&self, n: usize, thresholds: Thresholds) -> Result<Silhouette> {
-        match self.views(n) {
-            (p, None) => Silhouette::from_planes(&p, thresholds),
-            (_, Some(flat)) => Silhouette::from_planes_centred(&flat, n as f64 / CROP_SIDE),
+        let (square, deviations) = self.views(n);
+        Self::silhouette_of(&square, deviations.as_ref(), thresholds)
+    }
+
+    /// [`Framed::silhouette`] from views already made by [`Framed::views`].
+    pub fn silhouette_of(
+        square: &ColorPlanes,
+        deviations: Option<&ColorPlanes>,
+        thresholds: Thresholds,
+    ) -> Result<Silhouette> {
+        match deviations {
+            None => Silhouette::from_planes(square, thresholds),
+            Some(flat) => Silhouette::from_planes_centred(flat, flat.width as f64 / CROP_SIDE),
         }
     }
 

@@ -183,6 +183,21 @@ fn needs_cut(view: &ImageView, at: &Located) -> bool {
         || CROP_SIDE * at.radius < LARGE_OBJECT * view.width().max(view.height()) as f64
 }
 
+/// The silhouette of a whole frame (`planes`, made from `image` unchanged if given) at the working size: the one
+/// locating it made when that was at this size already, else a segmentation of its own.
+fn whole_frame_silhouette(
+    at: &mut Located,
+    planes: &ColorPlanes,
+    image: Option<&RgbaImage>,
+    working_size: usize,
+    thresholds: Thresholds,
+) -> Result<Silhouette> {
+    match at.silhouette.take() {
+        Some(s) if planes.fits_within(working_size) => Ok(s),
+        _ => at_working_size(planes, image, working_size, thresholds),
+    }
+}
+
 /// The framing of silhouette `s` made from the whole of `planes`, which start at `offset` in the input.
 fn whole(planes: &ColorPlanes, s: &Silhouette, offset: (f64, f64)) -> Framing {
     Framing {
@@ -221,15 +236,13 @@ pub fn find_object(
     let mut at = locate(&view, thresholds)?;
     if !needs_cut(&view, &at) {
         let planes = view.to_planes();
-        let silhouette = match at.silhouette.take() {
-            Some(s) if planes.fits_within(working_size) => Ok(s),
-            _ => at_working_size(
-                &planes,
-                roi.is_none().then_some(image),
-                working_size,
-                thresholds,
-            ),
-        };
+        let silhouette = whole_frame_silhouette(
+            &mut at,
+            &planes,
+            roi.is_none().then_some(image),
+            working_size,
+            thresholds,
+        );
         // As in an estimate: when the whole frame does not segment at the working size, the square cut about
         // the object still may.
         if let Ok(silhouette) = silhouette {
@@ -248,8 +261,8 @@ pub fn find_object(
         0 => framed.side(),
         w => w,
     };
-    let silhouette = framed.silhouette(n, thresholds)?;
     let (view, deviations) = framed.views(n);
+    let silhouette = Framed::silhouette_of(&view, deviations.as_ref(), thresholds)?;
     Ok(FoundObject {
         location: framed.framing(n).locate(&silhouette),
         silhouette,
@@ -500,13 +513,8 @@ impl Evolution {
             let (rp, tp) = (rv.to_planes(), tv.to_planes());
             // The paper's frame: one object filling two frames of one size, segmented as they are.
             let roi_free = (options.reference_roi.is_none(), options.test_roi.is_none());
-            // Locating an image that fits the working size segmented it as this would: keep that silhouette.
-            let segmented = |l: &mut Located, p: &ColorPlanes, image: Option<&RgbaImage>| match l
-                .silhouette
-                .take()
-            {
-                Some(s) if p.fits_within(options.working_size) => Ok(s),
-                _ => at_working_size(p, image, options.working_size, options.thresholds),
+            let segmented = |l: &mut Located, p: &ColorPlanes, image: Option<&RgbaImage>| {
+                whole_frame_silhouette(l, p, image, options.working_size, options.thresholds)
             };
             let r = segmented(&mut lr, &rp, roi_free.0.then_some(reference));
             let t = segmented(&mut lt, &tp, roi_free.1.then_some(test));
@@ -909,12 +917,7 @@ fn refine_leaders(
     } else {
         (g, s_g)
     };
-    let second = polished
-        .iter()
-        .skip(1)
-        .filter(|(o, _)| !symmetry.equivalent(o[0], g[0], 10.0))
-        .map(|p| p.1)
-        .fold(0.0, f64::max);
+    let second = rival(&polished, &g, symmetry);
     // Per leader: 4 + 1 linearisations at the GA level and a two-way score; 5 + 2 at the working level for the
     // best ones; then the soft refinement.
     let evaluations = leaders.len() * (5 + 2) + leaders.len().min(WORK_POLISHED) * (5 + 2) + 9;
@@ -942,13 +945,21 @@ fn refine_leaders_on_edges(
     let Some(&(g, score)) = polished.first() else {
         return (candidate(&problem.init, 0.0), 0.0, 0);
     };
-    let second = polished
+    (
+        candidate(&g, score),
+        rival(&polished, &g, symmetry),
+        evaluations,
+    )
+}
+
+/// The best score among the polished leaders after the first (best first) that are not `best` up to symmetry.
+fn rival(polished: &[(Genes, f64)], best: &Genes, symmetry: &Symmetry) -> f64 {
+    polished
         .iter()
         .skip(1)
-        .filter(|(o, _)| !symmetry.equivalent(o[0], g[0], 10.0))
+        .filter(|(o, _)| !symmetry.equivalent(o[0], best[0], 10.0))
         .map(|p| p.1)
-        .fold(0.0, f64::max);
-    (candidate(&g, score), second, evaluations)
+        .fold(0.0, f64::max)
 }
 
 /// The reference's rotational symmetry, detected from its self-similarity.

@@ -8,15 +8,21 @@
 //!
 //! `GA_ORIENT_BENCH_CASES=0` skips the 50-case part; any other number sets how many cases it uses.
 
+// The CLI's case list parser, shared with it.
+#[cfg(not(target_arch = "wasm32"))]
+#[allow(dead_code)]
+#[path = "../src/bin/ga-orient/cases.rs"]
+mod cases;
+
 #[cfg(not(target_arch = "wasm32"))]
 mod native {
+    use crate::cases::{parse_cases, Case};
     use criterion::{BenchmarkId, Criterion, Throughput};
-    use ga_orient::cases::{parse_cases, Case};
-    use ga_orient::imageio::ColorPlanes;
-    use ga_orient::orientation::segment;
-    use ga_orient::robust::Problem;
-    use ga_orient::silhouette::Silhouette;
-    use ga_orient::threshold::{binarize, channel_levels};
+    use ga_orient::image::ColorPlanes;
+    use ga_orient::search::Problem;
+    use ga_orient::segment::segment;
+    use ga_orient::segment::silhouette::Silhouette;
+    use ga_orient::segment::threshold::{binarize, channel_levels};
     use ga_orient::{decode, estimate, Mode, Options, RgbaImage, Thresholds};
     use std::hint::black_box;
     use std::path::{Path, PathBuf};

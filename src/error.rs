@@ -18,6 +18,8 @@ pub enum Error {
         height: u64,
         /// The limit in pixels that was exceeded.
         limit: u64,
+        /// Which image of a pair ("reference", "test"), when the call had two.
+        image: Option<&'static str>,
     },
     /// The image is too small to hold an object (either side below the minimum).
     TooSmall {
@@ -25,6 +27,10 @@ pub enum Error {
         width: u32,
         /// Height in pixels.
         height: u32,
+        /// The smallest side accepted.
+        min_side: u32,
+        /// Which image of a pair ("reference", "test"), when the call had two.
+        image: Option<&'static str>,
     },
     /// Raw pixel data does not match the stated dimensions.
     BadPixels(String),
@@ -54,6 +60,36 @@ impl Error {
         }
     }
 
+    /// The error as seen from a call with two images: says which one (`"reference"`, `"test"`) it is about.
+    pub fn in_image(self, which: &'static str) -> Self {
+        match self {
+            Error::NoObject(m) => Error::NoObject(format!("in the {which} image: {m}")),
+            Error::TooLarge {
+                width,
+                height,
+                limit,
+                ..
+            } => Error::TooLarge {
+                width,
+                height,
+                limit,
+                image: Some(which),
+            },
+            Error::TooSmall {
+                width,
+                height,
+                min_side,
+                ..
+            } => Error::TooSmall {
+                width,
+                height,
+                min_side,
+                image: Some(which),
+            },
+            other => other,
+        }
+    }
+
     /// Shorthand for an [`Error::InvalidOption`].
     pub fn option(field: &'static str, reason: impl Into<String>) -> Self {
         Error::InvalidOption {
@@ -72,20 +108,39 @@ impl fmt::Display for Error {
                 "this build has no image decoder (the browser module): decode the image in the browser \
                  (createImageBitmap, a canvas' getImageData) and pass its RGBA, or use the Node entry"
             ),
-            Error::TooLarge { width, height, limit } => write!(
+            Error::TooLarge {
+                width,
+                height,
+                limit,
+                image,
+            } => write!(
                 f,
-                "image is too large: {width} x {height} = {} pixels exceeds the limit of {limit} pixels",
+                "{} is too large: {width} x {height} = {} pixels exceeds the limit of {limit} pixels",
+                subject(*image),
                 width.saturating_mul(*height)
             ),
-            Error::TooSmall { width, height } => write!(
+            Error::TooSmall {
+                width,
+                height,
+                min_side,
+                image,
+            } => write!(
                 f,
-                "image is too small: {width} x {height} (each side must be at least {} pixels)",
-                crate::imageio::MIN_SIDE
+                "{} is too small: {width} x {height} (each side must be at least {min_side} pixels)",
+                subject(*image)
             ),
             Error::BadPixels(m) => write!(f, "invalid pixel data: {m}"),
             Error::NoObject(m) => write!(f, "no object found: {m}"),
             Error::InvalidOption { field, reason } => write!(f, "invalid option `{field}`: {reason}"),
         }
+    }
+}
+
+/// "image", or "the reference image".
+fn subject(image: Option<&str>) -> String {
+    match image {
+        Some(which) => format!("the {which} image"),
+        None => "image".to_owned(),
     }
 }
 

@@ -6,28 +6,20 @@
     deny(clippy::unwrap_used, clippy::expect_used, clippy::panic)
 )]
 
-pub mod baselines;
-pub mod cases;
-pub mod edges;
+// The pipeline, in order: each module uses only the ones above it.
 pub mod error;
-pub mod field;
+pub mod estimate;
 pub mod geometry;
-pub mod imageio;
+pub mod image;
 mod lanes;
-pub mod locate;
 mod math;
-pub mod orientation;
-pub mod paper;
-pub mod render;
-pub mod robust;
-pub mod silhouette;
-pub mod threshold;
+pub mod search;
+pub mod segment;
 #[cfg(target_arch = "wasm32")]
 pub mod wasm;
 
 pub use error::{Error, Result};
-pub use imageio::{decode, RgbaImage};
-pub use locate::{Location, Roi};
-pub use orientation::{estimate, Candidate, Estimate, Evolution, GenerationReport, Mode, Options};
-pub use silhouette::{EdgeMap, Silhouette};
-pub use threshold::Thresholds;
+pub use estimate::{estimate, Estimate, Evolution, GenerationReport, Mode, Options};
+pub use image::{decode, RgbaImage};
+pub use search::{Candidate, Chromosome};
+pub use segment::{EdgeMap, Location, Roi, Silhouette, Thresholds};

@@ -2,9 +2,13 @@
 //! the CLI: every manifest row must give its expected error variant and message, or a valid estimate within its
 //! tolerance; the CLI must exit 2 with one `error: …` line for every error and 0 otherwise.
 
-use ga_orient::cases::split_csv_line;
+// The CLI's case list parser, shared with it.
+#[allow(dead_code)]
+#[path = "../src/bin/ga-orient/cases.rs"]
+mod cases;
+use cases::split_csv_line;
 use ga_orient::geometry::angle_error;
-use ga_orient::imageio::{decode_with_limit, DEFAULT_MAX_PIXELS};
+use ga_orient::image::{decode_with_limit, DEFAULT_MAX_PIXELS};
 use ga_orient::{decode, estimate, Error, Mode, Options, RgbaImage};
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
@@ -532,6 +536,7 @@ fn absurd_headers_are_refused_from_the_header_alone() {
                 width: 60000,
                 height: 60000,
                 limit,
+                image: None,
             }) => assert_eq!(limit, DEFAULT_MAX_PIXELS),
             other => panic!("{f}: {other:?}"),
         }

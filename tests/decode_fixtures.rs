@@ -3,7 +3,7 @@
 //! fail, where it is recorded to fail. (The hand-written decoders that replaced `image` for a while produced the
 //! same bytes; the browser module has no decoder at all now, so `image` is back.)
 
-use ga_orient::imageio::{decode_with_limit, DEFAULT_MAX_PIXELS};
+use ga_orient::image::{decode_with_limit, DEFAULT_MAX_PIXELS};
 use std::path::PathBuf;
 
 fn fnv1a64(bytes: &[u8]) -> u64 {

@@ -3,10 +3,10 @@
 //! decreases, and a seed fixes the run.
 #![cfg(not(target_arch = "wasm32"))]
 
-use ga_orient::geometry::rotate_image;
-use ga_orient::imageio::ColorPlanes;
-use ga_orient::orientation::segment;
-use ga_orient::threshold::{binarize, channel_levels, histogram, otsu_level};
+use ga_orient::image::rotate_image;
+use ga_orient::image::ColorPlanes;
+use ga_orient::segment::segment;
+use ga_orient::segment::threshold::{binarize, channel_levels, histogram, otsu_level};
 use ga_orient::{decode, estimate, Evolution, Mode, Options, RgbaImage, Silhouette, Thresholds};
 use proptest::prelude::*;
 use proptest::test_runner::{Config, RngAlgorithm, TestRng, TestRunner};
@@ -414,7 +414,7 @@ fn component_clean_up_equals_the_pixel_flood_fill() {
                     }
                 }
                 prop_assert_eq!(
-                    ga_orient::silhouette::main_components(&mask, w, h, share),
+                    ga_orient::segment::silhouette::main_components(&mask, w, h, share),
                     want
                 );
             }
@@ -427,7 +427,10 @@ fn component_clean_up_equals_the_pixel_flood_fill() {
                     c.iter().for_each(|&p| filled[p] = false);
                 }
             }
-            prop_assert_eq!(ga_orient::silhouette::fill_holes(&mask, w, h), filled);
+            prop_assert_eq!(
+                ga_orient::segment::silhouette::fill_holes(&mask, w, h),
+                filled
+            );
             Ok(())
         })
         .expect("property holds");

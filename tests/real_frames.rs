@@ -2,9 +2,13 @@
 //! pairs always, and the 90 shared real cases (`../shared/data/real`) when they are beside the checkout.
 #![cfg(not(target_arch = "wasm32"))]
 
-use ga_orient::cases::parse_cases;
+// The CLI's case list parser, shared with it.
+#[allow(dead_code)]
+#[path = "../src/bin/ga-orient/cases.rs"]
+mod cases;
+use cases::parse_cases;
 use ga_orient::geometry::angle_error;
-use ga_orient::imageio::RgbaImage;
+use ga_orient::image::RgbaImage;
 use ga_orient::{decode, estimate, Error, Options, Roi};
 use std::path::Path;
 
@@ -189,7 +193,7 @@ fn shared_real_cases_meet_their_floor_when_present() {
 /// cut about the tool, on a studio photo the paper's thresholds on the whole frame.
 #[test]
 fn find_object_shows_what_the_estimate_thresholds() {
-    use ga_orient::orientation::{find_object, segment};
+    use ga_orient::segment::{find_object, segment};
     use ga_orient::Thresholds;
     let frame = sample(RATCHET.0);
     let found = find_object(&frame, None, 100, Thresholds::Otsu).expect("finds the ratchet");

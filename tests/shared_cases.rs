@@ -2,11 +2,15 @@
 //! PNG bytes to an angle, in every mode, the stand-alone binarisation, and the CLI's `eval` on a small case list.
 //! On a clone with nothing beside it every test here returns at once, and the suite says so in one line.
 
-use ga_orient::cases::{parse_cases, Case};
+// The CLI's case list parser, shared with it.
+#[allow(dead_code)]
+#[path = "../src/bin/ga-orient/cases.rs"]
+mod cases;
+use cases::{parse_cases, Case};
 use ga_orient::geometry::angle_error;
-use ga_orient::imageio::ColorPlanes;
-use ga_orient::orientation::segment;
-use ga_orient::threshold::{binarize, channel_levels, object_side};
+use ga_orient::image::ColorPlanes;
+use ga_orient::segment::segment;
+use ga_orient::segment::threshold::{binarize, channel_levels, object_side};
 use ga_orient::{decode, estimate, Mode, Options, RgbaImage, Silhouette, Thresholds};
 use std::path::{Path, PathBuf};
 

@@ -1,4 +1,4 @@
-// The JS-facing API (src/wasm.rs) exercised on real images inside a real JS engine. Included by
+// The JS-facing API (src/wasm/) exercised on real images inside a real JS engine. Included by
 // tests/wasm_node.rs (Node) and tests/wasm_browser.rs (headless Chromium), so both engines run the same checks.
 
 use ga_orient::wasm::{self, JsEstimator};

@@ -6,13 +6,13 @@
 //! chrome part the thresholds missed, does not move the angle: the reference's points lie on its sharp edges, and a
 //! soft shadow boundary in the test barely answers them. The absolute value ignores contrast reversal (a dark
 //! handle on a light bench, a bright shaft on a grey one). The robust search uses it to rank its niche leaders and
-//! for the last polish whenever a silhouette came from flattened channels ([`crate::locate`]).
+//! for the last polish whenever a silhouette came from flattened channels ([`crate::segment::locate`]).
 
-use crate::field::Field;
-use crate::imageio::ColorPlanes;
+use crate::image::ColorPlanes;
 use crate::math;
-use crate::robust::Genes;
-use crate::silhouette::Silhouette;
+use crate::search::fitness::Genes;
+use crate::segment::field::Field;
+use crate::segment::silhouette::Silhouette;
 
 /// Model points taken from the reference's edges.
 const EDGE_POINTS: usize = 300;

@@ -5,10 +5,14 @@
 //! 0..=511 read modulo 360, so that single-point crossover (§IV.E) exchanges high and low bits of two angles and
 //! a one-bit mutation (§IV.F) moves the angle by a power of two. Integer degrees are the paper's resolution.
 
+use super::rng::below;
+use super::symmetry::detect_symmetry;
+use super::{about_centroids, Candidate, Conclusion, Search, Symmetry};
 use crate::geometry::rotate_offset;
 use crate::math;
-use crate::silhouette::Silhouette;
+use crate::segment::Silhouette;
 use rand_core::Rng;
+use rand_pcg::Pcg64Mcg;
 
 /// Number of genes (bits) per chromosome (§IV.A).
 pub const GENES: u32 = 9;
@@ -42,6 +46,7 @@ impl Chromosome {
 
 /// The paper's fitness (§IV.B): agreement (intersection over union) between the reference silhouette rotated by
 /// the candidate angle about its centroid and placed on the test centroid, and the test silhouette.
+#[derive(Clone, Debug)]
 pub struct OverlapFitness {
     reference: Silhouette,
     test: Silhouette,
@@ -130,6 +135,8 @@ pub struct Individual {
 
 /// The paper's GA state: a population kept in ascending order of fitness (§V step 3.2), best last.
 pub struct PaperGa {
+    fitness: OverlapFitness,
+    limit: usize,
     population: Vec<Individual>,
     generation: usize,
     evaluations: usize,
@@ -137,7 +144,8 @@ pub struct PaperGa {
 
 impl PaperGa {
     /// Initialization (§IV.A, §V step 1): `size` random chromosomes, evaluated (§IV.B) and sorted (§V step 3.2).
-    pub fn new(fitness: &OverlapFitness, size: usize, rng: &mut impl Rng) -> Self {
+    /// The search stops after `limit` generations (§V step 2: the paper's 100).
+    pub fn new(fitness: OverlapFitness, size: usize, limit: usize, rng: &mut impl Rng) -> Self {
         let population = (0..size)
             .map(|_| {
                 let chromosome = Chromosome((rng.next_u32() & ((1 << GENES) - 1)) as u16);
@@ -148,6 +156,8 @@ impl PaperGa {
             })
             .collect();
         let mut ga = PaperGa {
+            fitness,
+            limit,
             population,
             generation: 1,
             evaluations: size,
@@ -164,22 +174,21 @@ impl PaperGa {
 
     /// One generation (§V steps 3.4–3.5, then 3.1–3.2 for the next): selection of the fittest and one random other
     /// (§IV.C), single-point crossover at a random locus (§IV.E), the two least fit replaced by the children
-    /// (§V 3.4c), one of the two children mutated from the second generation on (§IV.F, §V 3.5), then the
-    /// children are evaluated and the population is sorted again.
-    pub fn breed(&mut self, fitness: &OverlapFitness, rng: &mut impl Rng) {
+    /// (§V 3.4c), one of the two children mutated (§IV.F, §V 3.5: every generation after the first, and this is
+    /// the second or a later one), then the children are evaluated and the population is sorted again.
+    pub fn breed(&mut self, rng: &mut impl Rng) {
+        let fitness = &self.fitness;
         let n = self.population.len();
         let best = self.population[n - 1].chromosome;
         let other = self.population[below(rng, n - 1)].chromosome;
         let locus = 1 + below(rng, GENES as usize - 1) as u32;
         let (mut a, mut b) = best.crossover(other, locus);
         self.generation += 1;
-        if self.generation >= 2 {
-            let gene = below(rng, GENES as usize) as u32;
-            if rng.next_u32() & 1 == 0 {
-                a = a.mutate(gene);
-            } else {
-                b = b.mutate(gene);
-            }
+        let gene = below(rng, GENES as usize) as u32;
+        if rng.next_u32() & 1 == 0 {
+            a = a.mutate(gene);
+        } else {
+            b = b.mutate(gene);
         }
         self.population[0] = Individual {
             chromosome: a,
@@ -209,11 +218,51 @@ impl PaperGa {
     pub fn evaluations(&self) -> usize {
         self.evaluations
     }
+    /// The fitness it searches.
+    pub fn fitness(&self) -> &OverlapFitness {
+        &self.fitness
+    }
 }
 
-/// Uniform integer in 0..n (n ≥ 1) without modulo bias worth caring about for n ≤ 512.
-pub(crate) fn below(rng: &mut impl Rng, n: usize) -> usize {
-    ((rng.next_u32() as u64 * n as u64) >> 32) as usize
+impl Search for PaperGa {
+    fn step(&mut self, rng: &mut Pcg64Mcg) {
+        self.breed(rng);
+    }
+    fn done(&self) -> bool {
+        self.generation >= self.limit
+    }
+    fn best(&self) -> Candidate {
+        let b = PaperGa::best(self);
+        about_centroids(b.chromosome.angle_deg(), b.fitness, &self.fitness)
+    }
+    fn population(&self) -> Vec<(f64, f64)> {
+        self.population
+            .iter()
+            .map(|i| (i.chromosome.angle_deg(), i.fitness))
+            .collect()
+    }
+    fn evaluations(&self) -> usize {
+        self.evaluations
+    }
+    fn symmetry(&self, reference: &Silhouette) -> Symmetry {
+        detect_symmetry(reference)
+    }
+    /// The fittest chromosome as it is (the paper refines nothing); its rival is the fittest member at another
+    /// angle up to the symmetry.
+    fn conclude(&self, symmetry: &Symmetry) -> Conclusion {
+        let best = Search::best(self);
+        let rival = self
+            .population
+            .iter()
+            .filter(|i| !symmetry.equivalent(i.chromosome.angle_deg(), best.angle_deg, 10.0))
+            .map(|i| i.fitness)
+            .fold(0.0, f64::max);
+        Conclusion {
+            best,
+            rival,
+            evaluations: self.evaluations,
+        }
+    }
 }
 
 #[cfg(test)]
@@ -249,10 +298,10 @@ mod tests {
         let s = bar(40, 40);
         let f = OverlapFitness::new(s.clone(), s);
         let mut rng = rand_pcg::Pcg64Mcg::seed_from_u64(1);
-        let mut ga = PaperGa::new(&f, 10, &mut rng);
+        let mut ga = PaperGa::new(f.clone(), 10, 100, &mut rng);
         for _ in 0..50 {
             let before: Vec<_> = ga.population()[2..].to_vec();
-            ga.breed(&f, &mut rng);
+            ga.breed(&mut rng);
             assert_eq!(ga.population().len(), 10);
             // The eight best of the previous generation all survive.
             for ind in &before {
@@ -273,8 +322,8 @@ mod tests {
         let f = OverlapFitness::new(s.clone(), s);
         let run = |seed| {
             let mut rng = rand_pcg::Pcg64Mcg::seed_from_u64(seed);
-            let mut ga = PaperGa::new(&f, 10, &mut rng);
-            (0..30).for_each(|_| ga.breed(&f, &mut rng));
+            let mut ga = PaperGa::new(f.clone(), 10, 100, &mut rng);
+            (0..30).for_each(|_| ga.breed(&mut rng));
             ga.population().to_vec()
         };
         assert_eq!(run(7), run(7));

@@ -4,15 +4,11 @@
 //! copied out into fresh typed arrays, never handed out as views of wasm memory (those detach when it grows).
 
 use crate::error::Error;
-use crate::geometry::rotate_image;
-use crate::imageio::{decode, ColorPlanes, RgbaImage};
-use crate::locate::{Location, Roi};
-use crate::orientation::{
-    find_object, Candidate, Estimate, Evolution, GenerationReport, Mode, Options,
-};
-use crate::render::overlay;
-use crate::silhouette::Silhouette;
-use crate::threshold::Thresholds;
+use crate::estimate::render::overlay;
+use crate::estimate::{Estimate, Evolution, GenerationReport, Mode, Options};
+use crate::image::{decode, rotate_image, ColorPlanes, RgbaImage};
+use crate::search::Candidate;
+use crate::segment::{find_object, Location, Roi, Silhouette, Thresholds};
 use js_sys::{Array, ArrayBuffer, Float64Array, Object, Reflect, Uint8Array, Uint8ClampedArray};
 use wasm_bindgen::prelude::*;
 use wasm_bindgen::JsCast;
@@ -655,9 +651,9 @@ pub fn binarize(
 ) -> Result<JsValue, Fault> {
     let image = image_from_js(&image, "image")?;
     let options = options_from_js(options.as_deref(), &BINARIZE_KEYS)?;
-    let b = crate::threshold::binarize(&image, options.thresholds).map_err(js_err)?;
+    let b = crate::segment::threshold::binarize(&image, options.thresholds).map_err(js_err)?;
     let [l0, l1, l2] = b.levels.map(|l| l.level);
-    let bits = |f: fn(&crate::threshold::ChannelLevel) -> bool| {
+    let bits = |f: fn(&crate::segment::threshold::ChannelLevel) -> bool| {
         b.levels
             .iter()
             .enumerate()
@@ -716,7 +712,7 @@ pub fn estimate(
         image_from_js(&test, "test")?,
     );
     let options = options_from_js(options.as_deref(), &ESTIMATE_KEYS)?;
-    let e = crate::orientation::estimate(&reference, &test, &options).map_err(js_err)?;
+    let e = crate::estimate::estimate(&reference, &test, &options).map_err(js_err)?;
     estimate_to_js(&e)
 }
 

@@ -1,13 +1,20 @@
 //! `ga-orient`: estimate, threshold, rotate and batch-evaluate from the command line.
 //! Bad input exits with status 2 and a one-line `error: …` on stderr.
 // No panic paths on user input: every failure is an exit status 2 with one `error: …` line.
-#![deny(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
+#![cfg_attr(
+    not(test),
+    deny(clippy::unwrap_used, clippy::expect_used, clippy::panic)
+)]
 
-use ga_orient::cases::{parse_cases, Case};
-use ga_orient::geometry::{angle_error, rotate_image};
-use ga_orient::imageio::{decode_with_limit, encode_png, DEFAULT_MAX_PIXELS};
-use ga_orient::orientation::{find_object, Estimate, Evolution, Mode, Options};
+mod cases;
+
+use cases::{parse_cases, Case};
+use ga_orient::geometry::angle_error;
+use ga_orient::image::rotate_image;
+use ga_orient::image::{decode_with_limit, encode_png, DEFAULT_MAX_PIXELS};
+use ga_orient::segment::find_object;
 use ga_orient::{Error, Location, RgbaImage, Roi, Thresholds};
+use ga_orient::{Estimate, Evolution, Mode, Options};
 use serde_json::{json, Map, Value};
 use std::collections::BTreeMap;
 use std::io::Write;

@@ -1,9 +1,9 @@
 //! Pictures of what the algorithm sees, for the CLI and the page: the reference edges placed on the test edges
 //! by a candidate pose.
 
-use crate::imageio::RgbaImage;
-use crate::orientation::Candidate;
-use crate::silhouette::Silhouette;
+use crate::image::RgbaImage;
+use crate::search::Candidate;
+use crate::segment::Silhouette;
 
 /// The test edge map in white and the reference edge map, moved by `candidate` (rotation about the reference
 /// centroid, scale, shift), in orange, on black; where both meet the pixel is cyan. Same frame as the test.

@@ -83,6 +83,7 @@ pub fn parse_cases(text: &str, base: &Path) -> Result<Vec<Case>, String> {
 
 #[cfg(test)]
 mod tests {
+    #[allow(unused_imports)]
     use super::*;
 
     #[test]

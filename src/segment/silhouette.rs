@@ -3,8 +3,8 @@
 //! a [`Silhouette`] (binary mask plus an anti-aliased soft mask for sub-pixel work) and its [`EdgeMap`] (Fig. 1b).
 
 use crate::error::{Error, Result};
-use crate::imageio::{ColorPlanes, RgbaImage};
-use crate::threshold::{
+use crate::image::{ColorPlanes, RgbaImage};
+use crate::segment::threshold::{
     binarize_opaque, channel_levels, deviation_levels, object_side, ChannelLevel, Thresholds,
 };
 
@@ -32,8 +32,8 @@ impl Silhouette {
         Self::from_raw(planes, levels, raw)
     }
 
-    /// The silhouette of flattened planes ([`crate::locate::Background::flatten`]) of a frame cut around an
-    /// object found by [`crate::locate`], thresholded per channel ([`deviation_levels`]): the object is the
+    /// The silhouette of flattened planes ([`crate::segment::locate::Background::flatten`]) of a frame cut around an
+    /// object found by [`crate::segment::locate`], thresholded per channel ([`deviation_levels`]): the object is the
     /// component with the most pixels near the frame centre (not the largest: a shadow band or a stain cut by the
     /// frame may be larger), plus fragments of at least [`FRAGMENT_SHARE`] of it that reach into the object's
     /// circle, `radius` pixels about the centre.
@@ -49,7 +49,7 @@ impl Silhouette {
     }
 
     /// [`Silhouette::from_planes`] for planes made from an opaque `image` unchanged: the levels and the raw binary
-    /// image come from its bytes ([`crate::threshold::binarize`], the same values), which is cheaper than from the
+    /// image come from its bytes ([`crate::segment::threshold::binarize`], the same values), which is cheaper than from the
     /// planes; other images take the planes path.
     pub(crate) fn from_image_and_planes(
         image: &RgbaImage,
@@ -308,7 +308,7 @@ fn bool_to_rgba(w: usize, h: usize, m: &[bool]) -> RgbaImage {
 }
 
 fn empty_rgba() -> RgbaImage {
-    let side = crate::imageio::MIN_SIDE;
+    let side = crate::image::MIN_SIDE;
     RgbaImage::from_rgba(side, side, vec![0; (side * side * 4) as usize])
         .unwrap_or_else(|_| unreachable!())
 }
@@ -318,16 +318,16 @@ fn empty_rgba() -> RgbaImage {
 pub const FRAGMENT_SHARE: f64 = 0.12;
 
 /// An inclusive pixel box (x0, y0, x1, y1).
-type BBox = crate::field::PixelBox;
+type BBox = crate::segment::field::PixelBox;
 
 /// Bounding box of the true pixels of a row-major mask; None when there are none.
 fn bounding_box(mask: &[bool], w: usize) -> Option<BBox> {
-    crate::field::bounding_box(mask, w, |m| m)
+    crate::segment::field::bounding_box(mask, w, |m| m)
 }
 
 /// The box grown by one pixel on every side, clipped to the frame.
 fn grow(b: BBox, w: usize, h: usize) -> BBox {
-    crate::field::grown(b, 1, w, h)
+    crate::segment::field::grown(b, 1, w, h)
 }
 
 /// Calls `f` with every pixel that has a 4-neighbour on the other side of the mask boundary (both sides of it).

@@ -3,7 +3,7 @@
 //! Polarity (object darker or brighter than the background) is read off the image border.
 
 use crate::error::{Error, Result};
-use crate::imageio::{ColorPlanes, RgbaImage};
+use crate::image::{border_indices, ColorPlanes, RgbaImage};
 
 /// How the three gray-level thresholds are chosen.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
@@ -145,14 +145,6 @@ pub fn histograms(planes: [&[f32]; 3]) -> [[u64; 256]; 3] {
     h
 }
 
-/// Indices of the pixels on the image border (top and bottom rows, left and right columns).
-pub(crate) fn border_indices(w: usize, h: usize) -> impl Iterator<Item = usize> {
-    let top = 0..w;
-    let bottom = (h - 1) * w..h * w;
-    let sides = (1..h - 1).flat_map(move |y| [y * w, y * w + w - 1]);
-    top.chain(bottom).chain(sides)
-}
-
 /// A channel is used only when its Otsu separability is at least this share of the best channel's: a channel
 /// that is much less bimodal than the best one adds background texture (wood grain, highlights), not object.
 pub const SEPARABILITY_SHARE: f32 = 0.85;
@@ -170,7 +162,7 @@ pub fn channel_levels(planes: &ColorPlanes, mode: Thresholds) -> Result<[Channel
     })
 }
 
-/// Levels for flattened channels (absolute deviations from the background, [`crate::locate`]): the object is
+/// Levels for flattened channels (absolute deviations from the background, [`crate::segment::locate`]): the object is
 /// always above its level, so the polarity is not read off the border, which in a camera frame may be clutter.
 pub fn deviation_levels(planes: &ColorPlanes) -> Result<[ChannelLevel; 3]> {
     let hists =

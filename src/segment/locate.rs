@@ -18,9 +18,9 @@
 //! it and resolution follows the object rather than the frame.
 
 use crate::error::{Error, Result};
-use crate::imageio::{ColorPlanes, ImageView};
-use crate::silhouette::{run_components, Silhouette};
-use crate::threshold::{deviation_levels, object_side, Thresholds};
+use crate::image::{ColorPlanes, ImageView};
+use crate::segment::silhouette::{run_components, Silhouette};
+use crate::segment::threshold::{deviation_levels, object_side, Thresholds};
 
 /// Longest side at which an image is searched for its object.
 pub const LOCATE_SIZE: usize = 256;
@@ -188,7 +188,7 @@ pub fn locate(view: &ImageView, thresholds: Thresholds) -> Result<Located> {
         view.height() as f64 / coarse.height as f64,
     );
     let global = Silhouette::from_planes(&coarse, thresholds).and_then(|g| {
-        match crate::field::bounding_box(g.mask(), coarse.width, |m| m) {
+        match crate::segment::field::bounding_box(g.mask(), coarse.width, |m| m) {
             // A band from one side to the other that does not fill the frame (an object may touch all four sides).
             Some(b) if !spans_frame(b, coarse.width, coarse.height) || fills_frame(b, coarse.width, coarse.height) => {
                 Ok(g)
@@ -208,7 +208,7 @@ pub fn locate(view: &ImageView, thresholds: Thresholds) -> Result<Located> {
     let region = best_region(&flat, &edges);
     match (global, region) {
         (Ok(g), Some(r)) => {
-            let gb = crate::field::bounding_box(g.mask(), coarse.width, |m| m);
+            let gb = crate::segment::field::bounding_box(g.mask(), coarse.width, |m| m);
             let pixels: Vec<usize> = (0..g.mask().len()).filter(|&i| g.mask()[i]).collect();
             let global = scored(pixels, g.mask(), &edges, coarse.width, coarse.height);
             // The paper's thresholds stand when they find the same object, or an object nearly as clear.
@@ -430,7 +430,7 @@ impl Roi {
     /// Checks that the region lies inside a `width` × `height` image and is at least the minimum image side;
     /// `field` names the option in the error.
     pub fn check(&self, width: u32, height: u32, field: &'static str) -> Result<()> {
-        let min = crate::imageio::MIN_SIDE;
+        let min = crate::image::MIN_SIDE;
         if self.width < min || self.height < min {
             return Err(Error::option(
                 field,
@@ -489,7 +489,8 @@ impl Framing {
     /// The silhouette's location in input pixels.
     pub fn locate(&self, s: &Silhouette) -> Location {
         let (cx, cy) = s.centroid();
-        let b = crate::field::bounding_box(s.mask(), s.width(), |m| m).unwrap_or((0, 0, 0, 0));
+        let b =
+            crate::segment::field::bounding_box(s.mask(), s.width(), |m| m).unwrap_or((0, 0, 0, 0));
         let (x0, y0) = (
             self.origin.0 + b.0 as f64 * self.step.0,
             self.origin.1 + b.1 as f64 * self.step.1,
@@ -529,7 +530,7 @@ impl Framed {
     /// its region of interest, which starts at `offset` in the input).
     pub fn around(view: &ImageView, at: &Located, offset: (f64, f64)) -> Self {
         let side =
-            ((CROP_SIDE * at.radius).ceil() as usize).max(2 * crate::imageio::MIN_SIDE as usize);
+            ((CROP_SIDE * at.radius).ceil() as usize).max(2 * crate::image::MIN_SIDE as usize);
         let x0 = (at.centroid.0 - 0.5 * side as f64).round() as i64;
         let y0 = (at.centroid.1 - 0.5 * side as f64).round() as i64;
         let (w, h) = (view.width() as i64, view.height() as i64);

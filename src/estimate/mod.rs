@@ -1,0 +1,397 @@
+//! The estimate: both images segmented ([`crate::segment`]), the chosen [`Search`] driven generation by
+//! generation, and its conclusion turned into an [`Estimate`]. Every mode streams [`GenerationReport`]s, which is
+//! what the CLI prints and the page animates.
+
+mod options;
+pub mod render;
+
+pub use options::{Mode, Options};
+
+use crate::error::{Error, Result};
+use crate::geometry::wrap_deg;
+use crate::image::{check_dimensions, ColorPlanes, RgbaImage};
+use crate::search::edges::EdgePair;
+use crate::search::{
+    Candidate, Exhaustive, Moments, OverlapFitness, PaperGa, Problem, RobustGa, Search,
+};
+use crate::segment::locate::{locate, Framed, Framing, Located, Location};
+use crate::segment::object::{needs_cut, region, whole, whole_frame_silhouette, IDENTITY};
+use crate::segment::Silhouette;
+use rand_core::SeedableRng;
+use rand_pcg::Pcg64Mcg;
+
+/// Where the working silhouettes come from, for the finer refinement level.
+#[derive(Clone, Copy)]
+enum Sources<'a> {
+    /// Only the silhouettes (no finer level).
+    None,
+    /// Whole planes, resized.
+    Planes(&'a ColorPlanes, &'a ColorPlanes),
+    /// Squares cut around the objects.
+    Framed(&'a Framed, &'a Framed),
+}
+
+/// The edge-direction levels for a pair cut from camera frames (either found on flattened channels), at the
+/// resolution of `silhouettes` (the refinement level's when it has one, else the working level's).
+fn edge_level(
+    sources: Sources,
+    (reference, test): (&Silhouette, &Silhouette),
+    pivots: ((f64, f64), (f64, f64)),
+    options: &Options,
+) -> Option<EdgePair> {
+    let Sources::Framed(fr, ft) = sources else {
+        return None;
+    };
+    if !(fr.flattened() || ft.flattened()) {
+        return None;
+    }
+    let n = reference.width();
+    let work = options.working_size.max(1);
+    let factor = if options.working_size == 0 {
+        1.0
+    } else {
+        n as f64 / work as f64
+    };
+    let pair = EdgePair::new(
+        (&fr.planes.resized(n, n), &ft.planes.resized(n, n)),
+        (reference, test),
+        pivots,
+        factor,
+    );
+    (!pair.is_empty()).then_some(pair)
+}
+
+/// What one generation looked like.
+#[derive(Clone, Debug, PartialEq)]
+pub struct GenerationReport {
+    /// 1 for the initial population.
+    pub generation: usize,
+    /// The best individual so far.
+    pub best: Candidate,
+    /// Mean fitness of the population.
+    pub mean_fitness: f64,
+    /// Every individual's angle, in population order.
+    pub angles_deg: Vec<f64>,
+    /// Every individual's fitness, same order.
+    pub fitnesses: Vec<f64>,
+    /// Fitness evaluations so far.
+    pub evaluations: usize,
+}
+
+/// The compact per-generation record kept in an [`Estimate`].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct GenerationSummary {
+    /// Generation number.
+    pub generation: usize,
+    /// Best angle.
+    pub best_angle_deg: f64,
+    /// Best fitness.
+    pub best_fitness: f64,
+    /// Mean fitness.
+    pub mean_fitness: f64,
+}
+
+/// The result.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Estimate {
+    /// CCW angle of the test object relative to the reference, in [0, 360) (or [0, 360/k) when folding).
+    pub angle_deg: f64,
+    /// Final fitness in [0, 1].
+    pub fitness: f64,
+    /// How sure the method is that this angle (up to symmetry) is right, in [0, 1].
+    pub confidence: f64,
+    /// Rotational symmetry order of the reference: 1 none, k k-fold, 0 circular.
+    pub symmetry_order: u32,
+    /// Every angle that fits equally well (the estimate plus its symmetric copies), ascending.
+    pub equivalent_angles_deg: Vec<f64>,
+    /// True when more than one angle fits (symmetry, or a second distinct angle nearly as fit).
+    pub ambiguous: bool,
+    /// Scale test / reference.
+    pub scale: f64,
+    /// Shift of the reference centroid in working pixels (x, y).
+    pub shift: (f64, f64),
+    /// Generations run.
+    pub generations: usize,
+    /// Fitness evaluations (including refinement iterations).
+    pub evaluations: usize,
+    /// The mode that produced it.
+    pub mode: Mode,
+    /// Best and mean fitness per generation.
+    pub history: Vec<GenerationSummary>,
+    /// Where the object was found in the test image, in its pixels.
+    pub location: Location,
+    /// Where the object was found in the reference image, in its pixels.
+    pub reference_location: Location,
+}
+
+/// A steppable estimate: each [`Evolution::step`] runs one generation of its [`Search`] and reports it;
+/// [`Evolution::finish`] runs what is left, concludes and returns the [`Estimate`].
+pub struct Evolution {
+    search: Box<dyn Search>,
+    rng: Pcg64Mcg,
+    options: Options,
+    reference: Silhouette,
+    test: Silhouette,
+    history: Vec<GenerationSummary>,
+    /// Generations reported so far (the first is the initial population).
+    generations: usize,
+    /// Working → input pixels, reference and test.
+    framings: (Framing, Framing),
+}
+
+impl Evolution {
+    /// Finds the object in both images, segments them and prepares the search.
+    pub fn new(reference: &RgbaImage, test: &RgbaImage, options: &Options) -> Result<Self> {
+        options.validate()?;
+        for (img, which) in [(reference, "reference"), (test, "test")] {
+            check_dimensions(img.width(), img.height(), options.max_pixels)
+                .map_err(|e| e.in_image(which))?;
+        }
+        let (rv, r_off) = region(reference, options.reference_roi, "referenceRoi")?;
+        let (tv, t_off) = region(test, options.test_roi, "testRoi")?;
+        let mut lr = locate(&rv, options.thresholds).map_err(|e| e.in_image("reference"))?;
+        let mut lt = locate(&tv, options.thresholds).map_err(|e| e.in_image("test"))?;
+        let crop = needs_cut(&rv, &lr)
+            || needs_cut(&tv, &lt)
+            || (rv.width(), rv.height()) != (tv.width(), tv.height());
+        if !crop {
+            let (rp, tp) = (rv.to_planes(), tv.to_planes());
+            // The paper's frame: one object filling two frames of one size, segmented as they are.
+            let roi_free = (options.reference_roi.is_none(), options.test_roi.is_none());
+            let segmented = |l: &mut Located, p: &ColorPlanes, image: Option<&RgbaImage>| {
+                whole_frame_silhouette(l, p, image, options.working_size, options.thresholds)
+            };
+            let r = segmented(&mut lr, &rp, roi_free.0.then_some(reference));
+            let t = segmented(&mut lt, &tp, roi_free.1.then_some(test));
+            // If the whole frame does not segment at the working size (the gray levels found the object in the
+            // 256-px copy, but not once it is shrunk further), the square cut about it below still may.
+            if let (Ok(r), Ok(t)) = (r, t) {
+                let framings = (whole(&rp, &r, r_off), whole(&tp, &t, t_off));
+                return Self::prepare(r, t, Sources::Planes(&rp, &tp), framings, options);
+            }
+        }
+        // Resolution follows the object: each image is cut to a square about its object, and both squares are
+        // brought to the same working size, so the two objects are about the same size in working pixels however
+        // differently the images frame them.
+        let (fr, ft) = (
+            Framed::around(&rv, &lr, r_off),
+            Framed::around(&tv, &lt, t_off),
+        );
+        let n = match options.working_size {
+            0 => fr.side().max(ft.side()),
+            w => w,
+        };
+        let r = fr
+            .silhouette(n, options.thresholds)
+            .map_err(|e| e.in_image("reference"))?;
+        let t = ft
+            .silhouette(n, options.thresholds)
+            .map_err(|e| e.in_image("test"))?;
+        let framings = (fr.framing(n), ft.framing(n));
+        Self::prepare(r, t, Sources::Framed(&fr, &ft), framings, options)
+    }
+
+    /// Prepares the search from silhouettes that are already segmented (same frame size).
+    pub fn from_silhouettes(
+        reference: Silhouette,
+        test: Silhouette,
+        options: &Options,
+    ) -> Result<Self> {
+        options.validate()?;
+        if (reference.width(), reference.height()) != (test.width(), test.height()) {
+            return Err(Error::BadPixels(format!(
+                "reference is {} x {} but test is {} x {}: silhouettes must share a frame",
+                reference.width(),
+                reference.height(),
+                test.width(),
+                test.height()
+            )));
+        }
+        let framings = (IDENTITY, IDENTITY);
+        Self::prepare(reference, test, Sources::None, framings, options)
+    }
+
+    fn prepare(
+        reference: Silhouette,
+        test: Silhouette,
+        sources: Sources,
+        framings: (Framing, Framing),
+        options: &Options,
+    ) -> Result<Self> {
+        let mut rng = Pcg64Mcg::seed_from_u64(options.seed);
+        let limit = options.generation_limit();
+        let problem = || -> Box<Problem> {
+            let fine = fine_silhouettes(sources, &reference, options);
+            let mut p = Box::new(Problem::new(
+                &reference,
+                &test,
+                fine.as_ref().map(|(a, b)| (a, b)),
+            ));
+            let silhouettes = match &fine {
+                Some((a, b)) => (a, b),
+                None => (&reference, &test),
+            };
+            p.edges = edge_level(sources, silhouettes, p.pivots, options);
+            p
+        };
+        let overlap = || OverlapFitness::new(reference.clone(), test.clone());
+        let search: Box<dyn Search> = match options.mode {
+            Mode::Paper => Box::new(PaperGa::new(
+                overlap(),
+                options.population(),
+                limit,
+                &mut rng,
+            )),
+            Mode::Robust => Box::new(RobustGa::new(
+                problem(),
+                options.population(),
+                limit,
+                &mut rng,
+            )),
+            Mode::Exhaustive => Box::new(Exhaustive::new(problem())),
+            Mode::Moments => Box::new(Moments::new(overlap())),
+        };
+        Ok(Evolution {
+            search,
+            rng,
+            options: options.clone(),
+            reference,
+            test,
+            history: Vec::new(),
+            generations: 0,
+            framings,
+        })
+    }
+
+    /// The working-frame reference silhouette.
+    pub fn reference(&self) -> &Silhouette {
+        &self.reference
+    }
+    /// The working-frame test silhouette.
+    pub fn test(&self) -> &Silhouette {
+        &self.test
+    }
+    /// Generations reported so far.
+    pub fn generation(&self) -> usize {
+        self.generations
+    }
+
+    /// True when no further generation will run.
+    pub fn is_done(&self) -> bool {
+        self.generations > 0 && self.search.done()
+    }
+
+    /// Runs one generation and reports it (the first report is the initial population); `None` once the search
+    /// is done.
+    pub fn step(&mut self) -> Option<GenerationReport> {
+        if self.is_done() {
+            return None;
+        }
+        if self.generations > 0 {
+            self.search.step(&mut self.rng);
+        }
+        self.generations += 1;
+        let (angles_deg, fitnesses): (Vec<f64>, Vec<f64>) = self
+            .search
+            .population()
+            .into_iter()
+            .map(|(a, f)| (wrap_deg(a), f))
+            .unzip();
+        let report = GenerationReport {
+            generation: self.generations,
+            best: self.search.best(),
+            mean_fitness: fitnesses.iter().sum::<f64>() / fitnesses.len().max(1) as f64,
+            angles_deg,
+            fitnesses,
+            evaluations: self.search.evaluations(),
+        };
+        self.history.push(GenerationSummary {
+            generation: report.generation,
+            best_angle_deg: report.best.angle_deg,
+            best_fitness: report.best.fitness,
+            mean_fitness: report.mean_fitness,
+        });
+        Some(report)
+    }
+
+    /// Runs the remaining generations, concludes the search (refining in robust and exhaustive modes) and returns
+    /// the estimate.
+    pub fn finish(mut self) -> Estimate {
+        while self.step().is_some() {}
+        let symmetry = self.search.symmetry(&self.reference);
+        let conclusion = self.search.conclude(&symmetry);
+        let best = conclusion.best;
+        let second = conclusion.rival;
+        let confidence = (best.fitness.clamp(0.0, 1.0)
+            * ((best.fitness - second) / 0.1).clamp(0.0, 1.0))
+        .clamp(0.0, 1.0);
+        let equivalent = symmetry.equivalents(best.angle_deg);
+        let ambiguous = symmetry.order != 1 || best.fitness - second < 0.02;
+        let mut angle = best.angle_deg;
+        if self.options.fold_symmetry && symmetry.order >= 2 {
+            angle = angle.rem_euclid(360.0 / symmetry.order as f64);
+        }
+        let (fr, ft) = self.framings;
+        Estimate {
+            angle_deg: angle,
+            fitness: best.fitness,
+            confidence,
+            symmetry_order: symmetry.order,
+            equivalent_angles_deg: equivalent,
+            ambiguous,
+            // Working pixels of the two frames may differ in size (each frame is cut around its object).
+            scale: best.scale * ft.step.0 / fr.step.0,
+            location: ft.locate(&self.test),
+            reference_location: fr.locate(&self.reference),
+            shift: best.shift,
+            generations: self.generations,
+            evaluations: conclusion.evaluations,
+            mode: self.options.mode,
+            history: self.history,
+        }
+    }
+}
+
+impl Iterator for Evolution {
+    type Item = GenerationReport;
+    fn next(&mut self) -> Option<GenerationReport> {
+        self.step()
+    }
+}
+
+/// The silhouettes at the refinement resolution, when it is finer than the working one and they segment (a finer
+/// level that fails to segment is not fatal: the refinement runs at the working level instead).
+fn fine_silhouettes(
+    sources: Sources,
+    reference: &Silhouette,
+    options: &Options,
+) -> Option<(Silhouette, Silhouette)> {
+    let work = reference.width().max(reference.height());
+    match sources {
+        Sources::None => None,
+        Sources::Planes(rp, tp) => {
+            if rp.width.max(rp.height) <= work {
+                return None;
+            }
+            let rf = rp.resized_to_fit(options.refine_size);
+            let tf = tp.resized(rf.width, rf.height);
+            Silhouette::from_planes(&rf, options.thresholds)
+                .and_then(|a| Ok((a, Silhouette::from_planes(&tf, options.thresholds)?)))
+                .ok()
+        }
+        Sources::Framed(fr, ft) => {
+            let n = options.refine_size.min(fr.side().max(ft.side()));
+            if n <= work {
+                return None;
+            }
+            fr.silhouette(n, options.thresholds)
+                .and_then(|a| Ok((a, ft.silhouette(n, options.thresholds)?)))
+                .ok()
+        }
+    }
+}
+
+/// Convenience: estimate in one call.
+pub fn estimate(reference: &RgbaImage, test: &RgbaImage, options: &Options) -> Result<Estimate> {
+    Ok(Evolution::new(reference, test, options)?.finish())
+}

@@ -1,0 +1,175 @@
+//! Image in: RGBA images and their limits, decoding, colour planes and views, resize to the working frame, and
+//! the paper's rotation protocol for making test images.
+
+mod decode;
+mod planes;
+mod rotate;
+
+pub use decode::{decode, decode_with_limit, encode_png, header_dimensions, jpeg_is_complete};
+pub use planes::{ColorPlanes, ImageView};
+pub use rotate::{border_median, rotate_image};
+
+use crate::error::{Error, Result};
+
+/// Default pixel limit: 40 megapixels. Anything larger is refused before a pixel buffer is allocated.
+pub const DEFAULT_MAX_PIXELS: u64 = 40_000_000;
+/// Smallest side we accept: below this there is no room for an object and a background border.
+pub const MIN_SIDE: u32 = 8;
+
+/// An 8-bit RGBA image, row-major, 4 bytes per pixel — the layout of a browser `ImageData`.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct RgbaImage {
+    width: u32,
+    height: u32,
+    data: Vec<u8>,
+}
+
+impl RgbaImage {
+    /// Wraps raw RGBA bytes after checking that `data.len() == 4 * width * height` and the pixel limit.
+    pub fn from_rgba(width: u32, height: u32, data: Vec<u8>) -> Result<Self> {
+        check_dimensions(width, height, DEFAULT_MAX_PIXELS)?;
+        // u64 cannot overflow: both factors are below 2^32 and the area is already bounded by the limit.
+        let expected = u64::from(width)
+            .saturating_mul(u64::from(height))
+            .saturating_mul(4);
+        if data.len() as u64 != expected {
+            return Err(Error::BadPixels(format!(
+                "RGBA data has {} bytes, but {width} x {height} x 4 = {expected} were expected",
+                data.len()
+            )));
+        }
+        Ok(RgbaImage {
+            width,
+            height,
+            data,
+        })
+    }
+
+    /// Width in pixels.
+    pub fn width(&self) -> u32 {
+        self.width
+    }
+
+    /// Height in pixels.
+    pub fn height(&self) -> u32 {
+        self.height
+    }
+
+    /// The RGBA bytes.
+    pub fn data(&self) -> &[u8] {
+        &self.data
+    }
+
+    /// Consumes the image, returning its RGBA bytes.
+    pub fn into_data(self) -> Vec<u8> {
+        self.data
+    }
+
+    /// RGBA of pixel (x, y); the caller guarantees bounds.
+    pub(crate) fn pixel(&self, x: u32, y: u32) -> [u8; 4] {
+        let i = 4 * (y as usize * self.width as usize + x as usize);
+        [
+            self.data[i],
+            self.data[i + 1],
+            self.data[i + 2],
+            self.data[i + 3],
+        ]
+    }
+}
+
+/// Refuses images outside `[MIN_SIDE, …]` per side or above `max_pixels` in area.
+pub fn check_dimensions(width: u32, height: u32, max_pixels: u64) -> Result<()> {
+    let area = u64::from(width).saturating_mul(u64::from(height));
+    if area > max_pixels {
+        return Err(Error::TooLarge {
+            width: width as u64,
+            height: height as u64,
+            limit: max_pixels,
+            image: None,
+        });
+    }
+    if width < MIN_SIDE || height < MIN_SIDE {
+        return Err(Error::TooSmall {
+            width,
+            height,
+            min_side: MIN_SIDE,
+            image: None,
+        });
+    }
+    Ok(())
+}
+
+/// Indices of the pixels on the image border (top and bottom rows, left and right columns).
+pub(crate) fn border_indices(w: usize, h: usize) -> impl Iterator<Item = usize> {
+    let top = 0..w;
+    let bottom = (h - 1) * w..h * w;
+    let sides = (1..h - 1).flat_map(move |y| [y * w, y * w + w - 1]);
+    top.chain(bottom).chain(sides)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn rgba_length_is_checked() {
+        assert!(matches!(
+            RgbaImage::from_rgba(10, 10, vec![0; 399]),
+            Err(Error::BadPixels(_))
+        ));
+        assert!(RgbaImage::from_rgba(10, 10, vec![0; 400]).is_ok());
+    }
+
+    #[test]
+    fn too_small_and_too_large_are_refused() {
+        assert!(matches!(
+            check_dimensions(1, 1, DEFAULT_MAX_PIXELS),
+            Err(Error::TooSmall { .. })
+        ));
+        assert!(matches!(
+            check_dimensions(60_000, 60_000, DEFAULT_MAX_PIXELS),
+            Err(Error::TooLarge { .. })
+        ));
+    }
+
+    #[test]
+    fn area_average_halving_is_the_block_mean() {
+        let img = RgbaImage::from_rgba(
+            8,
+            8,
+            (0..64)
+                .flat_map(|i| {
+                    if (i % 8) < 4 {
+                        [0, 0, 0, 255]
+                    } else {
+                        [200, 100, 50, 255]
+                    }
+                })
+                .collect(),
+        )
+        .unwrap();
+        let p = ColorPlanes::from_rgba(&img).resized(4, 4);
+        assert_eq!(p.channels[0][0], 0.0);
+        assert_eq!(p.channels[0][3], 200.0);
+        let p = ColorPlanes::from_rgba(&img).resized(3, 3);
+        // The middle column straddles the edge: 1/3 of 8/3 columns are dark... mean lies strictly between.
+        assert!(p.channels[0][1] > 0.0 && p.channels[0][1] < 200.0);
+        let total: f32 = p.channels[1].iter().sum::<f32>() / 9.0;
+        assert!((total - 50.0).abs() < 1e-3, "mean is preserved: {total}");
+    }
+
+    #[test]
+    fn garbage_bytes_are_a_decode_error() {
+        assert!(matches!(decode(b""), Err(Error::Decode(_))));
+        assert!(matches!(
+            decode(b"hello, this is not an image"),
+            Err(Error::Decode(_))
+        ));
+        let png = encode_png(&RgbaImage::from_rgba(16, 16, vec![128; 1024]).unwrap()).unwrap();
+        assert_eq!(decode(&png).unwrap().width(), 16);
+        assert!(matches!(
+            decode(&png[..png.len() / 2]),
+            Err(Error::Decode(_))
+        ));
+    }
+}

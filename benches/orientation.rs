@@ -87,6 +87,7 @@ mod native {
         Options {
             mode,
             working_size,
+            seed: Some(0),
             ..Options::default()
         }
     }
@@ -182,7 +183,10 @@ mod native {
             sample("real_20231102150041.jpg"),
             sample("real_20231102150047.jpg"),
         );
-        let o = Options::default();
+        let o = Options {
+            seed: Some(0),
+            ..Options::default()
+        };
         let mut g = c.benchmark_group("estimate_real_853x480");
         g.bench_function("robust", |b| {
             b.iter(|| {

@@ -10,7 +10,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     };
     let reference = decode(&std::fs::read(reference)?)?;
     let test = decode(&std::fs::read(test)?)?;
-    // Defaults: robust mode, seed 0 (the same seed gives the same bits everywhere).
+    // Defaults: robust mode and a drawn seed, reported in the estimate (give it back in `Options::seed` to replay
+    // the run bit for bit, on any target).
     let e = estimate(&reference, &test, &Options::default())?;
     println!(
         "{:.2}° counter-clockwise (confidence {:.2}{})",
@@ -19,6 +20,9 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         if e.ambiguous { ", ambiguous" } else { "" }
     );
     let (x, y, w, h) = e.location.bbox;
-    println!("test object at x {x:.0}, y {y:.0}, {w:.0} × {h:.0} px");
+    println!(
+        "test object at x {x:.0}, y {y:.0}, {w:.0} × {h:.0} px (seed {})",
+        e.seed
+    );
     Ok(())
 }

@@ -2,7 +2,7 @@
 //! one generation at a time, then finish.
 //!
 //!     cargo run --release --example generations -- samples/sil_key_a.png samples/sil_key_a_rot320.png
-use ga_orient::{decode, Evolution, Mode, Options};
+use ga_orient::{decode, Estimator, Mode, Options};
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let paths: Vec<String> = std::env::args().skip(1).collect();
@@ -14,10 +14,10 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     // The paper's GA: 10 chromosomes of 9 binary genes, up to 100 generations.
     let options = Options {
         mode: Mode::Paper,
-        seed: 7,
+        seed: Some(7),
         ..Options::default()
     };
-    let mut run = Evolution::new(&reference, &test, &options)?;
+    let mut run = Estimator::new(&reference, &test, &options)?;
     while let Some(r) = run.step() {
         println!(
             "generation {:>3}: best {:7.2}° (fitness {:.3}), mean fitness {:.3}",

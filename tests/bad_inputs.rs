@@ -137,7 +137,7 @@ fn kind(e: &Error) -> &'static str {
 fn options(row: &Row) -> Options {
     Options {
         mode: row.mode,
-        seed: 1,
+        seed: Some(1),
         ..Options::default()
     }
 }

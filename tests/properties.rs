@@ -7,7 +7,7 @@ use ga_orient::image::rotate_image;
 use ga_orient::image::ColorPlanes;
 use ga_orient::segment::segment;
 use ga_orient::segment::threshold::{binarize, channel_levels, histogram, otsu_level};
-use ga_orient::{decode, estimate, Evolution, Mode, Options, RgbaImage, Silhouette, Thresholds};
+use ga_orient::{decode, estimate, Estimator, Mode, Options, RgbaImage, Silhouette, Thresholds};
 use proptest::prelude::*;
 use proptest::test_runner::{Config, RngAlgorithm, TestRng, TestRunner};
 use std::sync::OnceLock;
@@ -244,7 +244,7 @@ fn scenario() -> impl Strategy<Value = (usize, f64, Options)> {
                 };
                 let options = Options {
                     mode,
-                    seed,
+                    seed: Some(seed),
                     working_size: 48,
                     refine_size: 64,
                     population_size: Some(population),
@@ -300,10 +300,10 @@ fn the_ga_keeps_its_population_and_never_loses_its_best() {
             };
             let reference = &references()[r];
             let test = rotate_image(reference, angle, None);
-            let mut evolution =
-                Evolution::new(reference, &test, &options).expect("samples segment");
+            let mut estimator =
+                Estimator::new(reference, &test, &options).expect("samples segment");
             let (mut best, mut generations) = (f64::NEG_INFINITY, 0);
-            for report in evolution.by_ref() {
+            for report in estimator.by_ref() {
                 generations += 1;
                 prop_assert_eq!(
                     report.angles_deg.len(),

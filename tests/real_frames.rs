@@ -6,6 +6,14 @@
 #[allow(dead_code)]
 #[path = "../src/bin/ga-orient/cases.rs"]
 mod cases;
+
+/// The default options with seed 0, so that the accuracy floors below are asserted on one fixed run.
+fn seeded() -> Options {
+    Options {
+        seed: Some(0),
+        ..Options::default()
+    }
+}
 use cases::parse_cases;
 use ga_orient::geometry::angle_error;
 use ga_orient::image::RgbaImage;
@@ -51,7 +59,7 @@ const RATCHET_BOXES: [(f64, f64, f64, f64); 2] =
 #[test]
 fn whole_frames_give_the_angle_and_where_the_tool_is() {
     for (r, t, truth) in [RATCHET, SPANNER] {
-        let e = estimate(&sample(r), &sample(t), &Options::default()).expect("estimates");
+        let e = estimate(&sample(r), &sample(t), &seeded()).expect("estimates");
         assert!(
             angle_error(e.angle_deg, truth, 360.0) < 3.0,
             "{r} → {t}: {} vs {truth}",
@@ -63,7 +71,7 @@ fn whole_frames_give_the_angle_and_where_the_tool_is() {
             e.scale
         );
     }
-    let e = estimate(&sample(RATCHET.0), &sample(RATCHET.1), &Options::default()).unwrap();
+    let e = estimate(&sample(RATCHET.0), &sample(RATCHET.1), &seeded()).unwrap();
     for (loc, truth) in [e.reference_location, e.location].iter().zip(RATCHET_BOXES) {
         let (x, y, w, h) = loc.bbox;
         // The polygon boxes are hand-drawn: a few pixels either way.
@@ -91,7 +99,7 @@ fn a_region_of_interest_is_honoured_and_locations_stay_in_frame_pixels() {
     let options = Options {
         reference_roi: Some(roi),
         test_roi: Some(roi),
-        ..Options::default()
+        ..seeded()
     };
     let e = estimate(&sample(RATCHET.0), &sample(RATCHET.1), &options).expect("estimates");
     assert!(
@@ -113,7 +121,7 @@ fn a_region_of_interest_is_honoured_and_locations_stay_in_frame_pixels() {
             width: 200,
             height: 150,
         }),
-        ..Options::default()
+        ..seeded()
     };
     match estimate(&sample(RATCHET.0), &sample(RATCHET.1), &empty) {
         Err(Error::NoObject(m)) => {
@@ -125,7 +133,7 @@ fn a_region_of_interest_is_honoured_and_locations_stay_in_frame_pixels() {
     }
     let outside = Options {
         reference_roi: Some(Roi { y: 400, ..roi }),
-        ..Options::default()
+        ..seeded()
     };
     assert!(matches!(
         estimate(&sample(RATCHET.0), &sample(RATCHET.1), &outside),
@@ -141,7 +149,7 @@ fn a_hand_cut_crop_matches_a_whole_frame_at_another_scale() {
     // The reference cut by hand around the ratchet; the test frame enlarged twice (a closer camera).
     let reference = cut(&sample(RATCHET.0), 316, 176, 260, 260);
     let test = enlarged(&sample(RATCHET.1), 2);
-    let e = estimate(&reference, &test, &Options::default()).expect("estimates");
+    let e = estimate(&reference, &test, &seeded()).expect("estimates");
     assert!(
         angle_error(e.angle_deg, RATCHET.2, 360.0) < 5.0,
         "{}",
@@ -173,7 +181,7 @@ fn shared_real_cases_meet_their_floor_when_present() {
         let load = |p: &Path| decode(&std::fs::read(p).expect("readable")).expect("decodes");
         // Every pair gives an estimate: a frame that does not segment whole at the working size is cut about its
         // object instead (crop …150119 did not, once).
-        let e = estimate(&load(&c.reference), &load(&c.test), &Options::default())
+        let e = estimate(&load(&c.reference), &load(&c.test), &seeded())
             .unwrap_or_else(|e| panic!("{}: {e}", c.id));
         let err = angle_error(e.angle_deg, c.true_angle_deg, 360.0);
         by_variant.entry(c.variant.clone()).or_default().push(err);
@@ -214,7 +222,7 @@ fn find_object_shows_what_the_estimate_thresholds() {
         );
     }
     // The same as the estimate's reference location.
-    let e = estimate(&frame, &sample(RATCHET.1), &Options::default()).unwrap();
+    let e = estimate(&frame, &sample(RATCHET.1), &seeded()).unwrap();
     assert_eq!(found.location, e.reference_location);
     // A region of interest keeps frame pixels; one without the tool finds no tool there.
     let roi = Roi {

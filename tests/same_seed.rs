@@ -41,7 +41,7 @@ fn record() -> String {
         for (r, t) in PAIRS {
             let options = Options {
                 mode,
-                seed: 0,
+                seed: Some(0),
                 ..Options::default()
             };
             let e = estimate(&load(r), &load(t), &options).expect("sample pairs estimate");
@@ -73,4 +73,29 @@ fn native_estimates_match_the_recorded_bits() {
         );
     }
     assert_eq!(recorded.lines().count(), now.lines().count());
+}
+
+/// Without a seed one is drawn and reported; giving it back replays the run bit for bit, and drawn seeds differ.
+#[test]
+fn a_drawn_seed_is_reported_and_replays_the_run() {
+    let load = |name: &str| {
+        let path = format!("{}/samples/{name}", env!("CARGO_MANIFEST_DIR"));
+        decode(&std::fs::read(path).expect("sample exists")).expect("sample decodes")
+    };
+    let (r, t) = (load("sil_car.png"), load("sil_car_rot190.png"));
+    let paper = Options {
+        mode: Mode::Paper,
+        ..Options::default()
+    };
+    let drawn: Vec<_> = (0..4).map(|_| estimate(&r, &t, &paper).unwrap()).collect();
+    for e in &drawn {
+        assert!(e.seed <= u64::from(u32::MAX), "{}", e.seed);
+        let replay = Options {
+            seed: Some(e.seed),
+            ..paper.clone()
+        };
+        assert_eq!(&estimate(&r, &t, &replay).unwrap(), e);
+    }
+    // Four draws from 2^32 seeds: equal ones would mean the seed is not drawn at all.
+    assert!(drawn.iter().any(|e| e.seed != drawn[0].seed));
 }

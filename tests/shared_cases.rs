@@ -6,6 +6,14 @@
 #[allow(dead_code)]
 #[path = "../src/bin/ga-orient/cases.rs"]
 mod cases;
+
+/// The default options with seed 0, so that the accuracy floors below are asserted on one fixed run.
+fn seeded() -> Options {
+    Options {
+        seed: Some(0),
+        ..Options::default()
+    }
+}
 use cases::{parse_cases, Case};
 use ga_orient::geometry::angle_error;
 use ga_orient::image::ColorPlanes;
@@ -77,7 +85,7 @@ fn robust_mode_is_sub_degree_on_hard_variants() {
         "tool_screwdriver_large400_002",
     ] {
         let c = case(id);
-        let err = error_of(&c, &Options::default());
+        let err = error_of(&c, &seeded());
         assert!(err < 0.5, "{id} ({}): error {err}°", c.variant);
     }
 }
@@ -89,7 +97,7 @@ fn robust_mode_survives_occlusion() {
     }
     let c = case("tool_hammer_100_090");
     assert_eq!(c.variant, "occlude");
-    assert!(error_of(&c, &Options::default()) < 5.0);
+    assert!(error_of(&c, &seeded()) < 5.0);
 }
 
 #[test]
@@ -99,13 +107,7 @@ fn every_mode_runs_and_the_baselines_are_close_on_a_plain_case() {
     }
     let c = case("tool_pliers_100_011");
     for mode in Mode::ALL {
-        let err = error_of(
-            &c,
-            &Options {
-                mode,
-                ..Options::default()
-            },
-        );
+        let err = error_of(&c, &Options { mode, ..seeded() });
         let bound = match mode {
             Mode::Robust | Mode::Exhaustive => 0.5,
             Mode::Moments => 10.0,
@@ -121,17 +123,12 @@ fn symmetry_is_detected_from_the_reference() {
         return;
     }
     let star = case("sil_star_a_100_001");
-    let e = estimate(
-        &load(&star.reference),
-        &load(&star.test),
-        &Options::default(),
-    )
-    .unwrap();
+    let e = estimate(&load(&star.reference), &load(&star.test), &seeded()).unwrap();
     assert_eq!(e.symmetry_order, 10);
     assert_eq!(e.equivalent_angles_deg.len(), 10);
     assert!(e.ambiguous);
     let key = case("sil_key_a_100_001");
-    let e = estimate(&load(&key.reference), &load(&key.test), &Options::default()).unwrap();
+    let e = estimate(&load(&key.reference), &load(&key.test), &seeded()).unwrap();
     assert_eq!(e.symmetry_order, 1);
     assert!(e.confidence > 0.5, "confidence {}", e.confidence);
 }

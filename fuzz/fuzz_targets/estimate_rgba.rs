@@ -3,7 +3,7 @@
 #![no_main]
 
 use arbitrary::Arbitrary;
-use ga_orient::{estimate, Evolution, Mode, Options, RgbaImage, Thresholds};
+use ga_orient::{estimate, Estimator, Mode, Options, RgbaImage, Thresholds};
 use libfuzzer_sys::fuzz_target;
 
 #[derive(Arbitrary, Debug)]
@@ -75,13 +75,13 @@ fuzz_target!(|input: Input| {
         ..Options::default()
     };
     // Step part of the way, as the page does, then finish.
-    if let Ok(mut evolution) = Evolution::new(&reference, &test, &options) {
+    if let Ok(mut evolution) = Estimator::new(&reference, &test, &options) {
         for _ in 0..input.steps % 4 {
-            if let Some(r) = evolution.step() {
+            if let Some(r) = estimator.step() {
                 assert_eq!(r.angles_deg.len(), r.fitnesses.len());
             }
         }
-        let e = evolution.finish();
+        let e = estimator.finish();
         assert!((0.0..360.0).contains(&e.angle_deg), "angle {}", e.angle_deg);
         assert!(e.fitness.is_finite() && e.confidence.is_finite());
     } else {

@@ -5,7 +5,7 @@
 mod options;
 pub mod render;
 
-pub use options::{Mode, Options};
+pub use options::{draw_seed, Mode, Options};
 
 use crate::error::{Error, Result};
 use crate::geometry::wrap_deg;
@@ -17,7 +17,7 @@ use crate::search::{
 use crate::segment::locate::{locate, Framed, Framing, Located, Location};
 use crate::segment::object::{needs_cut, region, whole, whole_frame_silhouette, IDENTITY};
 use crate::segment::Silhouette;
-use rand_core::SeedableRng;
+use rand::SeedableRng;
 use rand_pcg::Pcg64Mcg;
 
 /// Where the working silhouettes come from, for the finer refinement level.
@@ -116,6 +116,8 @@ pub struct Estimate {
     pub evaluations: usize,
     /// The mode that produced it.
     pub mode: Mode,
+    /// The seed of the run (given or drawn): the same seed and inputs give the same estimate.
+    pub seed: u64,
     /// Best and mean fitness per generation.
     pub history: Vec<GenerationSummary>,
     /// Where the object was found in the test image, in its pixels.
@@ -124,11 +126,12 @@ pub struct Estimate {
     pub reference_location: Location,
 }
 
-/// A steppable estimate: each [`Evolution::step`] runs one generation of its [`Search`] and reports it;
-/// [`Evolution::finish`] runs what is left, concludes and returns the [`Estimate`].
-pub struct Evolution {
+/// A steppable estimate: each [`Estimator::step`] runs one generation of its [`Search`] and reports it;
+/// [`Estimator::finish`] runs what is left, concludes and returns the [`Estimate`].
+pub struct Estimator {
     search: Box<dyn Search>,
     rng: Pcg64Mcg,
+    seed: u64,
     options: Options,
     reference: Silhouette,
     test: Silhouette,
@@ -139,7 +142,7 @@ pub struct Evolution {
     framings: (Framing, Framing),
 }
 
-impl Evolution {
+impl Estimator {
     /// Finds the object in both images, segments them and prepares the search.
     pub fn new(reference: &RgbaImage, test: &RgbaImage, options: &Options) -> Result<Self> {
         options.validate()?;
@@ -218,7 +221,11 @@ impl Evolution {
         framings: (Framing, Framing),
         options: &Options,
     ) -> Result<Self> {
-        let mut rng = Pcg64Mcg::seed_from_u64(options.seed);
+        let seed = match options.seed {
+            Some(s) => s,
+            None => draw_seed()?,
+        };
+        let mut rng = Pcg64Mcg::seed_from_u64(seed);
         let limit = options.generation_limit();
         let problem = || -> Box<Problem> {
             let fine = fine_silhouettes(sources, &reference, options);
@@ -251,9 +258,10 @@ impl Evolution {
             Mode::Exhaustive => Box::new(Exhaustive::new(problem())),
             Mode::Moments => Box::new(Moments::new(overlap())),
         };
-        Ok(Evolution {
+        Ok(Estimator {
             search,
             rng,
+            seed,
             options: options.clone(),
             reference,
             test,
@@ -270,6 +278,10 @@ impl Evolution {
     /// The working-frame test silhouette.
     pub fn test(&self) -> &Silhouette {
         &self.test
+    }
+    /// The seed of the run: the one given in the options, or the one drawn.
+    pub fn seed(&self) -> u64 {
+        self.seed
     }
     /// Generations reported so far.
     pub fn generation(&self) -> usize {
@@ -347,12 +359,13 @@ impl Evolution {
             generations: self.generations,
             evaluations: conclusion.evaluations,
             mode: self.options.mode,
+            seed: self.seed,
             history: self.history,
         }
     }
 }
 
-impl Iterator for Evolution {
+impl Iterator for Estimator {
     type Item = GenerationReport;
     fn next(&mut self) -> Option<GenerationReport> {
         self.step()
@@ -393,5 +406,5 @@ fn fine_silhouettes(
 
 /// Convenience: estimate in one call.
 pub fn estimate(reference: &RgbaImage, test: &RgbaImage, options: &Options) -> Result<Estimate> {
-    Ok(Evolution::new(reference, test, options)?.finish())
+    Ok(Estimator::new(reference, test, options)?.finish())
 }

@@ -61,8 +61,10 @@ impl FromStr for Mode {
 pub struct Options {
     /// Search method.
     pub mode: Mode,
-    /// Seed of the PCG random generator (`Pcg64Mcg`): the same seed gives the same run on every target.
-    pub seed: u64,
+    /// Seed of the PCG random generator (`Pcg64Mcg`): the same seed gives the same run on every target. `None`
+    /// draws one from the system's random source ([`draw_seed`]); the seed used is in [`crate::Estimate::seed`],
+    /// so any run can be replayed.
+    pub seed: Option<u64>,
     /// Longest side of the working frame in pixels (the paper's 100 × 100). 0 = full size.
     pub working_size: usize,
     /// Longest side for the final sub-pixel refinement in robust and exhaustive modes (never above full size).
@@ -87,7 +89,7 @@ impl Default for Options {
     fn default() -> Self {
         Options {
             mode: Mode::Robust,
-            seed: 0,
+            seed: None,
             working_size: 100,
             refine_size: 400,
             thresholds: Thresholds::Otsu,
@@ -165,4 +167,15 @@ impl Options {
         self.generations
             .unwrap_or(if self.mode == Mode::Paper { 100 } else { 60 })
     }
+}
+
+/// A fresh seed from the system's random source (`getrandom`: the OS natively, `crypto.getRandomValues` in wasm),
+/// in 0..=4294967295 so that it can be given back as a JS number.
+pub fn draw_seed() -> Result<u64> {
+    getrandom::u32().map(u64::from).map_err(|e| {
+        Error::option(
+            "seed",
+            format!("none was given and the system's random source failed ({e}): give one"),
+        )
+    })
 }

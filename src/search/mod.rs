@@ -1,6 +1,6 @@
 //! Search: the engines that look for the pose mapping the reference silhouette onto the test one — the paper's GA
 //! (§IV–V), the robust GA, and two baselines. Each implements [`Search`], so one driver
-//! ([`crate::estimate::Evolution`]) steps, reports and concludes them all alike.
+//! ([`crate::estimate::Estimator`]) steps, reports and concludes them all alike.
 
 pub mod edges;
 pub mod exhaustive;

@@ -11,7 +11,7 @@ use super::{about_centroids, Candidate, Conclusion, Search, Symmetry};
 use crate::geometry::rotate_offset;
 use crate::math;
 use crate::segment::Silhouette;
-use rand_core::Rng;
+use rand::Rng;
 use rand_pcg::Pcg64Mcg;
 
 /// Number of genes (bits) per chromosome (§IV.A).
@@ -268,7 +268,7 @@ impl Search for PaperGa {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use rand_core::SeedableRng;
+    use rand::SeedableRng;
 
     #[test]
     fn crossover_swaps_tails_and_mutation_flips_one_gene() {

@@ -11,7 +11,7 @@ use super::symmetry::symmetry_from_sdf;
 use super::{candidate, Candidate, Conclusion, Search, Symmetry};
 use crate::geometry::{angle_error, wrap_deg};
 use crate::segment::Silhouette;
-use rand_core::Rng;
+use rand::Rng;
 use rand_pcg::Pcg64Mcg;
 
 /// A member of the robust population.

@@ -63,7 +63,7 @@ pub(crate) fn whole(planes: &ColorPlanes, s: &Silhouette, offset: (f64, f64)) ->
 }
 
 /// One image's object, found and segmented as an estimate does it when the other image frames its object the
-/// same way ([`crate::Evolution::new`]): what the thresholding step made of the image.
+/// same way ([`crate::Estimator::new`]): what the thresholding step made of the image.
 #[derive(Clone, Debug)]
 pub struct FoundObject {
     /// The silhouette at the working size.

@@ -5,7 +5,7 @@
 
 use crate::error::Error;
 use crate::estimate::render::overlay;
-use crate::estimate::{Estimate, Evolution, GenerationReport, Mode, Options};
+use crate::estimate::{Estimate, Estimator, GenerationReport, Mode, Options};
 use crate::image::{decode, rotate_image, ColorPlanes, RgbaImage};
 use crate::search::Candidate;
 use crate::segment::{find_object, Location, Roi, Silhouette, Thresholds};
@@ -43,7 +43,8 @@ export interface ThresholdOptions {
 export interface EstimateOptions extends ThresholdOptions {
   /** Search method (default "robust"). */
   mode?: "robust" | "paper" | "exhaustive" | "moments";
-  /** Seed of the PCG generator, an integer in 0..=4294967295: the same seed gives the same run everywhere. */
+  /** Seed of the PCG generator, an integer in 0..=4294967295: the same seed gives the same run everywhere. Without
+   * one a seed is drawn (crypto.getRandomValues) and reported in the result's `seed`. */
   seed?: number;
   /** Longest side for the final sub-pixel refinement (default 400). */
   refineSize?: number;
@@ -162,6 +163,8 @@ export interface EstimateResult {
   generations: number;
   evaluations: number;
   mode: "robust" | "paper" | "exhaustive" | "moments";
+  /** The seed of the run, given or drawn: pass it back as `seed` to replay the run bit for bit. */
+  seed: number;
   scale: number;
   shiftX: number;
   shiftY: number;
@@ -430,7 +433,7 @@ fn options_from_js(v: Option<&JsValue>, allowed: &[&'static str]) -> Result<Opti
                 })?;
                 o.mode = s.parse::<Mode>().map_err(js_err)?;
             }
-            "seed" => o.seed = option_integer(&value, field, u32::MAX as f64)? as u64,
+            "seed" => o.seed = Some(option_integer(&value, field, u32::MAX as f64)? as u64),
             "workingSize" => o.working_size = option_integer(&value, field, usize_max)? as usize,
             "refineSize" => o.refine_size = option_integer(&value, field, usize_max)? as usize,
             "populationSize" => {
@@ -520,6 +523,7 @@ fn estimate_to_js(e: &Estimate) -> Result<JsValue, Fault> {
     set(&o, "generations", e.generations as f64)?;
     set(&o, "evaluations", e.evaluations as f64)?;
     set(&o, "mode", e.mode.as_str())?;
+    set(&o, "seed", e.seed as f64)?;
     set(&o, "scale", e.scale)?;
     set(&o, "shiftX", e.shift.0)?;
     set(&o, "shiftY", e.shift.1)?;
@@ -761,7 +765,7 @@ fn describe(v: &JsValue) -> String {
 #[wasm_bindgen(js_name = Estimator)]
 pub struct JsEstimator {
     /// `None` once `run()` has consumed it.
-    evolution: Option<Evolution>,
+    estimator: Option<Estimator>,
     estimate: Option<Estimate>,
     best: Option<Candidate>,
     reference: Silhouette,
@@ -782,11 +786,11 @@ impl JsEstimator {
             image_from_js(&test, "test")?,
         );
         let options = options_from_js(options.as_deref(), &ESTIMATE_KEYS)?;
-        let evolution = Evolution::new(&reference, &test, &options).map_err(js_err)?;
+        let estimator = Estimator::new(&reference, &test, &options).map_err(js_err)?;
         Ok(JsEstimator {
-            reference: evolution.reference().clone(),
-            test: evolution.test().clone(),
-            evolution: Some(evolution),
+            reference: estimator.reference().clone(),
+            test: estimator.test().clone(),
+            estimator: Some(estimator),
             estimate: None,
             best: None,
         })
@@ -795,7 +799,7 @@ impl JsEstimator {
     /// Runs one generation and returns its report, or `undefined` when the search is done.
     #[wasm_bindgen(unchecked_return_type = "GenerationReport | undefined")]
     pub fn step(&mut self) -> Result<JsValue, Fault> {
-        match self.evolution.as_mut().and_then(Evolution::step) {
+        match self.estimator.as_mut().and_then(Estimator::step) {
             Some(r) => {
                 self.best = Some(r.best);
                 report_to_js(&r)
@@ -813,7 +817,7 @@ impl JsEstimator {
         let n = integer(&n, "BAD_ARGUMENT", "stepMany: n", 0.0, u32::MAX as f64)? as u64;
         let mut last = None;
         for _ in 0..n {
-            match self.evolution.as_mut().and_then(Evolution::step) {
+            match self.estimator.as_mut().and_then(Estimator::step) {
                 Some(r) => last = Some(r),
                 None => break,
             }
@@ -830,8 +834,8 @@ impl JsEstimator {
     /// Runs what is left, refines and returns the final estimate. Calling it again returns the same estimate.
     #[wasm_bindgen(unchecked_return_type = "EstimateResult")]
     pub fn run(&mut self) -> Result<JsValue, Fault> {
-        if let Some(evolution) = self.evolution.take() {
-            let e = evolution.finish();
+        if let Some(estimator) = self.estimator.take() {
+            let e = estimator.finish();
             self.best = Some(Candidate {
                 angle_deg: e.angle_deg,
                 fitness: e.fitness,
@@ -852,13 +856,13 @@ impl JsEstimator {
     /// True when no further generation will run (`step()` would return `undefined`).
     #[wasm_bindgen(getter)]
     pub fn done(&self) -> bool {
-        self.evolution.as_ref().is_none_or(Evolution::is_done)
+        self.estimator.as_ref().is_none_or(Estimator::is_done)
     }
 
     /// Generations run so far.
     #[wasm_bindgen(getter)]
     pub fn generation(&self) -> u32 {
-        let g = match (&self.evolution, &self.estimate) {
+        let g = match (&self.estimator, &self.estimate) {
             (Some(ev), _) => ev.generation(),
             (None, Some(e)) => e.generations,
             (None, None) => 0,

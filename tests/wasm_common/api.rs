@@ -185,10 +185,17 @@ fn estimate_is_reproducible_from_the_seed() {
     let a = run(11);
     assert_eq!(a, run(11));
     assert!(angle_error(a, 190.0) < 1.5, "{a}");
-    // Defaults when options are omitted.
+    assert_eq!(num(&ok(wasm::estimate(r.clone(), t.clone(), Some(obj(&[("seed", 11.into()), ("mode", "paper".into())])))), "seed"), 11.0);
+    // Defaults when options are omitted: a seed is drawn (crypto.getRandomValues) and reported, and giving it
+    // back replays the run bit for bit.
     let e = ok(wasm::estimate(r.clone(), t.clone(), None));
     assert!(angle_error(num(&e, "angleDeg"), 190.0) < 0.5);
     assert_eq!(get(&e, "mode").as_string().as_deref(), Some("robust"));
+    let seed = num(&e, "seed");
+    assert!(seed.fract() == 0.0 && (0.0..=u32::MAX as f64).contains(&seed), "{seed}");
+    let again = ok(wasm::estimate(r.clone(), t.clone(), Some(obj(&[("seed", seed.into())]))));
+    assert_eq!(num(&again, "angleDeg").to_bits(), num(&e, "angleDeg").to_bits());
+    assert_eq!(num(&again, "seed"), seed);
 }
 
 #[wasm_bindgen_test]

@@ -14,7 +14,7 @@ use ga_orient::image::rotate_image;
 use ga_orient::image::{decode_with_limit, encode_png, DEFAULT_MAX_PIXELS};
 use ga_orient::segment::find_object;
 use ga_orient::{Error, Location, RgbaImage, Roi, Thresholds};
-use ga_orient::{Estimate, Evolution, Mode, Options};
+use ga_orient::{Estimate, Estimator, Mode, Options};
 use serde_json::{json, Map, Value};
 use std::collections::BTreeMap;
 use std::io::Write;
@@ -159,9 +159,7 @@ fn options_from(args: &Args) -> Result<Options, Fail> {
     if let Some(m) = args.get("mode") {
         o.mode = m.parse::<Mode>()?;
     }
-    if let Some(s) = args.num::<u64>("seed")? {
-        o.seed = s;
-    }
+    o.seed = args.num::<u64>("seed")?;
     if let Some(s) = args.num::<usize>("size")? {
         o.working_size = s;
     }
@@ -213,7 +211,7 @@ fn location_json(l: &Location) -> Value {
     })
 }
 
-fn estimate_json(e: &Estimate, seed: u64, elapsed_ms: f64) -> Value {
+fn estimate_json(e: &Estimate, elapsed_ms: f64) -> Value {
     json!({
         "angle_deg": e.angle_deg,
         "fitness": e.fitness,
@@ -228,7 +226,7 @@ fn estimate_json(e: &Estimate, seed: u64, elapsed_ms: f64) -> Value {
         "mode": e.mode.as_str(),
         "location": location_json(&e.location),
         "reference_location": location_json(&e.reference_location),
-        "seed": seed,
+        "seed": e.seed,
         "elapsed_ms": elapsed_ms,
     })
 }
@@ -259,21 +257,21 @@ fn cmd_estimate(rest: &[String]) -> Result<(), Fail> {
     let reference = read_image(Path::new(ref_path))?;
     let test = read_image(Path::new(test_path))?;
     let start = Instant::now();
-    let mut evolution =
-        Evolution::new(&reference, &test, &options).map_err(|e| blame(e, ref_path, test_path))?;
+    let mut estimator =
+        Estimator::new(&reference, &test, &options).map_err(|e| blame(e, ref_path, test_path))?;
     if args.has("trace") {
         // The same stream of reports the page animates.
-        for r in evolution.by_ref() {
+        for r in estimator.by_ref() {
             eprintln!(
                 "generation {:>3}  best {:>8.3}°  fitness {:.4}  mean {:.4}  evaluations {}",
                 r.generation, r.best.angle_deg, r.best.fitness, r.mean_fitness, r.evaluations
             );
         }
     }
-    let e = evolution.finish();
+    let e = estimator.finish();
     let ms = start.elapsed().as_secs_f64() * 1e3;
     if args.has("json") {
-        println!("{}", estimate_json(&e, options.seed, ms));
+        println!("{}", estimate_json(&e, ms));
     } else {
         println!("{:.3}", e.angle_deg);
     }
@@ -415,7 +413,11 @@ fn cmd_eval(rest: &[String]) -> Result<(), Fail> {
         rest,
         &[ESTIMATION_FLAGS, &["json", "predictions", "quiet"]].concat(),
     )?;
-    let options = options_from(&args)?;
+    let mut options = options_from(&args)?;
+    // One seed for every case, drawn once when none is given, and reported: an evaluation can be replayed.
+    if options.seed.is_none() {
+        options.seed = Some(ga_orient::draw_seed()?);
+    }
     let path = PathBuf::from(args.positional(0, "CASES.csv")?);
     let cases = read_cases(&path)?;
     // Per variant: errors, milliseconds and fitness evaluations of each case.
@@ -438,7 +440,7 @@ fn cmd_eval(rest: &[String]) -> Result<(), Fail> {
         let test = read_image(&case.test)?;
         let reference = &cache[&case.reference];
         let start = Instant::now();
-        let result = Evolution::new(reference, &test, &options).map(Evolution::finish);
+        let result = Estimator::new(reference, &test, &options).map(Estimator::finish);
         let ms = start.elapsed().as_secs_f64() * 1e3;
         let period = 360.0 / case.symmetry_order as f64;
         let evaluations = result.as_ref().map_or(0, |e| e.evaluations);

@@ -6,7 +6,7 @@
 use ga_orient::image::rotate_image;
 use ga_orient::image::ColorPlanes;
 use ga_orient::segment::segment;
-use ga_orient::segment::threshold::{binarize, channel_levels, histogram, otsu_level};
+use ga_orient::segment::threshold::{binarize, channel_levels};
 use ga_orient::{decode, estimate, Estimator, Mode, Options, RgbaImage, Silhouette, Thresholds};
 use proptest::prelude::*;
 use proptest::test_runner::{Config, RngAlgorithm, TestRng, TestRunner};
@@ -108,8 +108,9 @@ fn otsu_separates_the_two_levels_of_every_channel() {
     runner(200)
         .run(&two_level(), |t| {
             let planes = ColorPlanes::from_rgba(&t.image());
+            let levels = channel_levels(&planes, Thresholds::Otsu).expect("an object is there");
             for c in 0..3 {
-                let (level, _) = otsu_level(&histogram(&planes.channels[c]));
+                let level = levels[c].level;
                 let (lo, hi) = (t.bg[c].min(t.fg[c]), t.bg[c].max(t.fg[c]));
                 // Pixels above `level` are one class: the level lies in [lo, hi).
                 prop_assert!(
@@ -117,7 +118,6 @@ fn otsu_separates_the_two_levels_of_every_channel() {
                     "channel {c}: level {level} not in [{lo}, {hi})"
                 );
             }
-            let levels = channel_levels(&planes, Thresholds::Otsu).expect("an object is there");
             for (c, l) in levels.iter().enumerate() {
                 prop_assert_eq!(l.object_above, t.fg[c] > t.bg[c], "channel {} polarity", c);
             }
@@ -334,103 +334,6 @@ fn the_ga_keeps_its_population_and_never_loses_its_best() {
                 best = report.best.fitness;
             }
             prop_assert!(generations >= 1 && generations <= options.generations.unwrap_or(0));
-            Ok(())
-        })
-        .expect("property holds");
-}
-
-/// Pixel-by-pixel flood fill, the plain definition the run-based labelling must reproduce: the components of
-/// `value` pixels (8- or 4-connected) as lists of pixel indices, in raster order of their first pixel.
-fn flood_components(
-    mask: &[bool],
-    w: usize,
-    h: usize,
-    value: bool,
-    eight: bool,
-) -> Vec<Vec<usize>> {
-    let mut seen = vec![false; w * h];
-    let mut out = Vec::new();
-    for start in 0..w * h {
-        if mask[start] != value || seen[start] {
-            continue;
-        }
-        let (mut comp, mut stack) = (Vec::new(), vec![start]);
-        seen[start] = true;
-        while let Some(p) = stack.pop() {
-            comp.push(p);
-            let (x, y) = ((p % w) as i64, (p / w) as i64);
-            for (dx, dy) in [
-                (-1, -1),
-                (0, -1),
-                (1, -1),
-                (-1, 0),
-                (1, 0),
-                (-1, 1),
-                (0, 1),
-                (1, 1),
-            ] {
-                if !eight && dx != 0 && dy != 0 {
-                    continue;
-                }
-                let (nx, ny) = (x + dx, y + dy);
-                if nx < 0 || ny < 0 || nx >= w as i64 || ny >= h as i64 {
-                    continue;
-                }
-                let j = ny as usize * w + nx as usize;
-                if mask[j] == value && !seen[j] {
-                    seen[j] = true;
-                    stack.push(j);
-                }
-            }
-        }
-        out.push(comp);
-    }
-    out
-}
-
-/// Random masks from sparse specks to nearly full, with enough structure (blobs, rings, diagonals) to exercise
-/// corner-only contacts and holes.
-fn random_mask() -> impl Strategy<Value = (usize, usize, Vec<bool>)> {
-    (1usize..30, 1usize..30, 0u32..100).prop_flat_map(|(w, h, density)| {
-        proptest::collection::vec(0u32..100, w * h)
-            .prop_map(move |v| (w, h, v.into_iter().map(|r| r < density).collect()))
-    })
-}
-
-#[test]
-fn component_clean_up_equals_the_pixel_flood_fill() {
-    runner(300)
-        .run(&(random_mask(), 0.0f64..1.0), |((w, h, mask), share)| {
-            // Largest component and fragments of at least `share` of it (8-connected).
-            let comps = flood_components(&mask, w, h, true, true);
-            let largest = comps.iter().map(Vec::len).max().unwrap_or(0);
-            let first = comps.iter().position(|c| c.len() == largest);
-            for share in [1.0, share] {
-                let mut want = vec![false; w * h];
-                for (k, c) in comps.iter().enumerate() {
-                    if Some(k) == first || (share < 1.0 && c.len() as f64 >= share * largest as f64)
-                    {
-                        c.iter().for_each(|&p| want[p] = true);
-                    }
-                }
-                prop_assert_eq!(
-                    ga_orient::segment::silhouette::main_components(&mask, w, h, share),
-                    want
-                );
-            }
-            // Holes: background not 4-connected to the frame border becomes object.
-            let mut filled = vec![true; w * h];
-            for c in flood_components(&mask, w, h, false, false) {
-                let on_border =
-                    |p: usize| p % w == 0 || p % w == w - 1 || p / w == 0 || p / w == h - 1;
-                if c.iter().any(|&p| on_border(p)) {
-                    c.iter().for_each(|&p| filled[p] = false);
-                }
-            }
-            prop_assert_eq!(
-                ga_orient::segment::silhouette::fill_holes(&mask, w, h),
-                filled
-            );
             Ok(())
         })
         .expect("property holds");

@@ -7,7 +7,7 @@ pub mod render;
 
 pub use options::{draw_seed, Mode, Options};
 
-use crate::error::{Error, Result};
+use crate::error::Result;
 use crate::geometry::wrap_deg;
 use crate::image::{check_dimensions, ColorPlanes, RgbaImage};
 use crate::search::edges::EdgePair;
@@ -15,7 +15,7 @@ use crate::search::{
     Candidate, Exhaustive, Moments, OverlapFitness, PaperGa, Problem, RobustGa, Search,
 };
 use crate::segment::locate::{locate, Framed, Framing, Located, Location};
-use crate::segment::object::{needs_cut, region, whole, whole_frame_silhouette, IDENTITY};
+use crate::segment::object::{needs_cut, region, whole, whole_frame_silhouette};
 use crate::segment::Silhouette;
 use rand::SeedableRng;
 use rand_pcg::Pcg64Mcg;
@@ -23,8 +23,6 @@ use rand_pcg::Pcg64Mcg;
 /// Where the working silhouettes come from, for the finer refinement level.
 #[derive(Clone, Copy)]
 enum Sources<'a> {
-    /// Only the silhouettes (no finer level).
-    None,
     /// Whole planes, resized.
     Planes(&'a ColorPlanes, &'a ColorPlanes),
     /// Squares cut around the objects.
@@ -194,26 +192,6 @@ impl Estimator {
         Self::prepare(r, t, Sources::Framed(&fr, &ft), framings, options)
     }
 
-    /// Prepares the search from silhouettes that are already segmented (same frame size).
-    pub fn from_silhouettes(
-        reference: Silhouette,
-        test: Silhouette,
-        options: &Options,
-    ) -> Result<Self> {
-        options.validate()?;
-        if (reference.width(), reference.height()) != (test.width(), test.height()) {
-            return Err(Error::BadPixels(format!(
-                "reference is {} x {} but test is {} x {}: silhouettes must share a frame",
-                reference.width(),
-                reference.height(),
-                test.width(),
-                test.height()
-            )));
-        }
-        let framings = (IDENTITY, IDENTITY);
-        Self::prepare(reference, test, Sources::None, framings, options)
-    }
-
     fn prepare(
         reference: Silhouette,
         test: Silhouette,
@@ -381,7 +359,6 @@ fn fine_silhouettes(
 ) -> Option<(Silhouette, Silhouette)> {
     let work = reference.width().max(reference.height());
     match sources {
-        Sources::None => None,
         Sources::Planes(rp, tp) => {
             if rp.width.max(rp.height) <= work {
                 return None;

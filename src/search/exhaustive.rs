@@ -9,7 +9,7 @@ use crate::segment::Silhouette;
 use rand_pcg::Pcg64Mcg;
 
 /// Angle step of the exhaustive grid, degrees.
-pub const GRID_STEP_DEG: f64 = 1.0;
+const GRID_STEP_DEG: f64 = 1.0;
 
 /// Exhaustive search state: the grid is evaluated in chunks so that it can be animated like a GA.
 pub struct Exhaustive {

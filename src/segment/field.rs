@@ -63,8 +63,9 @@ impl Field {
     }
 
     /// Value and gradient (d/dx, d/dy) of the bilinear interpolant at (x, y).
+    #[cfg(test)]
     #[inline(always)]
-    pub fn sample_grad(&self, x: f32, y: f32) -> (f32, f32, f32) {
+    fn sample_grad(&self, x: f32, y: f32) -> (f32, f32, f32) {
         let (idx, ax, ay) = self.cell(x, y);
         let w = self.width;
         let d = &self.data;
@@ -253,6 +254,7 @@ impl Field {
     }
 }
 
+#[cfg(test)]
 /// Exact squared Euclidean distance transform of a 1-D function (Felzenszwalb & Huttenlocher, 2012).
 fn edt_1d(f: &[f64], out: &mut [f64], v: &mut [usize], z: &mut [f64]) {
     let n = f.len();
@@ -285,7 +287,8 @@ fn edt_1d(f: &[f64], out: &mut [f64], v: &mut [usize], z: &mut [f64]) {
 }
 
 /// Distance from every pixel centre to the nearest pixel centre where `seed` is true (capped far away).
-pub fn distance_to(seed: &[bool], w: usize, h: usize) -> Vec<f32> {
+#[cfg(test)]
+fn distance_to(seed: &[bool], w: usize, h: usize) -> Vec<f32> {
     const FAR: f64 = 1e12;
     let mut g: Vec<f64> = seed.iter().map(|&s| if s { 0.0 } else { FAR }).collect();
     let n = w.max(h);
@@ -316,7 +319,8 @@ pub fn distance_to(seed: &[bool], w: usize, h: usize) -> Vec<f32> {
 /// axial, diagonal and knight's-move steps; G. Borgefors, "Distance transformations in digital images", 1986):
 /// two raster sweeps over a padded grid, within 2 % of the Euclidean distance, and several times cheaper than the
 /// exact transform — every estimate computes two of these per image.
-pub fn distance_to_fast(seed: &[bool], w: usize, h: usize) -> Vec<f32> {
+#[cfg(test)]
+fn distance_to_fast(seed: &[bool], w: usize, h: usize) -> Vec<f32> {
     const FAR: u32 = u32::MAX / 4;
     const PAD: usize = 2;
     let pw = w + 2 * PAD;
@@ -376,7 +380,7 @@ pub fn distance_to_fast(seed: &[bool], w: usize, h: usize) -> Vec<f32> {
 const CHAMFER_SATURATION: u8 = u8::MAX;
 
 /// Largest cap of [`signed_distance`]: below the chamfer's saturation (51 px) minus the half-pixel offset.
-pub const MAX_SDF_CAP: f32 = 50.0;
+const MAX_SDF_CAP: f32 = 50.0;
 
 /// [`distance_to_fast`] in chamfer steps (5 per pixel), saturated at 255 (51 px): the same two sweeps, but on
 /// bytes, so the causal rows of the mask are taken sixteen pixels at a time. Values below the saturation equal

@@ -23,7 +23,7 @@ use crate::segment::silhouette::{run_components, Silhouette};
 use crate::segment::threshold::{deviation_levels, object_side, Thresholds};
 
 /// Longest side at which an image is searched for its object.
-pub const LOCATE_SIZE: usize = 256;
+const LOCATE_SIZE: usize = 256;
 /// Longest side of the background grid; the median window below spans about a third of it, so an object up to
 /// roughly a sixth of the frame across leaves the background estimate untouched.
 const BACKGROUND_GRID: usize = 16;

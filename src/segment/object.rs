@@ -124,12 +124,6 @@ pub fn find_object(
     })
 }
 
-/// The identity framing, for silhouettes given as they are.
-pub(crate) const IDENTITY: Framing = Framing {
-    origin: (0.0, 0.0),
-    step: (1.0, 1.0),
-};
-
 /// Segments an RGBA image at the working resolution: resize (area averaging), threshold per channel, clean up.
 pub fn segment(
     image: &RgbaImage,

@@ -9,7 +9,7 @@ use crate::segment::threshold::{
 };
 
 /// Smallest object we accept, in pixels of the working frame.
-pub const MIN_OBJECT_PIXELS: usize = 12;
+const MIN_OBJECT_PIXELS: usize = 12;
 
 /// A binary object mask with its moments, and a soft (anti-aliased) version of it.
 #[derive(Clone, Debug)]
@@ -315,7 +315,7 @@ fn empty_rgba() -> RgbaImage {
 
 /// A component at least this share of the largest one is kept as a fragment of the object: an object cut in two
 /// by an occluder, or pliers whose thin metal joint falls below the threshold, stays whole; specks are dropped.
-pub const FRAGMENT_SHARE: f64 = 0.12;
+const FRAGMENT_SHARE: f64 = 0.12;
 
 /// An inclusive pixel box (x0, y0, x1, y1).
 type BBox = crate::segment::field::PixelBox;
@@ -359,12 +359,14 @@ fn for_each_band_pixel(mask: &[bool], w: usize, h: usize, grown: BBox, mut f: im
 }
 
 /// Keeps only the largest 8-connected component of `mask` (drops specks and stray texture).
-pub fn largest_component(mask: &[bool], w: usize, h: usize) -> Vec<bool> {
+#[cfg(test)]
+fn largest_component(mask: &[bool], w: usize, h: usize) -> Vec<bool> {
     main_components(mask, w, h, 1.0)
 }
 
 /// Keeps the largest 8-connected component and every component at least `share` of its size.
-pub fn main_components(mask: &[bool], w: usize, h: usize, share: f64) -> Vec<bool> {
+#[cfg(test)]
+fn main_components(mask: &[bool], w: usize, h: usize, share: f64) -> Vec<bool> {
     kept_components(mask, w, h, share, None).0
 }
 
@@ -594,7 +596,8 @@ fn closed(m: &[bool], w: usize, h: usize) -> Vec<bool> {
 }
 
 /// Fills holes: background pixels not 4-connected to the frame border become object.
-pub fn fill_holes(mask: &[bool], w: usize, h: usize) -> Vec<bool> {
+#[cfg(test)]
+fn fill_holes(mask: &[bool], w: usize, h: usize) -> Vec<bool> {
     match bounding_box(mask, w) {
         Some(b) => fill_holes_in(mask, w, grow(b, w, h)),
         None => mask.to_vec(),
@@ -766,5 +769,113 @@ mod tests {
             Silhouette::from_mask(10, 10, vec![true; 100]),
             Err(Error::NoObject(_))
         ));
+    }
+}
+
+/// The run-based component labelling against the plain per-pixel definition, on random masks (proptest, fixed
+/// seed).
+#[cfg(all(test, not(target_arch = "wasm32")))]
+mod properties {
+    use super::{fill_holes, main_components};
+    use proptest::prelude::*;
+
+    /// Pixel-by-pixel flood fill, the plain definition the run-based labelling must reproduce: the components of
+    /// `value` pixels (8- or 4-connected) as lists of pixel indices, in raster order of their first pixel.
+    fn flood_components(
+        mask: &[bool],
+        w: usize,
+        h: usize,
+        value: bool,
+        eight: bool,
+    ) -> Vec<Vec<usize>> {
+        let mut seen = vec![false; w * h];
+        let mut out = Vec::new();
+        for start in 0..w * h {
+            if mask[start] != value || seen[start] {
+                continue;
+            }
+            let (mut comp, mut stack) = (Vec::new(), vec![start]);
+            seen[start] = true;
+            while let Some(p) = stack.pop() {
+                comp.push(p);
+                let (x, y) = ((p % w) as i64, (p / w) as i64);
+                for (dx, dy) in [
+                    (-1, -1),
+                    (0, -1),
+                    (1, -1),
+                    (-1, 0),
+                    (1, 0),
+                    (-1, 1),
+                    (0, 1),
+                    (1, 1),
+                ] {
+                    if !eight && dx != 0 && dy != 0 {
+                        continue;
+                    }
+                    let (nx, ny) = (x + dx, y + dy);
+                    if nx < 0 || ny < 0 || nx >= w as i64 || ny >= h as i64 {
+                        continue;
+                    }
+                    let j = ny as usize * w + nx as usize;
+                    if mask[j] == value && !seen[j] {
+                        seen[j] = true;
+                        stack.push(j);
+                    }
+                }
+            }
+            out.push(comp);
+        }
+        out
+    }
+
+    /// Random masks from sparse specks to nearly full, with enough structure (blobs, rings, diagonals) to exercise
+    /// corner-only contacts and holes.
+    fn random_mask() -> impl Strategy<Value = (usize, usize, Vec<bool>)> {
+        (1usize..30, 1usize..30, 0u32..100).prop_flat_map(|(w, h, density)| {
+            proptest::collection::vec(0u32..100, w * h)
+                .prop_map(move |v| (w, h, v.into_iter().map(|r| r < density).collect()))
+        })
+    }
+
+    #[test]
+    fn component_clean_up_equals_the_pixel_flood_fill() {
+        proptest::test_runner::TestRunner::new_with_rng(
+            proptest::test_runner::Config {
+                cases: 300,
+                ..Default::default()
+            },
+            proptest::test_runner::TestRng::from_seed(
+                proptest::test_runner::RngAlgorithm::ChaCha,
+                &[7; 32],
+            ),
+        )
+        .run(&(random_mask(), 0.0f64..1.0), |((w, h, mask), share)| {
+            // Largest component and fragments of at least `share` of it (8-connected).
+            let comps = flood_components(&mask, w, h, true, true);
+            let largest = comps.iter().map(Vec::len).max().unwrap_or(0);
+            let first = comps.iter().position(|c| c.len() == largest);
+            for share in [1.0, share] {
+                let mut want = vec![false; w * h];
+                for (k, c) in comps.iter().enumerate() {
+                    if Some(k) == first || (share < 1.0 && c.len() as f64 >= share * largest as f64)
+                    {
+                        c.iter().for_each(|&p| want[p] = true);
+                    }
+                }
+                prop_assert_eq!(main_components(&mask, w, h, share), want);
+            }
+            // Holes: background not 4-connected to the frame border becomes object.
+            let mut filled = vec![true; w * h];
+            for c in flood_components(&mask, w, h, false, false) {
+                let on_border =
+                    |p: usize| p % w == 0 || p % w == w - 1 || p / w == 0 || p / w == h - 1;
+                if c.iter().any(|&p| on_border(p)) {
+                    c.iter().for_each(|&p| filled[p] = false);
+                }
+            }
+            prop_assert_eq!(fill_holes(&mask, w, h), filled);
+            Ok(())
+        })
+        .expect("property holds");
     }
 }

@@ -42,7 +42,8 @@ impl ChannelLevel {
 }
 
 /// Otsu's threshold of a 256-bin histogram: returns (level, separability) where class 0 is `bin <= level`.
-pub fn otsu_level(hist: &[u64; 256]) -> (u8, f32) {
+#[cfg(test)]
+fn otsu_level(hist: &[u64; 256]) -> (u8, f32) {
     let h = hist.map(|h| h as f64);
     otsu_levels3(&[h, h, h])[0]
 }
@@ -105,19 +106,10 @@ fn bin(v: f32) -> usize {
     v as u8 as usize
 }
 
-/// 256-bin histogram of a plane whose values are in 0..=255.
-pub fn histogram(plane: &[f32]) -> [u64; 256] {
-    let mut h = [0u64; 256];
-    for &v in plane {
-        h[bin(v)] += 1;
-    }
-    h
-}
-
 /// The three channels' histograms in one pass: three independent counters per pixel, and two sub-histograms per
 /// channel (even and odd pixels), because a flat background hits one bin and a single counter would serialise
 /// every increment on the previous one.
-pub fn histograms(planes: [&[f32]; 3]) -> [[u64; 256]; 3] {
+fn histograms(planes: [&[f32]; 3]) -> [[u64; 256]; 3] {
     let n = planes.iter().map(|p| p.len()).min().unwrap_or(0);
     let [r, g, b] = planes.map(|p| &p[..n]);
     let mut sub = [[0u32; 256]; 6];
@@ -147,7 +139,7 @@ pub fn histograms(planes: [&[f32]; 3]) -> [[u64; 256]; 3] {
 
 /// A channel is used only when its Otsu separability is at least this share of the best channel's: a channel
 /// that is much less bimodal than the best one adds background texture (wood grain, highlights), not object.
-pub const SEPARABILITY_SHARE: f32 = 0.85;
+const SEPARABILITY_SHARE: f32 = 0.85;
 
 /// Chooses each channel's level and polarity. Errors when no channel separates anything from the border.
 pub fn channel_levels(planes: &ColorPlanes, mode: Thresholds) -> Result<[ChannelLevel; 3]> {

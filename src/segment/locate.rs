@@ -14,7 +14,8 @@
 //!    discounted.
 //!
 //! The global (unflattened) thresholds are kept whenever they find the same object: a studio photo segments as it
-//! always did. [`locate`] returns where the object is ([`Located`]), so that the working frame can be cut around
+//! always did. When the frame's border is one even colour and their object keeps clear of it, the flattening is not
+//! even tried ([`plain_border`]): it would find the same object, at a third of the cost of locating. [`locate`] returns where the object is ([`Located`]), so that the working frame can be cut around
 //! it and resolution follows the object rather than the frame.
 
 use crate::error::{Error, Result};
@@ -202,6 +203,16 @@ pub fn locate(view: &ImageView, thresholds: Thresholds) -> Result<Located> {
         // Fixed levels are gray values of the image itself: they mean nothing on flattened channels.
         return global.map(|s| with_global(from_mask(s.mask(), coarse.width, step, None), s, step));
     }
+    // A plain, evenly lit background (a studio photo, the paper's frame) has nothing for the flattening to take
+    // out: the paper's thresholds stand as they are, when their object keeps clear of the frame border.
+    if let Ok(g) = &global {
+        let clear = crate::segment::field::bounding_box(g.mask(), coarse.width, |m| m)
+            .is_some_and(|b| !touches_border(b, coarse.width, coarse.height));
+        if clear && plain_border(&coarse) {
+            let at = from_mask(g.mask(), coarse.width, step, None);
+            return global.map(|g| with_global(at, g, step));
+        }
+    }
     let background = Background::estimate(&coarse, (view.width(), view.height()));
     let flat = background.flatten(&coarse, (0.0, 0.0), step);
     let edges = gradient_magnitude(&coarse);
@@ -303,6 +314,37 @@ fn scored(pixels: Vec<usize>, inside: &[bool], edges: &[f32], w: usize, h: usize
 /// whole frame (a bench edge, tape, a shadow band) is background, not an object.
 fn spans_frame(b: (usize, usize, usize, usize), w: usize, h: usize) -> bool {
     (b.0 == 0 && b.2 + 1 == w) || (b.1 == 0 && b.3 + 1 == h)
+}
+
+/// Whether a region's inclusive box touches any side of a `w` × `h` frame.
+fn touches_border(b: (usize, usize, usize, usize), w: usize, h: usize) -> bool {
+    b.0 == 0 || b.1 == 0 || b.2 + 1 == w || b.3 + 1 == h
+}
+
+/// A border pixel differs from the border's median by more than this many gray levels in some channel …
+const PLAIN_TOLERANCE: f32 = 10.0;
+/// … in at most this share of the border, for the background to count as plain.
+const PLAIN_SHARE: f64 = 0.02;
+
+/// Whether the frame's border is one even colour: in every channel, all but [`PLAIN_SHARE`] of the border pixels
+/// are within [`PLAIN_TOLERANCE`] of the border's median.
+fn plain_border(p: &ColorPlanes) -> bool {
+    let (w, h) = (p.width, p.height);
+    if w < 3 || h < 3 {
+        return false;
+    }
+    let mut values: Vec<f32> = Vec::with_capacity(2 * (w + h));
+    p.channels.iter().all(|plane| {
+        values.clear();
+        values.extend(crate::image::border_indices(w, h).map(|i| plane[i]));
+        let mid = values.len() / 2;
+        let median = *values.select_nth_unstable_by(mid, f32::total_cmp).1;
+        let off = values
+            .iter()
+            .filter(|&&v| (v - median).abs() > PLAIN_TOLERANCE)
+            .count();
+        off as f64 <= PLAIN_SHARE * values.len() as f64
+    })
 }
 
 /// Whether a region's inclusive box touches all four sides of a `w` × `h` frame.
@@ -707,6 +749,27 @@ mod tests {
         let l = locate(&ImageView::Planes(p.clone()), Thresholds::Otsu).expect("found");
         assert!(l.background.is_none());
         assert_eq!(l.bbox, (15.0, 30.0, 85.0, 70.0));
+    }
+
+    #[test]
+    fn only_an_even_border_counts_as_plain() {
+        let mut p = ColorPlanes {
+            width: 60,
+            height: 40,
+            channels: [vec![200.0; 2400], vec![180.0; 2400], vec![160.0; 2400]],
+        };
+        paint(&mut p, 10, 10, 50, 30, 20.0);
+        assert!(plain_border(&p), "a studio frame");
+        // Sensor noise of a few gray levels, and one stray pixel in fifty, are still plain.
+        for (i, v) in p.channels[1].iter_mut().enumerate() {
+            *v += (i % 7) as f32 - 3.0;
+        }
+        p.channels[2][0] = 90.0;
+        assert!(plain_border(&p), "noise and a speck");
+        // Light falling off across the frame, or a shadow band reaching the border, is not.
+        assert!(!plain_border(&bench(240, 140)), "a camera bench");
+        paint(&mut p, 0, 0, 60, 4, 150.0);
+        assert!(!plain_border(&p), "a band along the top");
     }
 
     #[test]

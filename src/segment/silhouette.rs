@@ -35,7 +35,7 @@ impl Silhouette {
     /// The silhouette of flattened planes ([`crate::segment::locate::Background::flatten`]) of a frame cut around an
     /// object found by [`crate::segment::locate`], thresholded per channel ([`deviation_levels`]): the object is the
     /// component with the most pixels near the frame centre (not the largest: a shadow band or a stain cut by the
-    /// frame may be larger), plus fragments of at least [`FRAGMENT_SHARE`] of it that reach into the object's
+    /// frame may be larger), plus fragments of at least 12 % of it that reach into the object's
     /// circle, `radius` pixels about the centre.
     pub fn from_planes_centred(planes: &ColorPlanes, radius: f64) -> Result<Self> {
         let levels = deviation_levels(planes)?;

@@ -19,7 +19,9 @@ pub mod segment;
 pub mod wasm;
 
 pub use error::{Error, Result};
-pub use estimate::{draw_seed, estimate, Estimate, Estimator, GenerationReport, Mode, Options};
+pub use estimate::{
+    draw_seed, estimate, Estimate, Estimator, GenerationReport, Mode, Options, Reference,
+};
 pub use image::{decode, RgbaImage};
 pub use search::{Candidate, Chromosome};
 pub use segment::{EdgeMap, Location, Roi, Silhouette, Thresholds};

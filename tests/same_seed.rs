@@ -99,3 +99,46 @@ fn a_drawn_seed_is_reported_and_replays_the_run() {
     // Four draws from 2^32 seeds: equal ones would mean the seed is not drawn at all.
     assert!(drawn.iter().any(|e| e.seed != drawn[0].seed));
 }
+
+/// A prepared reference gives the one-shot call's bits, for every mode, on every sample pair (studio frames, a
+/// 400-px reference against a 100-px test, camera frames), however many tests it has seen before.
+#[test]
+fn a_prepared_reference_gives_the_one_shot_bits() {
+    let load = |name: &str| {
+        let path = format!("{}/samples/{name}", env!("CARGO_MANIFEST_DIR"));
+        decode(&std::fs::read(path).expect("sample exists")).expect("sample decodes")
+    };
+    for mode in [Mode::Robust, Mode::Paper, Mode::Exhaustive, Mode::Moments] {
+        let options = Options {
+            mode,
+            seed: Some(5),
+            ..Options::default()
+        };
+        for (r, t) in PAIRS {
+            let (r, t) = (load(r), load(t));
+            let reference = ga_orient::Reference::new(&r, &options).unwrap();
+            let one_shot = estimate(&r, &t, &options).unwrap();
+            // Twice, and after an unrelated test whose segmentation fails: nothing cached goes stale.
+            assert_eq!(reference.estimate(&t).unwrap(), one_shot, "{mode}");
+            let blank = ga_orient::RgbaImage::from_rgba(64, 64, vec![200; 64 * 64 * 4]).unwrap();
+            let e = reference.estimate(&blank).unwrap_err();
+            assert!(e.to_string().contains("in the test image"), "{e}");
+            assert_eq!(reference.estimate(&t).unwrap(), one_shot, "{mode}, again");
+        }
+        // One reference, tests framed two ways: the same size as it (the whole frames are compared) and smaller
+        // (each is cut about its object).
+        let r = load("sil_key_a_400.png");
+        let reference = ga_orient::Reference::new(&r, &options).unwrap();
+        for t in [
+            ga_orient::image::rotate_image(&r, 77.0, None),
+            load("sil_key_a_rot320.png"),
+            ga_orient::image::rotate_image(&r, 200.0, None),
+        ] {
+            assert_eq!(
+                reference.estimate(&t).unwrap(),
+                estimate(&r, &t, &options).unwrap(),
+                "{mode}"
+            );
+        }
+    }
+}

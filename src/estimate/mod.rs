@@ -3,43 +3,32 @@
 //! what the CLI prints and the page animates.
 
 mod options;
+mod reference;
 pub mod render;
 
 pub use options::{draw_seed, Mode, Options};
+pub use reference::Reference;
 
 use crate::error::Result;
 use crate::geometry::wrap_deg;
-use crate::image::{check_dimensions, ColorPlanes, RgbaImage};
+use crate::image::{check_dimensions, RgbaImage};
 use crate::search::edges::EdgePair;
 use crate::search::{
-    Candidate, Exhaustive, Moments, OverlapFitness, PaperGa, Problem, RobustGa, Search,
+    Candidate, Exhaustive, Moments, OverlapFitness, PaperGa, Problem, RobustGa, Search, Symmetry,
 };
-use crate::segment::locate::{locate, Framed, Framing, Located, Location};
-use crate::segment::object::{needs_cut, region, whole, whole_frame_silhouette};
+use crate::segment::locate::{Framed, Framing, Location};
 use crate::segment::Silhouette;
 use rand::SeedableRng;
 use rand_pcg::Pcg64Mcg;
 
-/// Where the working silhouettes come from, for the finer refinement level.
-#[derive(Clone, Copy)]
-enum Sources<'a> {
-    /// Whole planes, resized.
-    Planes(&'a ColorPlanes, &'a ColorPlanes),
-    /// Squares cut around the objects.
-    Framed(&'a Framed, &'a Framed),
-}
-
 /// The edge-direction levels for a pair cut from camera frames (either found on flattened channels), at the
 /// resolution of `silhouettes` (the refinement level's when it has one, else the working level's).
 fn edge_level(
-    sources: Sources,
+    (fr, ft): (&Framed, &Framed),
     (reference, test): (&Silhouette, &Silhouette),
     pivots: ((f64, f64), (f64, f64)),
     options: &Options,
 ) -> Option<EdgePair> {
-    let Sources::Framed(fr, ft) = sources else {
-        return None;
-    };
     if !(fr.flattened() || ft.flattened()) {
         return None;
     }
@@ -128,6 +117,8 @@ pub struct Estimate {
 /// [`Estimator::finish`] runs what is left, concludes and returns the [`Estimate`].
 pub struct Estimator {
     search: Box<dyn Search>,
+    /// The reference's symmetry, as the search's fitness sees it.
+    symmetry: Symmetry,
     rng: Pcg64Mcg,
     seed: u64,
     options: Options,
@@ -148,56 +139,20 @@ impl Estimator {
             check_dimensions(img.width(), img.height(), options.max_pixels)
                 .map_err(|e| e.in_image(which))?;
         }
-        let (rv, r_off) = region(reference, options.reference_roi, "referenceRoi")?;
-        let (tv, t_off) = region(test, options.test_roi, "testRoi")?;
-        let mut lr = locate(&rv, options.thresholds).map_err(|e| e.in_image("reference"))?;
-        let mut lt = locate(&tv, options.thresholds).map_err(|e| e.in_image("test"))?;
-        let crop = needs_cut(&rv, &lr)
-            || needs_cut(&tv, &lt)
-            || (rv.width(), rv.height()) != (tv.width(), tv.height());
-        if !crop {
-            let (rp, tp) = (rv.to_planes(), tv.to_planes());
-            // The paper's frame: one object filling two frames of one size, segmented as they are.
-            let roi_free = (options.reference_roi.is_none(), options.test_roi.is_none());
-            let segmented = |l: &mut Located, p: &ColorPlanes, image: Option<&RgbaImage>| {
-                whole_frame_silhouette(l, p, image, options.working_size, options.thresholds)
-            };
-            let r = segmented(&mut lr, &rp, roi_free.0.then_some(reference));
-            let t = segmented(&mut lt, &tp, roi_free.1.then_some(test));
-            // If the whole frame does not segment at the working size (the gray levels found the object in the
-            // 256-px copy, but not once it is shrunk further), the square cut about it below still may.
-            if let (Ok(r), Ok(t)) = (r, t) {
-                let framings = (whole(&rp, &r, r_off), whole(&tp, &t, t_off));
-                return Self::prepare(r, t, Sources::Planes(&rp, &tp), framings, options);
-            }
-        }
-        // Resolution follows the object: each image is cut to a square about its object, and both squares are
-        // brought to the same working size, so the two objects are about the same size in working pixels however
-        // differently the images frame them.
-        let (fr, ft) = (
-            Framed::around(&rv, &lr, r_off),
-            Framed::around(&tv, &lt, t_off),
-        );
-        let n = match options.working_size {
-            0 => fr.side().max(ft.side()),
-            w => w,
-        };
-        let r = fr
-            .silhouette(n, options.thresholds)
-            .map_err(|e| e.in_image("reference"))?;
-        let t = ft
-            .silhouette(n, options.thresholds)
-            .map_err(|e| e.in_image("test"))?;
-        let framings = (fr.framing(n), ft.framing(n));
-        Self::prepare(r, t, Sources::Framed(&fr, &ft), framings, options)
+        Reference::new(reference, options)?.estimator(test)
     }
 
+    /// The search over working silhouettes `reference` and `test`; `fine` gives the pair at the refinement size
+    /// (robust and exhaustive modes), `cut` the squares they were cut from when they come from camera frames, and
+    /// `symmetry` the reference's symmetry as a search sees it (a prepared reference keeps it).
     fn prepare(
         reference: Silhouette,
         test: Silhouette,
-        sources: Sources,
+        fine: impl FnOnce() -> Option<(Silhouette, Silhouette)>,
+        cut: Option<(&Framed, &Framed)>,
         framings: (Framing, Framing),
         options: &Options,
+        symmetry: impl FnOnce(&dyn Search, bool) -> Symmetry,
     ) -> Result<Self> {
         let seed = match options.seed {
             Some(s) => s,
@@ -206,7 +161,7 @@ impl Estimator {
         let mut rng = Pcg64Mcg::seed_from_u64(seed);
         let limit = options.generation_limit();
         let problem = || -> Box<Problem> {
-            let fine = fine_silhouettes(sources, &reference, options);
+            let fine = fine();
             let mut p = Box::new(Problem::new(
                 &reference,
                 &test,
@@ -216,7 +171,7 @@ impl Estimator {
                 Some((a, b)) => (a, b),
                 None => (&reference, &test),
             };
-            p.edges = edge_level(sources, silhouettes, p.pivots, options);
+            p.edges = cut.and_then(|c| edge_level(c, silhouettes, p.pivots, options));
             p
         };
         let overlap = || OverlapFitness::new(reference.clone(), test.clone());
@@ -236,8 +191,11 @@ impl Estimator {
             Mode::Exhaustive => Box::new(Exhaustive::new(problem())),
             Mode::Moments => Box::new(Moments::new(overlap())),
         };
+        let robust_fitness = matches!(options.mode, Mode::Robust | Mode::Exhaustive);
+        let symmetry = symmetry(search.as_ref(), robust_fitness);
         Ok(Estimator {
             search,
+            symmetry,
             rng,
             seed,
             options: options.clone(),
@@ -308,7 +266,7 @@ impl Estimator {
     /// the estimate.
     pub fn finish(mut self) -> Estimate {
         while self.step().is_some() {}
-        let symmetry = self.search.symmetry(&self.reference);
+        let symmetry = self.symmetry;
         let conclusion = self.search.conclude(&symmetry);
         let best = conclusion.best;
         let second = conclusion.rival;
@@ -347,37 +305,6 @@ impl Iterator for Estimator {
     type Item = GenerationReport;
     fn next(&mut self) -> Option<GenerationReport> {
         self.step()
-    }
-}
-
-/// The silhouettes at the refinement resolution, when it is finer than the working one and they segment (a finer
-/// level that fails to segment is not fatal: the refinement runs at the working level instead).
-fn fine_silhouettes(
-    sources: Sources,
-    reference: &Silhouette,
-    options: &Options,
-) -> Option<(Silhouette, Silhouette)> {
-    let work = reference.width().max(reference.height());
-    match sources {
-        Sources::Planes(rp, tp) => {
-            if rp.width.max(rp.height) <= work {
-                return None;
-            }
-            let rf = rp.resized_to_fit(options.refine_size);
-            let tf = tp.resized(rf.width, rf.height);
-            Silhouette::from_planes(&rf, options.thresholds)
-                .and_then(|a| Ok((a, Silhouette::from_planes(&tf, options.thresholds)?)))
-                .ok()
-        }
-        Sources::Framed(fr, ft) => {
-            let n = options.refine_size.min(fr.side().max(ft.side()));
-            if n <= work {
-                return None;
-            }
-            fr.silhouette(n, options.thresholds)
-                .and_then(|a| Ok((a, ft.silhouette(n, options.thresholds)?)))
-                .ok()
-        }
     }
 }
 

@@ -1,0 +1,206 @@
+//! A reference prepared once for many test images (a dashboard teaches one part, then watches a stream): its
+//! object is found once, and its silhouettes at each size asked for and its symmetry are kept, so that each
+//! estimate segments only the test. [`Estimator::new`] goes through a `Reference` too: a prepared reference
+//! gives the same bits as the one-shot call.
+
+use super::{Estimate, Estimator, Options};
+use crate::error::Result;
+use crate::image::{check_dimensions, ColorPlanes, ImageView, RgbaImage};
+use crate::search::{Search, Symmetry};
+use crate::segment::locate::{locate, Framed, Located};
+use crate::segment::object::{needs_cut, region, whole, whole_frame_silhouette};
+use crate::segment::Silhouette;
+use std::collections::BTreeMap;
+use std::sync::{Mutex, MutexGuard, OnceLock};
+
+/// A reference image, its object found and its segmentations kept for every test estimated against it.
+pub struct Reference {
+    image: RgbaImage,
+    options: Options,
+    /// Where the region of interest starts in the image.
+    offset: (f64, f64),
+    located: Located,
+    /// Size of the region looked at.
+    size: (usize, usize),
+    /// Whether the reference alone asks for the square cut about its object.
+    cut: bool,
+    planes: OnceLock<ColorPlanes>,
+    /// The whole frame's silhouette at the working size.
+    whole: OnceLock<Result<Silhouette>>,
+    /// Its silhouette at the refinement size, when that is finer and it segments.
+    whole_fine: OnceLock<Option<Silhouette>>,
+    framed: OnceLock<Framed>,
+    /// Silhouettes of the square cut about the object, by side.
+    cuts: Mutex<BTreeMap<usize, Result<Silhouette>>>,
+    /// Symmetry by (cut side or None for the whole frame, seen through the robust fitness).
+    symmetries: Mutex<BTreeMap<(Option<usize>, bool), Symmetry>>,
+}
+
+/// The guarded value, even if a thread panicked while holding it (the maps only ever gain whole entries).
+fn locked<T>(m: &Mutex<T>) -> MutexGuard<'_, T> {
+    m.lock().unwrap_or_else(|poisoned| poisoned.into_inner())
+}
+
+impl Reference {
+    /// Checks the options, finds the reference's object (in its region of interest, if the options give one).
+    pub fn new(image: &RgbaImage, options: &Options) -> Result<Self> {
+        options.validate()?;
+        check_dimensions(image.width(), image.height(), options.max_pixels)
+            .map_err(|e| e.in_image("reference"))?;
+        let (view, offset) = region(image, options.reference_roi, "referenceRoi")?;
+        let located = locate(&view, options.thresholds).map_err(|e| e.in_image("reference"))?;
+        Ok(Reference {
+            cut: needs_cut(&view, &located),
+            size: (view.width(), view.height()),
+            image: image.clone(),
+            options: options.clone(),
+            offset,
+            located,
+            planes: OnceLock::new(),
+            whole: OnceLock::new(),
+            whole_fine: OnceLock::new(),
+            framed: OnceLock::new(),
+            cuts: Mutex::new(BTreeMap::new()),
+            symmetries: Mutex::new(BTreeMap::new()),
+        })
+    }
+
+    /// The options every estimate against this reference runs with.
+    pub fn options(&self) -> &Options {
+        &self.options
+    }
+
+    /// A steppable estimate of `test` against this reference.
+    pub fn estimator(&self, test: &RgbaImage) -> Result<Estimator> {
+        let options = &self.options;
+        check_dimensions(test.width(), test.height(), options.max_pixels)
+            .map_err(|e| e.in_image("test"))?;
+        let (tv, t_off) = region(test, options.test_roi, "testRoi")?;
+        let mut lt = locate(&tv, options.thresholds).map_err(|e| e.in_image("test"))?;
+        if !(self.cut || needs_cut(&tv, &lt) || self.size != (tv.width(), tv.height())) {
+            // The paper's frame: one object filling two frames of one size, segmented as they are.
+            let tp = tv.to_planes();
+            let t = whole_frame_silhouette(
+                &mut lt,
+                &tp,
+                options.test_roi.is_none().then_some(test),
+                options.working_size,
+                options.thresholds,
+            );
+            // If the whole frame does not segment at the working size (the gray levels found the object in the
+            // 256-px copy, but not once it is shrunk further), the square cut about it below still may.
+            if let (Ok(r), Ok(t)) = (self.whole(), t) {
+                let framings = (whole(self.planes(), r, self.offset), whole(&tp, &t, t_off));
+                let fine = || {
+                    let rf = self.whole_fine(r).as_ref()?;
+                    let tf = tp.resized(rf.width(), rf.height());
+                    Some((
+                        rf.clone(),
+                        Silhouette::from_planes(&tf, options.thresholds).ok()?,
+                    ))
+                };
+                let symmetry = |s: &dyn Search, robust| self.symmetry((None, robust), s, r);
+                return Estimator::prepare(r.clone(), t, fine, None, framings, options, symmetry);
+            }
+        }
+        // Resolution follows the object: each image is cut to a square about its object, and both squares are
+        // brought to the same working size, so the two objects are about the same size in working pixels however
+        // differently the images frame them.
+        let fr = self.framed();
+        let ft = Framed::around(&tv, &lt, t_off);
+        let n = match options.working_size {
+            0 => fr.side().max(ft.side()),
+            w => w,
+        };
+        let r = self
+            .cut_silhouette(n)
+            .map_err(|e| e.in_image("reference"))?;
+        let t = ft
+            .silhouette(n, options.thresholds)
+            .map_err(|e| e.in_image("test"))?;
+        let framings = (fr.framing(n), ft.framing(n));
+        let fine = || {
+            let m = options.refine_size.min(fr.side().max(ft.side()));
+            if m <= r.width().max(r.height()) {
+                return None;
+            }
+            let rf = self.cut_silhouette(m).ok()?;
+            Some((rf, ft.silhouette(m, options.thresholds).ok()?))
+        };
+        let symmetry = |s: &dyn Search, robust| self.symmetry((Some(n), robust), s, &r);
+        Estimator::prepare(
+            r.clone(),
+            t,
+            fine,
+            Some((fr, &ft)),
+            framings,
+            options,
+            symmetry,
+        )
+    }
+
+    /// Estimates `test` against this reference in one call.
+    pub fn estimate(&self, test: &RgbaImage) -> Result<Estimate> {
+        Ok(self.estimator(test)?.finish())
+    }
+
+    fn view(&self) -> ImageView<'_> {
+        ImageView::new(&self.image, self.options.reference_roi.map(|r| r.rect()))
+    }
+
+    fn planes(&self) -> &ColorPlanes {
+        self.planes.get_or_init(|| self.view().to_planes())
+    }
+
+    fn whole(&self) -> &Result<Silhouette> {
+        self.whole.get_or_init(|| {
+            whole_frame_silhouette(
+                &mut self.located.clone(),
+                self.planes(),
+                self.options.reference_roi.is_none().then_some(&self.image),
+                self.options.working_size,
+                self.options.thresholds,
+            )
+        })
+    }
+
+    /// The whole frame at the refinement size, when it is larger than the working silhouette `work`.
+    fn whole_fine(&self, work: &Silhouette) -> &Option<Silhouette> {
+        self.whole_fine.get_or_init(|| {
+            let rp = self.planes();
+            if rp.width.max(rp.height) <= work.width().max(work.height()) {
+                return None;
+            }
+            let rf = rp.resized_to_fit(self.options.refine_size);
+            Silhouette::from_planes(&rf, self.options.thresholds).ok()
+        })
+    }
+
+    fn framed(&self) -> &Framed {
+        self.framed
+            .get_or_init(|| Framed::around(&self.view(), &self.located, self.offset))
+    }
+
+    fn cut_silhouette(&self, side: usize) -> Result<Silhouette> {
+        if let Some(s) = locked(&self.cuts).get(&side) {
+            return s.clone();
+        }
+        let s = self.framed().silhouette(side, self.options.thresholds);
+        locked(&self.cuts).insert(side, s.clone());
+        s
+    }
+
+    fn symmetry(
+        &self,
+        key: (Option<usize>, bool),
+        search: &dyn Search,
+        reference: &Silhouette,
+    ) -> Symmetry {
+        if let Some(s) = locked(&self.symmetries).get(&key) {
+            return *s;
+        }
+        let s = search.symmetry(reference);
+        locked(&self.symmetries).insert(key, s);
+        s
+    }
+}

@@ -260,6 +260,41 @@ mod native {
         println!("(first case {first})");
     }
 
+    /// One reference prepared once against the one-shot call (issue 15's target: ≥ 1.5× at 100 px), on bundled
+    /// pairs: a 100-px studio pair and the real camera frames.
+    fn prepared(c: &mut Criterion) {
+        let sample = |name: &str| {
+            load(
+                &Path::new(env!("CARGO_MANIFEST_DIR"))
+                    .join("samples")
+                    .join(name),
+            )
+        };
+        let o = Options {
+            seed: Some(0),
+            ..Options::default()
+        };
+        let mut g = c.benchmark_group("prepared_reference");
+        for (id, r, t) in [
+            ("key_100px", "sil_key_a.png", "sil_key_a_rot320.png"),
+            (
+                "real_853x480",
+                "real_20231102150041.jpg",
+                "real_20231102150047.jpg",
+            ),
+        ] {
+            let (r, t) = (sample(r), sample(t));
+            g.bench_function(BenchmarkId::new("one_shot", id), |b| {
+                b.iter(|| estimate(black_box(&r), black_box(&t), &o).map(|e| e.angle_deg))
+            });
+            let reference = ga_orient::Reference::new(&r, &o).expect("the sample segments");
+            g.bench_function(BenchmarkId::new("prepared", id), |b| {
+                b.iter(|| reference.estimate(black_box(&t)).map(|e| e.angle_deg))
+            });
+        }
+        g.finish();
+    }
+
     pub fn main() {
         let cases = cases();
         let mut c = Criterion::default()
@@ -271,6 +306,7 @@ mod native {
         fitness(&mut c, &cases);
         estimates(&mut c, &cases);
         real_frames(&mut c);
+        prepared(&mut c);
         c.final_summary();
         let n = std::env::var("GA_ORIENT_BENCH_CASES")
             .ok()

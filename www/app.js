@@ -6,7 +6,6 @@ import { WorkerClient } from './client.js';
 
 const $ = (sel) => document.querySelector(sel);
 const MAX_BYTES = 64 * 1024 * 1024; // a file larger than this is refused before decoding
-const MAX_PIXELS = 40_000_000; // the library's own limit per image
 // The six induced angles of the paper's Fig. 3, in its order: the test is the reference turned digitally.
 const FIG3 = [
   ['sil_key_a', 320, 'key'],
@@ -24,6 +23,9 @@ const REAL = [
 const SAMPLES = [...FIG3, ...REAL];
 
 const worker = new WorkerClient(new URL('./worker.js', import.meta.url));
+// The module loads once, in the worker; its answer carries the library's defaults (ga-orient's defaults()), which
+// the option fields show and the page's own checks use.
+const library = worker.call({ type: 'init' });
 
 const state = {
   images: { reference: null, test: null }, // { name, width, height }
@@ -45,6 +47,7 @@ const state = {
   lastRun: null,
   evalRows: [],
   camera: null,
+  defaults: null, // the library's defaults(), once it is loaded
 };
 
 // ---------------------------------------------------------------------------------------------------------------
@@ -82,8 +85,9 @@ async function decodeBlob(blob, name) {
       img.onerror = () => reject(new Error('undecodable'));
     });
     const pixels = img.naturalWidth * img.naturalHeight;
-    if (pixels > MAX_PIXELS) {
-      throw new Error(`${name} is ${img.naturalWidth} × ${img.naturalHeight} = ${(pixels / 1e6).toFixed(1)} megapixels; the limit is ${MAX_PIXELS / 1e6} megapixels.`);
+    const { maxPixels } = (await library).defaults; // the library's own limit per image
+    if (pixels > maxPixels) {
+      throw new Error(`${name} is ${img.naturalWidth} × ${img.naturalHeight} = ${(pixels / 1e6).toFixed(1)} megapixels; the limit is ${maxPixels / 1e6} megapixels.`);
     }
     const bitmap = await createImageBitmap(blob);
     const canvas = new OffscreenCanvas(bitmap.width, bitmap.height);
@@ -329,11 +333,10 @@ function readOptions() {
   return o;
 }
 
-// Only for the chart's x axis: the library stops the run itself. The exhaustive grid reports 36 angles a step.
+// Only for the chart's x axis: the library stops the run itself. The baselines have no generation limit (0: the
+// axis grows with the reports).
 function defaultLimit(o) {
-  if (o.mode === 'exhaustive') return 10;
-  if (o.mode === 'moments') return 1;
-  return o.generations || (o.mode === 'paper' ? 100 : 60);
+  return o.generations ?? state.defaults?.generations[o.mode] ?? 0;
 }
 
 async function startRun() {
@@ -348,8 +351,9 @@ async function startRun() {
   state.startedAt = performance.now();
   clearResult();
   drawGa();
-  await worker.call({ type: 'start', options });
+  const { seed } = await worker.call({ type: 'start', options, truth: state.truth });
   if (token !== state.runToken) return null;
+  showSeed(seed);
   state.active = true;
   $('#pause').disabled = false;
   return token;
@@ -472,12 +476,6 @@ function drawGa() {
   $('#live-evals').textContent = r ? String(r.evaluations) : '—';
 }
 
-/** Smallest turn between two angles, in degrees. */
-const turn = (a, b) => {
-  const d = Math.abs((((a - b) % 360) + 360) % 360);
-  return Math.min(d, 360 - d);
-};
-const errorOf = (induced, e) => Math.min(turn(induced, e.angleDeg), ...e.equivalentAnglesDeg.map((a) => turn(induced, a)));
 const fmt = (v, d = 2) => (Number.isFinite(v) ? v.toFixed(d) : '—');
 
 function finish(reply) {
@@ -498,10 +496,11 @@ function finish(reply) {
   $('#result-evaluations').textContent = String(e.evaluations);
   $('#result-time').textContent = `${fmt(reply.ms, 0)} ms compute · ${fmt(wall / 1000, 1)} s shown`;
   $('#result-mode').textContent = e.mode + (e.ambiguous ? ' · ambiguous' : '');
+  showSeed(e.seed);
   const truth = $('#result-truth');
   truth.replaceChildren();
-  if (state.truth != null) {
-    const err = errorOf(state.truth, e);
+  if (state.truth != null && reply.error != null) {
+    const err = reply.error; // the library's angle error, up to the object's symmetry
     const span = document.createElement('span');
     span.className = err <= 1 ? 'ok' : 'bad';
     span.textContent = `error ${fmt(err, 2)}°`;
@@ -519,15 +518,8 @@ function finish(reply) {
     estimate: e,
     computeMs: reply.ms,
     wallMs: wall,
-    generations: state.history.map((r) => ({
-      generation: r.generation,
-      bestAngleDeg: r.bestAngleDeg,
-      bestFitness: r.bestFitness,
-      meanFitness: r.meanFitness,
-      evaluations: r.evaluations,
-      angles: Array.from(r.angles),
-      fitnesses: Array.from(r.fitnesses),
-    })),
+    // The reports as the library gave them; typed arrays as plain arrays, for JSON.
+    generations: state.history.map((r) => ({ ...r, angles: Array.from(r.angles), fitnesses: Array.from(r.fitnesses) })),
   };
   $('#download-json').disabled = false;
   setState('done', `Done — ${fmt(e.angleDeg, 2)}° CCW`);
@@ -540,6 +532,13 @@ function clearResult() {
   $('#result-angle').textContent = '';
   $('#result-truth').textContent = '';
   $('#download-json').disabled = true;
+}
+
+/** The seed of the current or last run (given, or drawn by the library), so that it can be replayed. */
+function showSeed(seed) {
+  $('#result-seed').textContent = seed == null ? '—' : String(seed);
+  $('#reuse-seed').disabled = seed == null;
+  document.body.dataset.seed = seed == null ? '' : String(seed);
 }
 
 function download(name, text, type) {
@@ -585,7 +584,7 @@ async function evaluate() {
   try {
     await worker.call({ type: 'evaluate', angles, options }, [], (msg) => {
       const e = msg.estimate;
-      const err = errorOf(msg.induced, e);
+      const err = msg.error; // the library's angle error, up to the object's symmetry
       state.evalRows.push({ induced: msg.induced, estimated: e.angleDeg, error: err, fitness: e.fitness, confidence: e.confidence, ms: msg.ms });
       const tr = rows[msg.index];
       tr.className = '';
@@ -803,13 +802,23 @@ function setupControls() {
   $('#download-csv').addEventListener('click', () => download('ga-orient-evaluation.csv', evalCsv(), 'text/csv'));
   $('#camera').addEventListener('click', toggleCamera);
   $('#camera-reference').addEventListener('click', frameToReference);
-  $('#mode').addEventListener('change', () => {
-    const paper = $('#mode').value === 'paper';
-    $('#population').placeholder = paper ? 'auto (10)' : $('#mode').value === 'robust' ? 'auto (24)' : 'auto';
-    $('#generations').placeholder = paper ? 'auto (100)' : $('#mode').value === 'robust' ? 'auto (60)' : 'auto';
+  $('#mode').addEventListener('change', showDefaults);
+  $('#reuse-seed').addEventListener('click', () => {
+    if (document.body.dataset.seed) $('#seed').value = document.body.dataset.seed;
   });
-  $('#mode').dispatchEvent(new Event('change'));
   for (const id of ['#mode', '#generations']) $(id).addEventListener('change', () => { if (!state.active && !state.history.length) drawGa(); });
+}
+
+/** The library's defaults in the option fields: what a run uses where a field is left empty. */
+function showDefaults() {
+  const d = state.defaults;
+  if (!d) return;
+  const mode = $('#mode').value;
+  const auto = (v) => (v == null ? 'auto' : `auto (${v})`);
+  $('#population').placeholder = auto(d.populationSize[mode]);
+  $('#generations').placeholder = auto(d.generations[mode]);
+  $('#working-size').placeholder = `${d.workingSize} px`;
+  $('#seed').placeholder = d.seed == null ? 'random' : String(d.seed);
 }
 
 async function main() {
@@ -819,11 +828,14 @@ async function main() {
   placeholder($('#overlay'), 'Press Run: the overlay follows the best angle');
   worker.onCrash = (message) => showError(message);
   try {
-    await worker.call({ type: 'init' });
+    state.defaults = (await library).defaults;
   } catch (err) {
     showError(`The WebAssembly module could not be loaded (${err.message}). Build it with: bash scripts/build-wasm.sh`);
     return;
   }
+  $('#mode').value = state.defaults.mode;
+  showDefaults();
+  drawGa();
   document.body.dataset.wasm = 'ready';
   setState('idle', 'Library ready');
   // Something to look at straight away, unless the user already chose images.

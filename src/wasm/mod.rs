@@ -5,16 +5,37 @@
 
 use crate::error::Error;
 use crate::estimate::render::overlay;
-use crate::estimate::{Estimate, Estimator, GenerationReport, Mode, Options};
+use crate::estimate::{Estimate, Estimator, GenerationReport, Mode, Options, Reference};
 use crate::image::{decode, rotate_image, ColorPlanes, RgbaImage};
 use crate::search::Candidate;
 use crate::segment::{find_object, Location, Roi, Silhouette, Thresholds};
 use js_sys::{Array, ArrayBuffer, Float64Array, Object, Reflect, Uint8Array, Uint8ClampedArray};
 use wasm_bindgen::prelude::*;
 use wasm_bindgen::JsCast;
+use web_sys::{
+    CanvasRenderingContext2d, HtmlCanvasElement, ImageData, OffscreenCanvas,
+    OffscreenCanvasRenderingContext2d,
+};
 
 #[wasm_bindgen(typescript_custom_section)]
 const TS_TYPES: &'static str = r#"
+/**
+ * The instance type of the global class `K` where the program's libs declare it, else `Else`. Browser classes
+ * (`ImageData`, `HTMLCanvasElement`, `Request`; `WasmClass` for WebAssembly's) are named through it, so that these
+ * types also compile without the DOM lib (a Node project) and are the real classes where it is there.
+ */
+export type IfDeclared<K extends string, Else = never> =
+  typeof globalThis extends { [P in K]: { prototype: infer T } } ? T : Else;
+
+declare global {
+  // wasm-bindgen declares `[Symbol.dispose]()` on every class (for `using`): declared here too (as @types/node
+  // does), so that the types compile with libs older than esnext.disposable. At run time the method is there
+  // where `Symbol.dispose` is.
+  interface SymbolConstructor {
+    readonly dispose: unique symbol;
+  }
+}
+
 /** RGBA pixels, row-major, 4 bytes per pixel: an `ImageData` or anything shaped like one. */
 export interface ImageLike {
   readonly width: number;
@@ -26,7 +47,8 @@ export interface ImageLike {
 export interface RgbaImageResult {
   width: number;
   height: number;
-  data: Uint8ClampedArray;
+  /** A fresh array of its own, never a view of wasm memory: hence `<ArrayBuffer>`, as `ImageData` wants. */
+  data: Uint8ClampedArray<ArrayBuffer>;
 }
 
 /** Per-channel gray levels: Otsu's (the default) or fixed R, G, B levels in 0..=255. */
@@ -68,7 +90,7 @@ export interface EstimateOptions extends ThresholdOptions {
  * empty belt); the others are bad input, except `INTERNAL`, a bug.
  */
 export interface GaOrientError extends Error {
-  code: "DECODE_FAILED" | "TOO_LARGE" | "TOO_SMALL" | "BAD_PIXELS" | "NO_OBJECT" | "BAD_OPTION" | "BAD_ARGUMENT" | "INTERNAL";
+  code: "DECODE_FAILED" | "NO_DECODER" | "NO_IMAGE_DATA" | "TOO_LARGE" | "TOO_SMALL" | "BAD_PIXELS" | "NO_OBJECT" | "BAD_OPTION" | "BAD_ARGUMENT" | "INTERNAL";
 }
 
 /** A rectangle of an image in its pixels: whole numbers, inside the image, each side at least 8. */
@@ -95,17 +117,17 @@ export interface ThresholdResult {
   /** The gray level chosen for R, G and B. */
   levels: [number, number, number];
   /** 1 for object pixels, 0 for background, row-major. */
-  mask: Uint8Array;
+  mask: Uint8Array<ArrayBuffer>;
   /** White edges on black, RGBA, ready for `new ImageData(edges, width, height)`. */
-  edges: Uint8ClampedArray;
+  edges: Uint8ClampedArray<ArrayBuffer>;
   /** Where the object was found, in the input image's pixels. */
   location: Location;
   /** True when the object was found on channels with the uneven light flattened (a camera frame). */
   flattened: boolean;
   /** What was thresholded (the image, or the square cut about its object), RGBA, width × height. */
-  view: Uint8ClampedArray;
+  view: Uint8ClampedArray<ArrayBuffer>;
   /** When flattened: the view's deviations from the estimated background (what the levels split), RGBA. */
-  deviations: Uint8ClampedArray | null;
+  deviations: Uint8ClampedArray<ArrayBuffer> | null;
 }
 
 /** What `binarize()` returns: the paper's thresholding step alone (§III.A), at full size, before any clean-up. */
@@ -119,7 +141,7 @@ export interface BinarizeResult {
   /** Per channel: whether it separates object from background well enough to vote. */
   used: [boolean, boolean, boolean];
   /** 1 where some used channel puts the pixel on the object side, 0 elsewhere, row-major. */
-  mask: Uint8Array;
+  mask: Uint8Array<ArrayBuffer>;
 }
 
 /** One generation of the search. */
@@ -130,9 +152,9 @@ export interface GenerationReport {
   bestFitness: number;
   meanFitness: number;
   /** Every individual's angle (degrees, CCW on screen), in population order. */
-  angles: Float64Array;
+  angles: Float64Array<ArrayBuffer>;
   /** Every individual's fitness, same order. */
-  fitnesses: Float64Array;
+  fitnesses: Float64Array<ArrayBuffer>;
   /** Fitness evaluations so far. */
   evaluations: number;
   bestScale: number;
@@ -177,7 +199,8 @@ export interface EstimateResult {
 
 /// What every function throws: a JS `Error` whose `message` is for people (it names the argument or field at
 /// fault) and whose `code` is for programs: the core's [`Error::code`], `BAD_ARGUMENT` for a JS value of the wrong
-/// kind, or `INTERNAL` for what cannot happen.
+/// kind, `NO_IMAGE_DATA` for a browser-only call where there is no `ImageData` (Node), or `INTERNAL` for what
+/// cannot happen.
 pub struct Fault {
     code: &'static str,
     message: String,
@@ -309,20 +332,30 @@ fn image_from_js(v: &JsValue, name: &str) -> Result<RgbaImage, Fault> {
             ),
         ));
     }
-    let width = integer(
-        &get_image_key(v, 0)?,
-        "BAD_PIXELS",
-        format_args!("{name}.width"),
-        1.0,
-        u32::MAX as f64,
-    )? as u32;
-    let height = integer(
-        &get_image_key(v, 1)?,
-        "BAD_PIXELS",
-        format_args!("{name}.height"),
-        1.0,
-        u32::MAX as f64,
-    )? as u32;
+    // What browsers pass: a real ImageData, whose sides are positive whole numbers by construction. Where there is
+    // no ImageData global (Node) the `instanceof` is false, not a throw (wasm-bindgen's check catches), and plain
+    // objects take the checked path.
+    let (width, height) = if let Some(d) = v.dyn_ref::<ImageData>() {
+        (d.width(), d.height())
+    } else {
+        let width = integer(
+            &get_image_key(v, 0)?,
+            "BAD_PIXELS",
+            format_args!("{name}.width"),
+            1.0,
+            u32::MAX as f64,
+        )? as u32;
+        let height = integer(
+            &get_image_key(v, 1)?,
+            "BAD_PIXELS",
+            format_args!("{name}.height"),
+            1.0,
+            u32::MAX as f64,
+        )? as u32;
+        (width, height)
+    };
+    // Its data is read as a plain object's: an ImageData of another pixel format (`rgba-float16`, a Float16Array)
+    // is refused below rather than misread as bytes.
     let data = get_image_key(v, 2)?;
     let bytes = if let Some(a) = data.dyn_ref::<Uint8ClampedArray>() {
         a.to_vec()
@@ -564,7 +597,7 @@ fn candidate_to_js(c: &Candidate) -> Result<JsValue, Fault> {
 /// Decodes PNG, JPEG, BMP or TIFF bytes into RGBA (the Node entry; the browser module has no decoder).
 #[wasm_bindgen(js_name = decodeImage, unchecked_return_type = "RgbaImageResult")]
 pub fn decode_image(
-    #[wasm_bindgen(unchecked_param_type = "Uint8Array")] bytes: JsValue,
+    #[wasm_bindgen(unchecked_param_type = "Uint8Array | ArrayBuffer")] bytes: JsValue,
 ) -> Result<JsValue, Fault> {
     let bytes = if let Some(a) = bytes.dyn_ref::<Uint8Array>() {
         a.to_vec()
@@ -770,6 +803,8 @@ pub struct JsEstimator {
     best: Option<Candidate>,
     reference: Silhouette,
     test: Silhouette,
+    /// The seed of the run (given or drawn), kept for after `run()` has consumed the estimator.
+    seed: u32,
 }
 
 #[wasm_bindgen(js_class = Estimator)]
@@ -787,13 +822,7 @@ impl JsEstimator {
         );
         let options = options_from_js(options.as_deref(), &ESTIMATE_KEYS)?;
         let estimator = Estimator::new(&reference, &test, &options).map_err(js_err)?;
-        Ok(JsEstimator {
-            reference: estimator.reference().clone(),
-            test: estimator.test().clone(),
-            estimator: Some(estimator),
-            estimate: None,
-            best: None,
-        })
+        Ok(JsEstimator::of(estimator))
     }
 
     /// Runs one generation and returns its report, or `undefined` when the search is done.
@@ -883,16 +912,7 @@ impl JsEstimator {
     /// the working frame. Before the first step the reference is only moved centroid onto centroid.
     #[wasm_bindgen(unchecked_return_type = "RgbaImageResult")]
     pub fn overlay(&self) -> Result<JsValue, Fault> {
-        let c = self.best.unwrap_or_else(|| {
-            let (r, t) = (self.reference.centroid(), self.test.centroid());
-            Candidate {
-                angle_deg: 0.0,
-                fitness: 0.0,
-                scale: 1.0,
-                shift: (t.0 - r.0, t.1 - r.1),
-            }
-        });
-        image_to_js(overlay(&self.reference, &self.test, &c))
+        image_to_js(self.overlay_image())
     }
 
     /// The reference's edge map in the working frame, white on black.
@@ -905,5 +925,382 @@ impl JsEstimator {
     #[wasm_bindgen(getter, js_name = testEdges, unchecked_return_type = "RgbaImageResult")]
     pub fn test_edges(&self) -> Result<JsValue, Fault> {
         image_to_js(self.test.edge_map().to_rgba())
+    }
+}
+
+// ---------------------------------------------------------------------------------------------------------------
+// What the page and other callers should not repeat: the library's defaults and its angle difference; and the
+// browser types out (an `ImageData`, drawing into a canvas), for browsers and their workers only.
+
+#[wasm_bindgen(typescript_custom_section)]
+const TS_DEFAULTS_AND_CANVAS: &'static str = r#"
+/** What each option of `estimate()` / `new Estimator()` is when it is not given (`defaults()`). */
+export interface Defaults {
+  mode: "robust" | "paper" | "exhaustive" | "moments";
+  /** `null`: none; each run draws one and reports it in its result's `seed`. */
+  seed: null;
+  workingSize: number;
+  refineSize: number;
+  thresholds: ThresholdsOption;
+  /** Per mode; `null` for the modes that have no population (exhaustive, moments). */
+  populationSize: { robust: number; paper: number; exhaustive: null; moments: null };
+  /** Per mode, the most generations; `null` for the modes that take no such option (exhaustive, moments). */
+  generations: { robust: number; paper: number; exhaustive: null; moments: null };
+  foldSymmetry: boolean;
+  maxPixels: number;
+}
+
+/**
+ * Where `drawEdges()` and `Estimator.drawOverlay()` draw: a canvas of the page, or one in a worker (`never`
+ * without the DOM lib: there is nothing to draw into in Node).
+ */
+export type CanvasLike = IfDeclared<"HTMLCanvasElement"> | IfDeclared<"OffscreenCanvas">;
+"#;
+
+/// Every option's default, from [`Options::default`] and the per-mode defaults of the searches, so that a page or
+/// a form shows what a run will use without repeating it.
+#[wasm_bindgen(unchecked_return_type = "Defaults")]
+pub fn defaults() -> Result<JsValue, Fault> {
+    let d = Options::default();
+    let o = Object::new();
+    set(&o, "mode", d.mode.as_str())?;
+    set(&o, "seed", JsValue::NULL)?;
+    set(&o, "workingSize", d.working_size as f64)?;
+    set(&o, "refineSize", d.refine_size as f64)?;
+    set(&o, "thresholds", thresholds_to_js(d.thresholds))?;
+    let (population, generations) = (Object::new(), Object::new());
+    for mode in Mode::ALL {
+        let m = Options { mode, ..d.clone() };
+        // Only the two GAs have a population and a generation limit; the baselines ignore both options.
+        let (p, g) = match mode {
+            Mode::Robust | Mode::Paper => (
+                JsValue::from_f64(m.population() as f64),
+                JsValue::from_f64(m.generation_limit() as f64),
+            ),
+            Mode::Exhaustive | Mode::Moments => (JsValue::NULL, JsValue::NULL),
+        };
+        set(&population, mode.as_str(), p)?;
+        set(&generations, mode.as_str(), g)?;
+    }
+    set(&o, "populationSize", population)?;
+    set(&o, "generations", generations)?;
+    set(&o, "foldSymmetry", d.fold_symmetry)?;
+    set(&o, "maxPixels", d.max_pixels as f64)?;
+    Ok(o.into())
+}
+
+fn thresholds_to_js(t: Thresholds) -> JsValue {
+    match t {
+        Thresholds::Otsu => JsValue::from_str("otsu"),
+        Thresholds::Fixed([r, g, b]) => Array::of3(&r.into(), &g.into(), &b.into()).into(),
+    }
+}
+
+/// The smallest turn between two angles in degrees, modulo `period` (default 360; 360 / k for an object with
+/// k-fold symmetry): how far an estimate is from a known angle.
+#[wasm_bindgen(js_name = angleError)]
+pub fn angle_error_js(
+    #[wasm_bindgen(unchecked_param_type = "number")] a: JsValue,
+    #[wasm_bindgen(unchecked_param_type = "number")] b: JsValue,
+    #[wasm_bindgen(unchecked_optional_param_type = "number")] period: Option<JsValue>,
+) -> Result<f64, Fault> {
+    let finite = |v: &JsValue, what: &str| match v.as_f64() {
+        Some(x) if x.is_finite() => Ok(x),
+        _ => Err(Fault::new(
+            "BAD_ARGUMENT",
+            format!(
+                "angleError: {what} must be a finite number, got {}",
+                describe(v)
+            ),
+        )),
+    };
+    let (a, b) = (finite(&a, "a")?, finite(&b, "b")?);
+    let period = match period {
+        None => 360.0,
+        Some(p) => match finite(&p, "period")? {
+            p if p > 0.0 => p,
+            p => {
+                return Err(Fault::new(
+                    "BAD_ARGUMENT",
+                    format!("angleError: period must be positive, got {p}"),
+                ))
+            }
+        },
+    };
+    Ok(crate::geometry::angle_error(a, b, period))
+}
+
+// Whether there is an ImageData class (browsers and their workers, not Node): `typeof` is the check of a global
+// that cannot throw where it is missing.
+#[wasm_bindgen(
+    inline_js = "export function has_image_data() { return typeof ImageData === 'function'; }"
+)]
+extern "C" {
+    fn has_image_data() -> bool;
+}
+
+/// The message of a thrown JS value.
+fn js_message(e: &JsValue) -> String {
+    match e.dyn_ref::<js_sys::Error>() {
+        Some(e) => e.message().into(),
+        None => describe(e),
+    }
+}
+
+/// RGBA bytes in a browser `ImageData`. They are copied into a JS-owned array first: an ImageData made from a
+/// Rust slice (`new_with_u8_clamped_array_and_sh`) keeps a view of wasm memory, which later calls overwrite
+/// (wasm-bindgen#2445).
+fn image_data(
+    width: u32,
+    height: u32,
+    rgba: &Uint8ClampedArray,
+    what: &str,
+) -> Result<ImageData, Fault> {
+    if !has_image_data() {
+        return Err(Fault::new(
+            "NO_IMAGE_DATA",
+            format!(
+                "{what}: this JavaScript environment has no ImageData (browsers and their workers have one, Node \
+                 has none): use the result's RGBA bytes instead"
+            ),
+        ));
+    }
+    ImageData::new_with_js_u8_clamped_array_and_sh(rgba, width, height).map_err(|e| {
+        Fault::new(
+            "INTERNAL",
+            format!("{what}: new ImageData failed: {}", js_message(&e)),
+        )
+    })
+}
+
+/// Puts `image` at the top left of `canvas`'s 2D context, first making the canvas the image's size (CSS may scale
+/// it), as `drawImage`-style helpers do.
+fn put_on_canvas(canvas: &JsValue, image: &ImageData, what: &str) -> Result<(), Fault> {
+    let (w, h) = (image.width(), image.height());
+    // getContext first: it throws for a canvas handed to a worker (transferControlToOffscreen), before the size
+    // setters would.
+    let context = |c: Result<Option<Object>, JsValue>| -> Result<Object, Fault> {
+        match c {
+            Ok(Some(c)) => Ok(c),
+            Ok(None) => Err(Fault::new(
+                "BAD_ARGUMENT",
+                format!("{what}: the canvas already has a context other than \"2d\""),
+            )),
+            Err(e) => Err(Fault::new(
+                "BAD_ARGUMENT",
+                format!("{what}: the canvas gives no 2D context: {}", js_message(&e)),
+            )),
+        }
+    };
+    let wrong_context = || Fault::new("BAD_ARGUMENT", format!("{what}: not a 2D context"));
+    let put = if let Some(c) = canvas.dyn_ref::<HtmlCanvasElement>() {
+        let g = context(c.get_context("2d"))?
+            .dyn_into::<CanvasRenderingContext2d>()
+            .map_err(|_| wrong_context())?;
+        if (c.width(), c.height()) != (w, h) {
+            c.set_width(w);
+            c.set_height(h);
+        }
+        g.put_image_data(image, 0.0, 0.0)
+    } else if let Some(c) = canvas.dyn_ref::<OffscreenCanvas>() {
+        let g = context(c.get_context("2d"))?
+            .dyn_into::<OffscreenCanvasRenderingContext2d>()
+            .map_err(|_| wrong_context())?;
+        if (c.width(), c.height()) != (w, h) {
+            c.set_width(w);
+            c.set_height(h);
+        }
+        g.put_image_data(image, 0.0, 0.0)
+    } else {
+        return Err(Fault::new(
+            "BAD_ARGUMENT",
+            format!(
+                "{what}: canvas must be an HTMLCanvasElement or OffscreenCanvas, got {}",
+                type_name(canvas)
+            ),
+        ));
+    };
+    put.map_err(|e| {
+        Fault::new(
+            "BAD_ARGUMENT",
+            format!("{what}: putImageData failed: {}", js_message(&e)),
+        )
+    })
+}
+
+/// The edge map of a `threshold()` result (`width`, `height`, `edges`), checked and copied into an ImageData.
+fn edges_of(result: &JsValue, what: &str) -> Result<ImageData, Fault> {
+    let bad = |m: String| Fault::new("BAD_ARGUMENT", format!("{what}: {m}"));
+    if !result.is_object() {
+        return Err(bad(format!(
+            "result must be what threshold() returned, got {}",
+            type_name(result)
+        )));
+    }
+    let side = |k: &'static str| -> Result<u32, Fault> {
+        let v = Reflect::get(result, &JsValue::from_str(k))
+            .map_err(|_| bad(format!("cannot read `{k}`")))?;
+        Ok(integer(
+            &v,
+            "BAD_ARGUMENT",
+            format_args!("{what}: result.{k}"),
+            1.0,
+            u32::MAX as f64,
+        )? as u32)
+    };
+    let (width, height) = (side("width")?, side("height")?);
+    let edges = Reflect::get(result, &JsValue::from_str("edges"))
+        .map_err(|_| bad("cannot read `edges`".into()))?;
+    let Some(edges) = edges.dyn_ref::<Uint8ClampedArray>() else {
+        return Err(bad(format!(
+            "result.edges must be a Uint8ClampedArray (what threshold() returns), got {}",
+            type_name(&edges)
+        )));
+    };
+    let want = 4 * width as u64 * height as u64;
+    if edges.length() as u64 != want {
+        return Err(bad(format!(
+            "result.edges has {} bytes, {width} x {height} RGBA needs {want}",
+            edges.length()
+        )));
+    }
+    // A copy, so that the ImageData and the result do not share (or detach) each other's pixels.
+    image_data(width, height, &edges.slice(0, edges.length()), what)
+}
+
+/// The edge map of a `threshold()` result as a browser `ImageData` (white edges on black). Throws
+/// `NO_IMAGE_DATA` where there is no `ImageData` (Node), `BAD_ARGUMENT` for anything but a `threshold()` result.
+#[wasm_bindgen(js_name = edgesImageData, unchecked_return_type = "IfDeclared<\"ImageData\">")]
+pub fn edges_image_data(
+    #[wasm_bindgen(unchecked_param_type = "ThresholdResult")] result: JsValue,
+) -> Result<ImageData, Fault> {
+    edges_of(&result, "edgesImageData")
+}
+
+/// Draws the edge map of a `threshold()` result into a canvas (an `HTMLCanvasElement` or an `OffscreenCanvas`),
+/// which is first made the edge map's size. Throws `NO_IMAGE_DATA` where there is no `ImageData` (Node),
+/// `BAD_ARGUMENT` for a bad result or canvas.
+#[wasm_bindgen(js_name = drawEdges)]
+pub fn draw_edges(
+    #[wasm_bindgen(unchecked_param_type = "ThresholdResult")] result: JsValue,
+    #[wasm_bindgen(unchecked_param_type = "CanvasLike")] canvas: JsValue,
+) -> Result<(), Fault> {
+    put_on_canvas(&canvas, &edges_of(&result, "drawEdges")?, "drawEdges")
+}
+
+#[wasm_bindgen(js_class = Estimator)]
+impl JsEstimator {
+    /// The seed of the run, given or drawn: pass it back as `seed` to replay the run bit for bit.
+    #[wasm_bindgen(getter)]
+    pub fn seed(&self) -> u32 {
+        self.seed
+    }
+
+    /// `overlay()` as a browser `ImageData`. Throws `NO_IMAGE_DATA` where there is none (Node).
+    #[wasm_bindgen(js_name = overlayImageData, unchecked_return_type = "IfDeclared<\"ImageData\">")]
+    pub fn overlay_image_data(&self) -> Result<ImageData, Fault> {
+        let img = self.overlay_image();
+        image_data(
+            img.width(),
+            img.height(),
+            &Uint8ClampedArray::from(img.data()),
+            "Estimator.overlayImageData",
+        )
+    }
+
+    /// Draws `overlay()` into a canvas (an `HTMLCanvasElement` or an `OffscreenCanvas`), which is first made the
+    /// overlay's size. Throws `NO_IMAGE_DATA` where there is no `ImageData` (Node), `BAD_ARGUMENT` for a bad
+    /// canvas.
+    #[wasm_bindgen(js_name = drawOverlay)]
+    pub fn draw_overlay(
+        &self,
+        #[wasm_bindgen(unchecked_param_type = "CanvasLike")] canvas: JsValue,
+    ) -> Result<(), Fault> {
+        let what = "Estimator.drawOverlay";
+        let img = self.overlay_image();
+        let data = image_data(
+            img.width(),
+            img.height(),
+            &Uint8ClampedArray::from(img.data()),
+            what,
+        )?;
+        put_on_canvas(&canvas, &data, what)
+    }
+}
+
+impl JsEstimator {
+    fn of(estimator: Estimator) -> Self {
+        JsEstimator {
+            reference: estimator.reference().clone(),
+            test: estimator.test().clone(),
+            // Given seeds are checked to fit in u32, drawn ones are drawn from u32.
+            seed: estimator.seed() as u32,
+            estimator: Some(estimator),
+            estimate: None,
+            best: None,
+        }
+    }
+
+    /// The overlay of `overlay()`: the best candidate so far, or before the first step the reference moved only
+    /// centroid onto centroid.
+    fn overlay_image(&self) -> RgbaImage {
+        let c = self.best.unwrap_or_else(|| {
+            let (r, t) = (self.reference.centroid(), self.test.centroid());
+            Candidate {
+                angle_deg: 0.0,
+                fitness: 0.0,
+                scale: 1.0,
+                shift: (t.0 - r.0, t.1 - r.1),
+            }
+        });
+        overlay(&self.reference, &self.test, &c)
+    }
+}
+
+/// A reference prepared once for many test images (a dashboard teaches one part, then watches a stream): its
+/// object is found once and its segmentations and symmetry are kept, so each estimate segments only the test. It
+/// gives the same bits as `estimate(reference, test, options)` with the same options. Like `Estimator`, it holds
+/// wasm memory: call `free()` when done with it (or let `using` do it).
+#[wasm_bindgen(js_name = Reference)]
+pub struct JsReference {
+    inner: Reference,
+}
+
+#[wasm_bindgen(js_class = Reference)]
+impl JsReference {
+    /// Finds the object of `image` (in `options.referenceRoi`, if given); `options` are those of every estimate
+    /// against it (`testRoi` included).
+    #[wasm_bindgen(constructor)]
+    pub fn new(
+        #[wasm_bindgen(unchecked_param_type = "ImageLike")] image: JsValue,
+        #[wasm_bindgen(unchecked_optional_param_type = "EstimateOptions")] options: Option<Object>,
+    ) -> Result<JsReference, Fault> {
+        let image = image_from_js(&image, "image")?;
+        let options = options_from_js(options.as_deref(), &ESTIMATE_KEYS)?;
+        Ok(JsReference {
+            inner: Reference::new(&image, &options).map_err(js_err)?,
+        })
+    }
+
+    /// Estimates `test` against this reference in one call.
+    #[wasm_bindgen(unchecked_return_type = "EstimateResult")]
+    pub fn estimate(
+        &self,
+        #[wasm_bindgen(unchecked_param_type = "ImageLike")] test: JsValue,
+    ) -> Result<JsValue, Fault> {
+        let test = image_from_js(&test, "test")?;
+        estimate_to_js(&self.inner.estimate(&test).map_err(js_err)?)
+    }
+
+    /// A steppable `Estimator` of `test` against this reference (it does not keep the reference alive: free
+    /// each one as usual).
+    pub fn estimator(
+        &self,
+        #[wasm_bindgen(unchecked_param_type = "ImageLike")] test: JsValue,
+    ) -> Result<JsEstimator, Fault> {
+        let test = image_from_js(&test, "test")?;
+        Ok(JsEstimator::of(
+            self.inner.estimator(&test).map_err(js_err)?,
+        ))
     }
 }

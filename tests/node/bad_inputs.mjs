@@ -161,15 +161,41 @@ const boundary = [
   ["rotateImage(ref, Infinity)", () => ga.rotateImage(ref, Infinity), ["angleDeg"]],
   ["rotateImage(ref, '30')", () => ga.rotateImage(ref, "30"), ["angleDeg"]],
   ["rotateImage fill [1, 2]", () => ga.rotateImage(ref, 30, [1, 2]), ["fill"]],
+  ["angleError('1', 2)", () => ga.angleError("1", 2), ["angleError", "a must be a finite number"]],
+  ["angleError(1, NaN)", () => ga.angleError(1, NaN), ["angleError", "b must be a finite number"]],
+  ["angleError(1, 2, 0)", () => ga.angleError(1, 2, 0), ["angleError", "period must be positive"]],
+  ["angleError(1, 2, '360')", () => ga.angleError(1, 2, "360"), ["angleError", "period"]],
+  // Node has no ImageData (nor canvases): the browser-only calls say so, with their own code.
+  ["edgesImageData in Node", () => ga.edgesImageData(ga.threshold(ref)), ["edgesImageData", "no ImageData"], "NO_IMAGE_DATA"],
+  ["drawEdges in Node", () => ga.drawEdges(ga.threshold(ref), {}), ["drawEdges", "no ImageData"], "NO_IMAGE_DATA"],
+  ["edgesImageData(42)", () => ga.edgesImageData(42), ["edgesImageData", "threshold()"], "BAD_ARGUMENT"],
+  ["overlayImageData in Node", () => new ga.Estimator(ref, test, { seed: 1 }).overlayImageData(), ["overlayImageData", "no ImageData"], "NO_IMAGE_DATA"],
+  ["drawOverlay in Node", () => new ga.Estimator(ref, test, { seed: 1 }).drawOverlay(null), ["drawOverlay", "no ImageData"], "NO_IMAGE_DATA"],
 ];
-for (const [what, fn, needles] of boundary) {
+for (const [what, fn, needles, code] of boundary) {
   try {
-    throwsWith(fn, needles, what);
+    const e = throwsWith(fn, needles, what);
+    if (code) assert.equal(e.code, code, `${what}: code`);
     checked++;
   } catch (e) {
     failures.push(e.message);
   }
 }
+
+// What the page reads from the library instead of repeating it: its defaults and its angle difference. Plain
+// `{ width, height, data }` objects (all Node has) are the images of every call above.
+const d = ga.defaults();
+assert.deepEqual(
+  { ...d, populationSize: { ...d.populationSize }, generations: { ...d.generations } },
+  {
+    mode: "robust", seed: null, workingSize: 100, refineSize: 400, thresholds: "otsu", foldSymmetry: false, maxPixels: 40_000_000,
+    populationSize: { robust: 24, paper: 10, exhaustive: null, moments: null },
+    generations: { robust: 60, paper: 100, exhaustive: null, moments: null },
+  },
+);
+assert.equal(ga.angleError(359, 1), 2);
+assert.equal(ga.angleError(10, 185, 180), 5);
+assert.equal(ga.angleError(10, 185, undefined), 175);
 
 // After all of that, the same module still works.
 const e = ga.estimate(ref, test, { seed: 1 });

@@ -23,7 +23,12 @@ const RATCHET = { reference: 'real_20231102150041.jpg', test: 'real_202311021500
 const ref = (c) => join(SAMPLES, c.reference);
 const tst = (c) => join(SAMPLES, c.test);
 
-async function openPage(viewport = { width: 1280, height: 800 }) {
+// The library as Node loads it (in before()), to compare what the page shows with what the library says.
+let lib;
+
+/** Opens the page; `seed` (default '1') is typed into the Seed field, so that runs are reproducible (null: left
+ * empty, each run draws one). */
+async function openPage(viewport = { width: 1280, height: 800 }, { seed = '1' } = {}) {
   const page = await browser.context.newPage();
   await page.setViewportSize(viewport);
   page.on('pageerror', (err) => pageErrors.push(String(err)));
@@ -31,6 +36,7 @@ async function openPage(viewport = { width: 1280, height: 800 }) {
   await page.waitForFunction(() => document.body.dataset.wasm === 'ready', null, { timeout: 60_000 });
   // The page loads a sample pair by itself: wait for it so it cannot race with the uploads below.
   await page.waitForFunction(() => document.body.dataset.test, null, { timeout: 30_000 });
+  if (seed != null) await page.fill('#seed', seed);
   return page;
 }
 
@@ -53,6 +59,7 @@ async function run(page, mode) {
 
 before(async () => {
   assert.ok(existsSync(join(ROOT, 'pkg/ga_orient.js')), 'pkg/ is missing: run bash scripts/build-wasm.sh first');
+  lib = await import(join(ROOT, 'pkg/node.js'));
   ensureArtifacts();
   server = await startServer();
   // The fake camera shows the ratchet's test frame (a real workbench frame, turned 185.34° from the reference).
@@ -324,6 +331,76 @@ describe('demo page', () => {
     assert.equal(await page.evaluate(() => document.body.dataset.referenceRoi), roi.join(','));
     await page.click('#clear-roi');
     await page.waitForFunction(() => document.body.dataset.referenceRoi === '');
+    await page.close();
+  });
+
+  test('the option fields show the library\'s defaults; each run shows its seed, which replays it', { timeout: RUN_TIMEOUT }, async () => {
+    const d = lib.defaults();
+    // The page holds no copy of them.
+    const app = readFileSync(join(ROOT, 'www/app.js'), 'utf8');
+    assert.doesNotMatch(app, /40_000_000|auto \(\d+\)|\? 100 : 60|=== 'exhaustive'\) return/, 'app.js repeats a default of the library');
+    assert.doesNotMatch(app, /% 360\) \+ 360\) % 360/, 'app.js re-implements the angle error');
+    const page = await openPage(undefined, { seed: null });
+    assert.equal(await page.inputValue('#mode'), d.mode);
+    assert.equal(await page.inputValue('#seed'), '', 'no seed: each run draws one');
+    assert.equal(await page.getAttribute('#seed', 'placeholder'), 'random');
+    assert.equal(await page.getAttribute('#working-size', 'placeholder'), `${d.workingSize} px`);
+    for (const mode of ['robust', 'paper', 'exhaustive', 'moments', d.mode]) {
+      await page.selectOption('#mode', mode);
+      const auto = (v) => (v == null ? 'auto' : `auto (${v})`);
+      assert.equal(await page.getAttribute('#population', 'placeholder'), auto(d.populationSize[mode]), mode);
+      assert.equal(await page.getAttribute('#generations', 'placeholder'), auto(d.generations[mode]), mode);
+    }
+    await upload(page, 'reference', ref(caseB));
+    await upload(page, 'test', tst(caseB));
+    const shown = async () => ({
+      angle: await page.textContent('#result-angle'),
+      seed: await page.textContent('#result-seed'),
+      truth: await page.textContent('#result-truth'),
+    });
+    // A drawn seed is shown, and the results render as before.
+    const first = await run(page, 'robust');
+    const a = await shown();
+    assert.match(a.seed, /^\d+$/, `seed shown: ${a.seed}`);
+    assert.equal(await page.evaluate(() => document.body.dataset.seed), a.seed);
+    assert.ok(Number(a.seed) <= 4294967295);
+    assert.ok(turn(first, caseB.truth) <= 1, `drawn seed ${a.seed}: ${first}° vs ${caseB.truth}°`);
+    // The error shown is the library's angle error.
+    const err = Number(/error ([\d.]+)°/.exec(a.truth)?.[1]);
+    assert.ok(Math.abs(err - lib.angleError(caseB.truth, first)) < 0.006, `${a.truth} vs ${lib.angleError(caseB.truth, first)}`);
+    // The overlay at the final angle: edges (white test, orange reference, cyan where they meet) on black.
+    const edges = await page.$eval('#overlay', (c) => {
+      const px = c.getContext('2d').getImageData(0, 0, c.width, c.height).data;
+      let n = 0;
+      for (let i = 0; i < px.length; i += 4) if (px[i] + px[i + 1] + px[i + 2] > 200) n++;
+      return n;
+    });
+    assert.ok(edges > 50, `overlay drawn: ${edges} edge pixels`);
+    assert.notEqual(await page.textContent('#result-generations'), '—');
+    // "Reuse seed" puts it in the field; the run it gives is the same run.
+    await page.click('#reuse-seed');
+    assert.equal(await page.inputValue('#seed'), a.seed);
+    await run(page, 'robust');
+    const b = await shown();
+    assert.deepEqual(b, a, 'the same seed replays the run');
+    // A given seed is shown as given, and is in the downloaded run.
+    await page.fill('#seed', '7');
+    await run(page, 'paper');
+    assert.equal(await page.textContent('#result-seed'), '7');
+    assert.equal(await page.textContent('#generation-limit'), ` of at most ${d.generations.paper}`);
+    const download = page.waitForEvent('download');
+    await page.click('#download-json');
+    let text = '';
+    for await (const chunk of await (await download).createReadStream()) text += chunk;
+    const json = JSON.parse(text);
+    assert.equal(json.estimate.seed, 7);
+    assert.equal(json.generations.length, d.generations.paper);
+    assert.equal(json.generations[0].angles.length, d.populationSize.paper);
+    // Step shows the seed as soon as the run starts.
+    await page.fill('#seed', '');
+    await page.click('#step');
+    await page.waitForFunction(() => document.querySelector('#generation').textContent === '1');
+    assert.match(await page.textContent('#result-seed'), /^\d+$/);
     await page.close();
   });
 

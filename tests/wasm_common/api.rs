@@ -1,7 +1,7 @@
 // The JS-facing API (src/wasm/) exercised on real images inside a real JS engine. Included by
 // tests/wasm_node.rs (Node) and tests/wasm_browser.rs (headless Chromium), so both engines run the same checks.
 
-use ga_orient::wasm::{self, JsEstimator};
+use ga_orient::wasm::{self, JsEstimator, JsReference};
 use js_sys::{Array, Float64Array, Object, Reflect, Uint8Array, Uint8ClampedArray};
 use ga_orient::wasm::Fault;
 use wasm_bindgen::{JsCast, JsValue};
@@ -20,7 +20,9 @@ fn ok<T>(r: Result<T, Fault>) -> T {
 }
 
 /// Every `code` a thrown error may carry.
-const CODES: [&str; 8] = [
+const CODES: [&str; 10] = [
+    "NO_DECODER",
+    "NO_IMAGE_DATA",
     "DECODE_FAILED",
     "TOO_LARGE",
     "TOO_SMALL",
@@ -303,6 +305,38 @@ fn robust_estimator_matches_one_call_estimate() {
     let direct = ok(wasm::estimate(r, t, o()));
     assert_eq!(num(&stepped, "angleDeg"), num(&direct, "angleDeg"));
     assert_eq!(num(&stepped, "generations"), n as f64);
+}
+
+#[wasm_bindgen_test]
+fn a_prepared_reference_gives_the_one_call_bits_and_survives_bad_tests() {
+    let key_400 = image(include_bytes!("../../samples/sil_key_a_400.png"));
+    for mode in ["robust", "paper", "exhaustive", "moments"] {
+        let o = || Some(obj(&[("seed", 9.into()), ("mode", mode.into())]));
+        let reference = ok(JsReference::new(key_400.clone(), o()));
+        // A 100-px test against the 400-px reference (each is cut about its object), then the reference turned.
+        let turned = ok(wasm::rotate_image_js(key_400.clone(), 77.0.into(), None));
+        for t in [image(KEY_320), turned] {
+            let prepared = ok(reference.estimate(t.clone()));
+            let direct = ok(wasm::estimate(key_400.clone(), t.clone(), o()));
+            for k in ["angleDeg", "fitness", "confidence", "scale", "seed"] {
+                assert_eq!(num(&prepared, k).to_bits(), num(&direct, k).to_bits(), "{mode} {k}");
+            }
+            let mut est = ok(reference.estimator(t.clone()));
+            let stepped = ok(est.run());
+            assert_eq!(num(&stepped, "angleDeg").to_bits(), num(&direct, "angleDeg").to_bits());
+            drop(est);
+        }
+        // A test without an object fails with its code and names the test; the reference keeps working.
+        let blank = rgba(64, 64, &vec![200; 64 * 64 * 4]);
+        let e = reference.estimate(blank).unwrap_err();
+        let e: JsValue = e.into();
+        assert_eq!(code_of(&e), "NO_OBJECT");
+        assert!(message_of(e).contains("test image"));
+        fails_with(reference.estimate(JsValue::from_f64(3.0)), "BAD_PIXELS");
+        assert!(ok(reference.estimate(image(KEY_320))).is_object());
+        drop(reference);
+    }
+    fails_with(JsReference::new(JsValue::NULL, None), "BAD_PIXELS");
 }
 
 #[wasm_bindgen_test]
@@ -772,4 +806,155 @@ fn estimates_equal_the_native_ones_bit_for_bit() {
         checked += 1;
     }
     assert_eq!(checked, 32);
+}
+
+#[wasm_bindgen_test]
+fn defaults_are_what_a_run_without_options_uses() {
+    let d = ok(wasm::defaults());
+    let o = ga_orient::Options::default();
+    assert_eq!(
+        get(&d, "mode").as_string().as_deref(),
+        Some(o.mode.as_str())
+    );
+    assert!(get(&d, "seed").is_null(), "no default seed: one is drawn");
+    assert_eq!(num(&d, "workingSize"), o.working_size as f64);
+    assert_eq!(num(&d, "refineSize"), o.refine_size as f64);
+    assert_eq!(num(&d, "maxPixels"), o.max_pixels as f64);
+    assert_eq!(get(&d, "thresholds").as_string().as_deref(), Some("otsu"));
+    assert_eq!(get(&d, "foldSymmetry").as_bool(), Some(o.fold_symmetry));
+    // The per-mode numbers are what runs without the options do: the population each report shows, the
+    // generations a paper run makes (it always runs them all) and a robust run makes at most.
+    let (population, generations) = (get(&d, "populationSize"), get(&d, "generations"));
+    for mode in ["robust", "paper"] {
+        let (p, g) = (num(&population, mode), num(&generations, mode));
+        let o = obj(&[("mode", mode.into()), ("seed", 2.into())]);
+        let mut est = ok(JsEstimator::new(image(KEY), image(KEY_320), Some(o)));
+        let report = ok(est.step());
+        assert_eq!(
+            get(&report, "angles")
+                .dyn_into::<Float64Array>()
+                .unwrap()
+                .length() as f64,
+            p,
+            "{mode}"
+        );
+        let e = ok(est.run());
+        if mode == "paper" {
+            assert_eq!(num(&e, "generations"), g);
+        } else {
+            assert!(num(&e, "generations") <= g, "{mode}");
+        }
+    }
+    for mode in ["exhaustive", "moments"] {
+        assert!(
+            get(&population, mode).is_null() && get(&generations, mode).is_null(),
+            "{mode}"
+        );
+    }
+    // Given back as options, the scalar defaults change nothing.
+    let given = obj(&[
+        ("mode", get(&d, "mode")),
+        ("workingSize", get(&d, "workingSize")),
+        ("refineSize", get(&d, "refineSize")),
+        ("thresholds", get(&d, "thresholds")),
+        ("maxPixels", get(&d, "maxPixels")),
+        ("foldSymmetry", get(&d, "foldSymmetry")),
+        ("seed", 5.into()),
+    ]);
+    let a = ok(wasm::estimate(image(CAR), image(CAR_190), Some(given)));
+    let b = ok(wasm::estimate(
+        image(CAR),
+        image(CAR_190),
+        Some(obj(&[("seed", 5.into())])),
+    ));
+    assert_eq!(num(&a, "angleDeg").to_bits(), num(&b, "angleDeg").to_bits());
+}
+
+#[wasm_bindgen_test]
+fn angle_error_is_the_smallest_turn() {
+    let err = |a: f64, b: f64, p: Option<f64>| {
+        ok(wasm::angle_error_js(
+            a.into(),
+            b.into(),
+            p.map(JsValue::from),
+        ))
+    };
+    assert_eq!(err(359.0, 1.0, None), 2.0);
+    assert_eq!(err(1.0, 359.0, None), 2.0);
+    assert_eq!(err(10.0, 185.0, Some(180.0)), 5.0);
+    assert_eq!(err(-90.0, 270.0, None), 0.0);
+    assert_eq!(err(0.0, 180.0, None), 180.0);
+    // An estimate's error against the truth up to its symmetry: the same as the nearest equivalent angle.
+    let e = ok(wasm::estimate(
+        image(KEY),
+        image(KEY_320),
+        Some(obj(&[("seed", 1.into())])),
+    ));
+    let period = 360.0 / num(&e, "symmetryOrder").max(1.0);
+    let nearest = numbers(&e, "equivalentAnglesDeg")
+        .into_iter()
+        .map(|a| angle_error(a, 320.0))
+        .fold(f64::INFINITY, f64::min);
+    assert!((err(320.0, num(&e, "angleDeg"), Some(period)) - nearest).abs() < 1e-9);
+    for (a, b, p, needle) in [
+        (
+            JsValue::from("1"),
+            JsValue::from(2.0),
+            None,
+            "a must be a finite number",
+        ),
+        (
+            1.0.into(),
+            f64::NAN.into(),
+            None,
+            "b must be a finite number",
+        ),
+        (1.0.into(), JsValue::UNDEFINED, None, "b must be"),
+        (
+            1.0.into(),
+            2.0.into(),
+            Some(JsValue::from(0.0)),
+            "period must be positive",
+        ),
+        (
+            1.0.into(),
+            2.0.into(),
+            Some(JsValue::from(-360.0)),
+            "period must be positive",
+        ),
+        (
+            1.0.into(),
+            2.0.into(),
+            Some(JsValue::from(f64::INFINITY)),
+            "period must be a finite number",
+        ),
+        (
+            1.0.into(),
+            2.0.into(),
+            Some(JsValue::from("360")),
+            "period must be a finite number",
+        ),
+    ] {
+        let r = wasm::angle_error_js(a, b, p);
+        let Err(f) = r else {
+            panic!("{needle}: expected an error")
+        };
+        let e: JsValue = f.into();
+        assert_eq!(code_of(&e), "BAD_ARGUMENT");
+        let m = message_of(e);
+        assert!(m.contains("angleError") && m.contains(needle), "{m}");
+    }
+}
+
+#[wasm_bindgen_test]
+fn the_estimator_reports_its_seed_given_or_drawn() {
+    let o = obj(&[("mode", "paper".into()), ("seed", 4_000_000_000u32.into())]);
+    let mut est = ok(JsEstimator::new(image(KEY), image(KEY_320), Some(o)));
+    assert_eq!(est.seed(), 4_000_000_000);
+    assert_eq!(num(&ok(est.run()), "seed"), 4_000_000_000.0);
+    assert_eq!(est.seed(), 4_000_000_000, "still there after run()");
+    // Drawn: the getter knows it before the run, and the result agrees.
+    let mut est = ok(JsEstimator::new(image(KEY), image(KEY_320), None));
+    let seed = est.seed();
+    assert_eq!(num(&ok(est.run()), "seed"), seed as f64);
 }

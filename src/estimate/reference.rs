@@ -79,7 +79,7 @@ impl Reference {
         let mut lt = locate(&tv, options.thresholds).map_err(|e| e.in_image("test"))?;
         if !(self.cut || needs_cut(&tv, &lt) || self.size != (tv.width(), tv.height())) {
             // The paper's frame: one object filling two frames of one size, segmented as they are.
-            let tp = tv.to_planes();
+            let tp = lt.planes.take().unwrap_or_else(|| tv.to_planes());
             let t = whole_frame_silhouette(
                 &mut lt,
                 &tp,
@@ -149,7 +149,10 @@ impl Reference {
     }
 
     fn planes(&self) -> &ColorPlanes {
-        self.planes.get_or_init(|| self.view().to_planes())
+        self.planes.get_or_init(|| match &self.located.planes {
+            Some(p) => p.clone(),
+            None => self.view().to_planes(),
+        })
     }
 
     fn whole(&self) -> &Result<Silhouette> {

@@ -171,6 +171,8 @@ pub struct Located {
     /// The global thresholds' silhouette when it was kept and made from the image at its own size: the same one
     /// a segmentation of the whole image would make again.
     pub silhouette: Option<Silhouette>,
+    /// The view's planes when it was located at its own size: the same ones `ImageView::to_planes` would make.
+    pub planes: Option<ColorPlanes>,
 }
 
 /// A candidate region of the flattened binary image.
@@ -188,7 +190,21 @@ pub fn locate(view: &ImageView, thresholds: Thresholds) -> Result<Located> {
         view.width() as f64 / coarse.width as f64,
         view.height() as f64 / coarse.height as f64,
     );
-    let global = Silhouette::from_planes(&coarse, thresholds).and_then(|g| {
+    let mut at = locate_in(&coarse, step, (view.width(), view.height()), thresholds)?;
+    if step == (1.0, 1.0) {
+        at.planes = Some(coarse);
+    }
+    Ok(at)
+}
+
+/// [`locate`] on `coarse`, the view's copy at [`LOCATE_SIZE`] (`step` view pixels per pixel; the view is `size`).
+fn locate_in(
+    coarse: &ColorPlanes,
+    step: (f64, f64),
+    size: (usize, usize),
+    thresholds: Thresholds,
+) -> Result<Located> {
+    let global = Silhouette::from_planes(coarse, thresholds).and_then(|g| {
         match crate::segment::field::bounding_box(g.mask(), coarse.width, |m| m) {
             // A band from one side to the other that does not fill the frame (an object may touch all four sides).
             Some(b) if !spans_frame(b, coarse.width, coarse.height) || fills_frame(b, coarse.width, coarse.height) => {
@@ -208,14 +224,14 @@ pub fn locate(view: &ImageView, thresholds: Thresholds) -> Result<Located> {
     if let Ok(g) = &global {
         let clear = crate::segment::field::bounding_box(g.mask(), coarse.width, |m| m)
             .is_some_and(|b| !touches_border(b, coarse.width, coarse.height));
-        if clear && plain_border(&coarse) {
+        if clear && plain_border(coarse) {
             let at = from_mask(g.mask(), coarse.width, step, None);
             return global.map(|g| with_global(at, g, step));
         }
     }
-    let background = Background::estimate(&coarse, (view.width(), view.height()));
-    let flat = background.flatten(&coarse, (0.0, 0.0), step);
-    let edges = gradient_magnitude(&coarse);
+    let background = Background::estimate(coarse, size);
+    let flat = background.flatten(coarse, (0.0, 0.0), step);
+    let edges = gradient_magnitude(coarse);
     let region = best_region(&flat, &edges);
     match (global, region) {
         (Ok(g), Some(r)) => {
@@ -452,6 +468,7 @@ fn from_pixels(
         radius,
         background,
         silhouette: None,
+        planes: None,
     }
 }
 

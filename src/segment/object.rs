@@ -88,7 +88,7 @@ pub fn find_object(
     let (view, offset) = region(image, roi, "roi")?;
     let mut at = locate(&view, thresholds)?;
     if !needs_cut(&view, &at) {
-        let planes = view.to_planes();
+        let planes = at.planes.take().unwrap_or_else(|| view.to_planes());
         let silhouette = whole_frame_silhouette(
             &mut at,
             &planes,

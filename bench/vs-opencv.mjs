@@ -27,6 +27,7 @@ import { createRequire } from "node:module";
 import { cpus, loadavg } from "node:os";
 import { dirname, join, resolve } from "node:path";
 import { fileURLToPath, pathToFileURL } from "node:url";
+import { angleDiff } from "../tests/support/angles.mjs";
 import { readCases } from "./cases.mjs";
 
 const here = dirname(fileURLToPath(import.meta.url));
@@ -238,11 +239,8 @@ const thresholders = [
   ["OpenCV.js per-channel Otsu", cvOtsuPerChannel],
 ];
 
-const circErr = (pred, truth, order) => {
-  const period = 360 / order;
-  const d = (((pred - truth) % period) + period) % period;
-  return Math.min(d, period - d);
-};
+// The error of a prediction on an object of k-fold symmetry: the smallest turn modulo 360 / k.
+const circErr = (pred, truth, order) => angleDiff(pred, truth, 360 / order);
 
 // Warm-up (JIT tier-up, wasm memory growth) on the first cases, untimed.
 for (const c of cases.slice(0, 3)) {

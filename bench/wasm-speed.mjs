@@ -7,10 +7,10 @@
 // Exits non-zero if an estimate fails or a wasm angle differs from the native one (same seed) by more than 1e-6°.
 import { execFileSync, spawnSync } from "node:child_process";
 import { existsSync, readFileSync } from "node:fs";
-import { createServer } from "node:http";
 import { cpus } from "node:os";
-import { dirname, extname, join, resolve } from "node:path";
+import { dirname, join, resolve } from "node:path";
 import { fileURLToPath, pathToFileURL } from "node:url";
+import { launchChromium, serveStatic } from "../tests/support/chromium.mjs";
 import { readCases } from "./cases.mjs";
 
 const repo = resolve(dirname(fileURLToPath(import.meta.url)), "..");
@@ -143,39 +143,27 @@ process.exit(exitCode);
 
 /** `await init()` (fetch + streaming compile + instantiate) in fresh headless-Chromium contexts; sorted ms. */
 async function chromiumInitTimes(dir, runs) {
-  const types = { ".html": "text/html", ".js": "text/javascript", ".wasm": "application/wasm" };
-  const server = createServer((req, res) => {
-    const path = new URL(req.url, "http://x").pathname;
-    if (path === "/") {
-      res.writeHead(200, { "content-type": "text/html" });
-      return res.end(`<script type="module">
-        const t0 = performance.now();
-        const { default: init } = await import("./ga_orient.js");
-        await init();
-        window.__initMs = performance.now() - t0;
-      </script>`);
-    }
-    const file = join(dir, path);
-    if (!file.startsWith(dir) || !existsSync(file)) return res.writeHead(404).end();
-    res.writeHead(200, { "content-type": types[extname(file)] ?? "application/octet-stream" }).end(readFileSync(file));
-  });
-  await new Promise((ok) => server.listen(0, "127.0.0.1", ok));
-  const { chromium } = await import("playwright-core");
-  const flags = ["--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--disable-background-networking", "--disable-component-update", "--disable-sync", "--no-first-run"];
-  const browser = await chromium.launch({ executablePath: "/usr/bin/chromium", args: flags, headless: true });
+  const page = `<script type="module">
+    const t0 = performance.now();
+    const { default: init } = await import("./ga_orient.js");
+    await init();
+    window.__initMs = performance.now() - t0;
+  </script>`;
+  const server = await serveStatic(dir, { pages: { "/": page } });
+  const browser = await launchChromium();
   const times = [];
   try {
     for (let i = 0; i < runs; i++) {
       const context = await browser.newContext(); // a fresh cache each time: no compiled-code reuse
       const page = await context.newPage();
-      await page.goto(`http://127.0.0.1:${server.address().port}/`);
+      await page.goto(server.url);
       await page.waitForFunction(() => window.__initMs !== undefined, null, { timeout: 60_000 });
       times.push(await page.evaluate(() => window.__initMs));
       await context.close();
     }
   } finally {
     await browser.close();
-    server.close();
+    await server.close();
   }
   return times.sort((a, b) => a - b);
 }

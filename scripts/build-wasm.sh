@@ -17,6 +17,30 @@ PACK=0
 version=$(sed -n 's/^version = "\(.*\)"/\1/p' Cargo.toml | head -n1)
 target=${CARGO_TARGET_DIR:-target}
 
+# wasm-bindgen's text for init() and initSync() names types that only the DOM lib declares (RequestInfo,
+# BufferSource, WebAssembly.*), so a TypeScript project without it (Node) could not compile the .d.ts. Those lines
+# are rewritten with the same types spelled through IfDeclared (src/wasm/mod.rs): the DOM's own where the program
+# declares them, stand-ins where not. The build fails if the generator's text changes, rather than ship it.
+# tests/consumer/types/ compiles the installed .d.ts with and without the DOM lib.
+portable_dts() { # .d.ts file
+  sed -i \
+    -e 's/^export type InitInput = RequestInfo | URL | Response | BufferSource | WebAssembly\.Module;$/export type InitInput = string | IfDeclared<"URL"> | IfDeclared<"Request"> | IfDeclared<"Response"> | SyncInitInput;/' \
+    -e 's/^export type SyncInitInput = BufferSource | WebAssembly\.Module;$/export type SyncInitInput = ArrayBuffer | ArrayBufferView | WasmClass<"Module">;/' \
+    -e 's/^\(    readonly [a-z_]*\): WebAssembly\.Memory;$/\1: WasmClass<"Memory", { readonly buffer: ArrayBuffer; grow(delta: number): number }>;/' \
+    -e 's/^\(    readonly [a-z_]*\): WebAssembly\.Table;$/\1: WasmClass<"Table", unknown>;/' \
+    "$1"
+  if grep -n 'RequestInfo\|BufferSource\|WebAssembly\.' "$1" | grep -v '^[0-9]*: \+\*'; then
+    echo "build-wasm.sh: wasm-bindgen's .d.ts names DOM-only types on the lines above; update portable_dts()" >&2
+    exit 1
+  fi
+  cat >>"$1" <<'EOF'
+
+/** `WebAssembly.K`'s instance type where the program's libs declare it (the DOM lib), else `Else`. */
+export type WasmClass<K extends string, Else = never> =
+  typeof globalThis extends { WebAssembly: { [P in K]: { prototype: infer T } } } ? T : Else;
+EOF
+}
+
 # Two modules of one API: browsers decode images themselves, so theirs is built without the `decode` feature
 # (`decodeImage` then throws NO_DECODER) and stays small; Node's has it. Separate target folders, so that neither
 # build invalidates the other.
@@ -25,6 +49,7 @@ build() { # feature-flags, target dir, out dir
   mkdir -p "$3"
   wasm-bindgen --target web --weak-refs --out-dir "$3" --out-name ga_orient \
     "$2/wasm32-unknown-unknown/$PROFILE/ga_orient.wasm"
+  portable_dts "$3/ga_orient.d.ts"
   if [ "$WASM_OPT" != none ]; then
     [ -x node_modules/.bin/wasm-opt ] || npm install --no-audit --no-fund
     # wasm-opt is slow (20–60 s): reuse its output while the bindgen output is byte-identical.
@@ -45,6 +70,12 @@ rm -rf "$OUT"
 build --no-default-features "$target" "$OUT"
 build "" "$target/wasm-node" "$OUT/node"
 rm -f "$OUT/node/package.json" "$OUT/node/.gitignore"
+
+# The types name typed arrays with their buffer (`Uint8ClampedArray<ArrayBuffer>`, what `new ImageData()` wants
+# since TypeScript 5.7); before 5.7 typed arrays are not generic and that is an error. TypeScript before 5.7
+# gets this copy without the type arguments instead (the "types@<5.7" condition and typesVersions below).
+mkdir -p "$OUT/ts5.6"
+sed 's/\b\(Uint8ClampedArray\|Uint8Array\|Float64Array\|ArrayBufferView\)<ArrayBuffer>/\1/g' "$OUT/ga_orient.d.ts" >"$OUT/ts5.6/ga_orient.d.ts"
 
 # Node: load the bytes with fs and instantiate synchronously, so `import { estimate } from 'ga-orient'` just works;
 # the default export is a no-op `init()` so code written for browsers (`await init()`) runs unchanged.
@@ -74,8 +105,10 @@ cat >"$OUT/package.json" <<EOF
   "module": "./ga_orient.js",
   "browser": "./ga_orient.js",
   "types": "./ga_orient.d.ts",
+  "typesVersions": { "<5.7": { "*": ["ts5.6/*"] } },
   "exports": {
     ".": {
+      "types@<5.7": "./ts5.6/ga_orient.d.ts",
       "types": "./ga_orient.d.ts",
       "node": "./node.js",
       "browser": "./ga_orient.js",
@@ -84,7 +117,7 @@ cat >"$OUT/package.json" <<EOF
     "./ga_orient_bg.wasm": "./ga_orient_bg.wasm",
     "./package.json": "./package.json"
   },
-  "files": ["ga_orient.js", "ga_orient.d.ts", "ga_orient_bg.wasm", "ga_orient_bg.wasm.d.ts", "snippets/", "node/", "node.js", "README.md"],
+  "files": ["ga_orient.js", "ga_orient.d.ts", "ts5.6/", "ga_orient_bg.wasm", "ga_orient_bg.wasm.d.ts", "snippets/", "node/", "node.js", "README.md"],
   "sideEffects": false,
   "keywords": ["orientation", "genetic-algorithm", "image", "webassembly", "wasm"]
 }

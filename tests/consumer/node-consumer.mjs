@@ -40,7 +40,13 @@ out.errors.push(tryIt(() => estimate(ref, { width: 10, height: 10, data: new Uin
 out.errors.push(tryIt(() => estimate(ref, ref, { seed: -1 })));
 out.errors.push(tryIt(() => decodeImage(new Uint8Array([1, 2, 3]))));
 out.errors.push(tryIt(() => threshold(ref, { wrkingSize: 50 })));
+// decodeImage also takes an ArrayBuffer (what fetch's arrayBuffer() gives), as the .d.ts says.
+const file = readFileSync(`${samples}/${cases[0].reference}`);
+const fromBuffer = decodeImage(file.buffer.slice(file.byteOffset, file.byteOffset + file.byteLength));
+out.arrayBuffer = fromBuffer.width === ref.width && fromBuffer.data.every((v, i) => v === ref.data[i]);
 const est = new Estimator(ref, rotateImage(ref, 40), { seed: 1 });
+// wasm-bindgen makes free() the class's [Symbol.dispose] (for `using`) where the runtime has Symbol.dispose.
+out.disposable = typeof Symbol.dispose === "symbol" ? est[Symbol.dispose] === est.free : null;
 est.stepMany(3);
 out.stepped = { generation: est.generation, best: est.best?.angleDeg, done: est.done };
 out.afterErrors = est.run().angleDeg;

@@ -1,16 +1,25 @@
 // Consumer test of the packed npm package, as users get it:
-//   1. a throwaway project `npm install`s the tarball and imports "ga-orient" from Node ESM;
-//   2. a browser consumer bundled with esbuild runs in headless Chromium (Playwright + Debian's Chromium);
-//   3. the package loads and estimates inside a module Web Worker in the same page;
-//   4. every wasm angle equals the native CLI's (target/release/ga-orient estimate … --json --seed N) to 1e-6°.
+//   1. a throwaway project `npm install`s the tarball; its package.json and files are checked;
+//   2. its .d.ts compiles under `tsc --strict` in seven configurations (with and without the DOM lib; bundler,
+//      node16 and node10 resolution; a worker; no ambient types) for consumers that use every export (types.mjs);
+//   3. Node ESM imports "ga-orient" from the project (node-consumer.mjs);
+//   4. a browser consumer bundled with esbuild runs in headless Chromium, and the package loads and estimates
+//      inside a module Web Worker in the same page;
+//   5. the README's bundler recipes: a tiny app built by `vite build`, served by Vite's dev server, and built by
+//      webpack 5, each estimating one sample pair in Chromium (bundlers.mjs, apps/);
+//   6. every wasm angle equals the native CLI's (target/release/ga-orient estimate … --json --seed N) to 1e-6°.
 // Usage: node tests/consumer/run.mjs PATH/TO/ga-orient-X.Y.Z.tgz      (scripts/test.sh builds and packs it)
 import { execFileSync, spawnSync } from "node:child_process";
 import { copyFileSync, existsSync, mkdirSync, mkdtempSync, readFileSync, rmSync, writeFileSync } from "node:fs";
-import { createServer } from "node:http";
 import { tmpdir } from "node:os";
-import { dirname, extname, join, resolve } from "node:path";
+import { dirname, join, resolve } from "node:path";
 import { fileURLToPath } from "node:url";
+import { angleDiff as angleError } from "../support/angles.mjs";
+import { launchChromium, serveStatic } from "../support/chromium.mjs";
+import { prepareApps, viteBuild, viteDev, webpackBuild } from "./bundlers.mjs";
+import { checkTypes } from "./types.mjs";
 
+const started = performance.now();
 const here = dirname(fileURLToPath(import.meta.url));
 const repo = resolve(here, "../..");
 const tarball = resolve(process.argv[2] ?? "");
@@ -18,16 +27,6 @@ if (!process.argv[2] || !existsSync(tarball)) {
   console.error("usage: node tests/consumer/run.mjs ga-orient-X.Y.Z.tgz (bash scripts/build-wasm.sh --pack makes it)");
   process.exit(2);
 }
-const CHROMIUM_FLAGS = [
-  "--headless",
-  "--no-sandbox",
-  "--disable-gpu",
-  "--disable-quic",
-  "--disable-background-networking",
-  "--disable-component-update",
-  "--disable-sync",
-  "--no-first-run",
-];
 // Pairs from samples/ (licensed, bundled) with their induced angle; each runs in every mode with a fixed seed.
 const PAIRS = [
   ["sil_key_a.png", "sil_key_a_rot320.png", 320],
@@ -43,10 +42,7 @@ const check = (ok, what) => {
   console.log(`${ok ? "ok  " : "FAIL"} ${what}`);
   if (!ok) failures++;
 };
-const angleError = (a, b) => {
-  const d = (((a - b) % 360) + 360) % 360;
-  return Math.min(d, 360 - d);
-};
+const seconds = (t0) => `${((performance.now() - t0) / 1000).toFixed(1)} s`;
 
 // Native reference angles from the CLI, same seeds.
 const cli = join(repo, "target/release/ga-orient");
@@ -73,21 +69,26 @@ const checkEstimates = (where, list, key = "angleDeg") => {
 // 1. A throwaway project installs the tarball.
 const project = mkdtempSync(join(tmpdir(), "ga-orient-consumer-"));
 const cleanup = () => rmSync(project, { recursive: true, force: true });
+let browser;
 try {
+  let t0 = performance.now();
   writeFileSync(join(project, "package.json"), JSON.stringify({ name: "consumer", private: true, type: "module" }));
   execFileSync("npm", ["install", "--no-audit", "--no-fund", "--silent", tarball], { cwd: project, stdio: "inherit" });
   const installed = join(project, "node_modules/ga-orient");
   const manifest = JSON.parse(readFileSync(join(installed, "package.json"), "utf8"));
   check(manifest.name === "ga-orient" && manifest.type === "module" && manifest.sideEffects === false, "package.json: name, type module, sideEffects false");
-  for (const f of ["ga_orient.js", "ga_orient.d.ts", "ga_orient_bg.wasm", "node.js", "node/ga_orient.js", "node/ga_orient_bg.wasm"]) {
+  for (const f of ["ga_orient.js", "ga_orient.d.ts", "ts5.6/ga_orient.d.ts", "ga_orient_bg.wasm", "node.js", "node/ga_orient.js", "node/ga_orient_bg.wasm"]) {
     check(existsSync(join(installed, f)), `installed package has ${f}`);
   }
-  const dts = readFileSync(join(installed, "ga_orient.d.ts"), "utf8");
-  for (const t of ["interface EstimateOptions", "interface EstimateResult", "interface GenerationReport", "options?: EstimateOptions", "class Estimator"]) {
-    check(dts.includes(t), `types: ${t}`);
-  }
+  console.log(`     install: ${seconds(t0)}`);
 
-  // 2. Node ESM: `import … from "ga-orient"` inside the project.
+  // 2. TypeScript consumers against the installed .d.ts.
+  t0 = performance.now();
+  await checkTypes({ repo, project, installed, check });
+  console.log(`     types: ${seconds(t0)}`);
+
+  // 3. Node ESM: `import … from "ga-orient"` inside the project.
+  t0 = performance.now();
   copyFileSync(join(here, "node-consumer.mjs"), join(project, "node-consumer.mjs"));
   const run = spawnSync("node", ["node-consumer.mjs", join(repo, "samples"), JSON.stringify(CASES)], { cwd: project, encoding: "utf8" });
   if (run.status !== 0) {
@@ -100,17 +101,22 @@ try {
     // The library's own errors carry a stable code (the last one is wasm-bindgen's, for a freed object).
     const codes = ["BAD_PIXELS", "BAD_OPTION", "DECODE_FAILED", "BAD_OPTION"];
     codes.forEach((c, i) => check(out.errors[i]?.code === c, `node: error ${i} has code ${c}: ${out.errors[i]?.code}`));
+    check(out.arrayBuffer, "node: decodeImage(ArrayBuffer) decodes as decodeImage(Uint8Array) does (the .d.ts says both)");
+    check(out.disposable !== false, `node: Estimator.prototype[Symbol.dispose] is free() (${out.disposable === null ? "no Symbol.dispose in this Node" : "for using"})`);
     check(out.binarize.levelsMatch && out.binarize.shape && out.binarize.stable, `node: binarize() levels, mask shape, mask is a copy ${JSON.stringify(out.binarize)}`);
     check(out.stepped.generation === 3 && typeof out.stepped.best === "number" && !out.stepped.done, "node: Estimator.stepMany(3), .generation, .best, .done");
     check(angleError(out.afterErrors, 40) < 0.5 && angleError(out.afterFree, 40) < 0.5, `node: usable after errors and free() (${out.afterErrors}°, ${out.afterFree}°)`);
-    console.log(`     node: import + init ${out.initMs.toFixed(2)} ms`);
+    console.log(`     node: import + init ${out.initMs.toFixed(2)} ms; ${seconds(t0)}`);
   }
 
-  // 3. Browser: esbuild bundles the consumer against the installed package; Chromium runs it and a module worker.
+  // 4. Browser: esbuild bundles the consumer against the installed package; Chromium runs it and a module worker.
+  t0 = performance.now();
   const site = join(project, "site");
   mkdirSync(join(site, "samples"), { recursive: true });
   const esbuild = await import("esbuild");
   writeFileSync(join(project, "browser-entry.js"), readFileSync(join(here, "browser-entry.js")));
+  // The README's esbuild recipe: bundle, and copy the .wasm next to the bundle (esbuild leaves
+  // `new URL(…, import.meta.url)` alone, so init() fetches it from there).
   await esbuild.build({
     entryPoints: [join(project, "browser-entry.js")],
     absWorkingDir: project,
@@ -125,7 +131,10 @@ try {
   copyFileSync(join(here, "worker.js"), join(site, "worker.js"));
   writeFileSync(join(site, "cases.json"), JSON.stringify(CASES));
   for (const [r, t] of PAIRS) for (const f of [r, t]) copyFileSync(join(repo, "samples", f), join(site, "samples", f));
-  const results = await inChromium(site, installed);
+  browser = await launchChromium();
+  // The worker imports the installed package's browser entry unbundled, from /node_modules/ga-orient/.
+  const server = await serveStatic(site, { mounts: { "/node_modules/ga-orient/": installed } });
+  const results = await pageResult(server.url, "__results").finally(server.close);
   if (results.fatal) {
     check(false, `browser consumer: ${results.fatal}`);
   } else {
@@ -140,40 +149,55 @@ try {
     check(bad.length === 0, `module Web Worker: no errors ${bad.map((w) => w.error).join("; ")}`);
     checkEstimates("module Web Worker", results.worker.filter((w) => !w.error));
     check(results.worker.every((w) => w.steppedAngleDeg === w.angleDeg && w.reports >= 1), "module Web Worker: Estimator stepping ends at estimate()'s angle");
-    console.log(`     chromium: init ${results.initMs.toFixed(2)} ms (page, fetch + compile), ${results.worker[0]?.initMs?.toFixed(2)} ms (worker)`);
+    console.log(`     chromium: init ${results.initMs.toFixed(2)} ms (page, fetch + compile), ${results.worker[0]?.initMs?.toFixed(2)} ms (worker); ${seconds(t0)}`);
+  }
+
+  // 5. The bundler recipes: each app estimates CASES[0] in Chromium, as the CLI does with the same seed.
+  const app = prepareApps(project, join(repo, "samples"), CASES[0]);
+  const recipes = [
+    ["vite build", async () => serveStatic(await viteBuild(app))],
+    ["vite dev server", () => viteDev(app)],
+    ["webpack 5", async () => serveStatic(await webpackBuild(app))],
+  ];
+  for (const [name, serve] of recipes) {
+    t0 = performance.now();
+    let r;
+    try {
+      const server = await serve();
+      r = await pageResult(server.url, "__result").finally(server.close);
+    } catch (e) {
+      r = { fatal: String(e && e.stack ? e.stack : e) };
+    }
+    if (r.fatal) {
+      check(false, `${name}: ${r.fatal}`);
+      continue;
+    }
+    const n = native.get(`${r.reference}|${r.mode}|${r.seed}`);
+    check(angleError(r.angleDeg, r.truth) < MODES[r.mode] && Math.abs(r.angleDeg - n) <= 1e-6, `${name}: the app's estimate ${r.angleDeg.toFixed(3)}° (induced ${r.truth}°) equals native's (wasm init ${r.initMs.toFixed(0)} ms; ${seconds(t0)})`);
   }
 } finally {
+  await browser?.close();
   cleanup();
 }
 
-console.log(failures === 0 ? `consumer tests: all passed (${CASES.length} cases × node, chromium, worker)` : `consumer tests: ${failures} FAILED`);
+console.log(failures === 0 ? `consumer tests: all passed (${CASES.length} cases × node, chromium, worker; 3 bundler recipes; ${seconds(started)})` : `consumer tests: ${failures} FAILED (${seconds(started)})`);
 process.exit(failures === 0 ? 0 : 1);
 
-/** Serves `site` (and the installed package under /node_modules/ga-orient/) on 127.0.0.1 and runs the page. */
-async function inChromium(site, installed) {
-  const types = { ".html": "text/html", ".js": "text/javascript", ".wasm": "application/wasm", ".json": "application/json", ".png": "image/png" };
-  const server = createServer((req, res) => {
-    const path = decodeURIComponent(new URL(req.url, "http://x").pathname);
-    const file = path.startsWith("/node_modules/ga-orient/") ? join(installed, path.slice(24)) : join(site, path === "/" ? "index.html" : path);
-    if (!file.startsWith(site) && !file.startsWith(installed)) return res.writeHead(403).end();
-    if (!existsSync(file)) return res.writeHead(404).end();
-    res.writeHead(200, { "content-type": types[extname(file)] ?? "application/octet-stream" }).end(readFileSync(file));
-  });
-  await new Promise((ok) => server.listen(0, "127.0.0.1", ok));
-  const { chromium } = await import("playwright-core");
-  const browser = await chromium.launch({ executablePath: "/usr/bin/chromium", args: CHROMIUM_FLAGS, headless: true });
+/** Opens `url` in the shared Chromium and waits for the page to set `window[key]`; page errors join a `fatal`. */
+async function pageResult(url, key) {
+  const page = await browser.newPage();
+  const logs = [];
+  page.on("console", (m) => logs.push(m.text()));
+  page.on("pageerror", (e) => logs.push(String(e)));
   try {
-    const page = await browser.newPage();
-    const logs = [];
-    page.on("console", (m) => logs.push(m.text()));
-    page.on("pageerror", (e) => logs.push(String(e)));
-    await page.goto(`http://127.0.0.1:${server.address().port}/`);
-    await page.waitForFunction(() => window.__results !== undefined, null, { timeout: 120_000 });
-    const results = await page.evaluate(() => window.__results);
+    await page.goto(url);
+    await page.waitForFunction((k) => window[k] !== undefined, key, { timeout: 120_000 });
+    const results = await page.evaluate((k) => window[k], key);
     if (results.fatal && logs.length) results.fatal += `\n${logs.join("\n")}`;
     return results;
+  } catch (e) {
+    return { fatal: `${e.message}\n${logs.join("\n")}` };
   } finally {
-    await browser.close();
-    server.close();
+    await page.close();
   }
 }

@@ -1,37 +1,20 @@
-// Shared set-up for the page tests: a static server on 127.0.0.1 (a free port), Debian's Chromium through
-// playwright-core with the flags from ../shared/docs/toolchain.md, and a few generated bad files.
+// Shared set-up for the page tests: the repository served on 127.0.0.1 and Debian's Chromium, both from
+// tests/support/chromium.mjs (as every browser test and benchmark), and a few generated bad files.
 
-import { spawn } from 'node:child_process';
 import { mkdtempSync, mkdirSync, readFileSync, rmSync, writeFileSync } from 'node:fs';
 import { tmpdir } from 'node:os';
 import { dirname, join, resolve } from 'node:path';
 import { fileURLToPath } from 'node:url';
 import { deflateSync } from 'node:zlib';
-import { chromium } from 'playwright-core';
+import { launchChromium, serveStatic } from '../support/chromium.mjs';
 
 export const ROOT = resolve(dirname(fileURLToPath(import.meta.url)), '../..');
 export const ARTIFACTS = join(ROOT, 'artifacts');
 
-/** Starts `python3 -m http.server` on a free port (port 0; the server prints the one it got). */
-export function startServer() {
-  return new Promise((resolvePromise, reject) => {
-    const proc = spawn('python3', ['-u', '-m', 'http.server', '--bind', '127.0.0.1', '0'], {
-      cwd: ROOT,
-      stdio: ['ignore', 'pipe', 'pipe'],
-    });
-    let out = '';
-    const timer = setTimeout(() => reject(new Error(`http.server did not start: ${out}`)), 15000);
-    proc.stdout.on('data', (chunk) => {
-      out += chunk;
-      const m = /port (\d+)/.exec(out);
-      if (m) {
-        clearTimeout(timer);
-        resolvePromise({ url: `http://127.0.0.1:${m[1]}/`, stop: () => proc.kill('SIGTERM') });
-      }
-    });
-    proc.stderr.on('data', () => {}); // request log
-    proc.on('exit', (code) => reject(new Error(`http.server exited (${code}): ${out}`)));
-  });
+/** Serves the repository (the page is its index.html) on 127.0.0.1 at a free port → `{ url, stop }`. */
+export async function startServer() {
+  const server = await serveStatic(ROOT);
+  return { url: server.url, stop: server.close };
 }
 
 /**
@@ -75,42 +58,19 @@ export async function realCameraVideo(sample) {
   return path;
 }
 
-/** Headless Debian Chromium with a fresh profile and a fake camera (a test pattern, or `video`, a Y4M file). */
+/** Headless Chromium (tests/support) with a fake camera: a test pattern, or `video`, a Y4M file. → `{ context, close }` */
 export async function launchBrowser(video = null) {
-  const profile = mkdtempSync(join(tmpdir(), 'ga-orient-chromium-'));
-  const browser = await chromium.launchPersistentContext(profile, {
-    executablePath: process.env.CHROMIUM || '/usr/bin/chromium',
-    headless: true,
-    args: [
-      '--headless',
-      '--no-sandbox',
-      '--disable-gpu',
-      '--disable-quic',
-      '--disable-background-networking',
-      '--disable-component-update',
-      '--disable-sync',
-      '--no-first-run',
-      '--use-fake-device-for-media-stream',
-      '--use-fake-ui-for-media-stream',
-      ...(video ? [`--use-file-for-fake-video-capture=${video}`] : []),
-    ],
-    viewport: { width: 1280, height: 800 },
-    acceptDownloads: true,
-  });
-  return {
-    context: browser,
-    close: async () => {
-      await browser.close();
-      rmSync(profile, { recursive: true, force: true });
-    },
-  };
+  const browser = await launchChromium([
+    '--use-fake-device-for-media-stream',
+    '--use-fake-ui-for-media-stream',
+    ...(video ? [`--use-file-for-fake-video-capture=${video}`] : []),
+  ]);
+  const context = await browser.newContext({ viewport: { width: 1280, height: 800 }, acceptDownloads: true, permissions: ['camera'] });
+  return { context, close: () => browser.close() };
 }
 
 /** Smallest turn between two angles, in degrees. */
-export function turn(a, b) {
-  const d = Math.abs((((a - b) % 360) + 360) % 360);
-  return Math.min(d, 360 - d);
-}
+export { angleDiff as turn } from '../support/angles.mjs';
 
 // --- generated bad inputs -------------------------------------------------------------------------------------
 

@@ -33,9 +33,10 @@ fi
 
 step "npm packages"
 if [ -f package.json ]; then
-  # wasm-opt (binaryen) and esbuild are checked by name: a node_modules from before they were added lacks them.
+  # The tools are checked by name: a node_modules from before they were added lacks them.
   if [ ! -d node_modules ] || [ package.json -nt node_modules ] || [ ! -x node_modules/.bin/wasm-opt ] \
-    || [ ! -x node_modules/.bin/esbuild ]; then
+    || [ ! -x node_modules/.bin/esbuild ] || [ ! -x node_modules/.bin/tsc ] || [ ! -d node_modules/vite ] \
+    || [ ! -d node_modules/webpack ]; then
     npm install --no-audit --no-fund
   else
     echo "present: node_modules"

@@ -8,6 +8,7 @@ import { fileURLToPath } from "node:url";
 import { dirname, join } from "node:path";
 import assert from "node:assert/strict";
 import * as ga from "../../pkg/node.js";
+import { angleDiff as angleError } from "../support/angles.mjs";
 
 const root = join(dirname(fileURLToPath(import.meta.url)), "..", "..");
 const badDir = join(root, "tests", "fixtures", "bad");
@@ -43,10 +44,6 @@ function manifest() {
   });
 }
 
-const angleError = (a, b, period) => {
-  const d = (((a - b) % period) + period) % period;
-  return Math.min(d, period - d);
-};
 
 /** Runs `fn`, which must throw an Error whose message contains every needle. */
 function throwsWith(fn, needles, what) {

@@ -2,11 +2,6 @@
 //! the CLI: every manifest row must give its expected error variant and message, or a valid estimate within its
 //! tolerance; the CLI must exit 2 with one `error: …` line for every error and 0 otherwise.
 
-// The CLI's case list parser, shared with it.
-#[allow(dead_code)]
-#[path = "../src/bin/ga-orient/cases.rs"]
-mod cases;
-use cases::split_csv_line;
 use ga_orient::geometry::angle_error;
 use ga_orient::image::{decode_with_limit, DEFAULT_MAX_PIXELS};
 use ga_orient::{decode, estimate, Error, Mode, Options, RgbaImage};
@@ -62,10 +57,9 @@ impl Row {
 }
 
 fn manifest() -> Vec<Row> {
-    let text =
-        std::fs::read_to_string(bad_dir().join("manifest.csv")).expect("manifest.csv is readable");
-    let mut lines = text.lines();
-    let header = split_csv_line(lines.next().expect("manifest has a header"));
+    let mut reader =
+        csv::Reader::from_path(bad_dir().join("manifest.csv")).expect("manifest.csv is readable");
+    let header = reader.headers().expect("manifest has a header").clone();
     let col = |name: &str| {
         header
             .iter()
@@ -95,28 +89,30 @@ fn manifest() -> Vec<Row> {
             s.parse::<f64>().expect("a number")
         }
     };
-    lines
+    reader
+        .records()
         .enumerate()
-        .map(|(i, line)| {
-            let f = split_csv_line(line);
-            assert_eq!(f.len(), header.len(), "manifest line {}: {line}", i + 2);
-            let decoded = (!f[c[9]].is_empty()).then(|| {
-                let (w, h) = f[c[9]].split_once('x').expect("decoded is WxH");
+        .map(|(i, record)| {
+            // Every row has the header's number of fields (the reader refuses any other).
+            let r = record.unwrap_or_else(|e| panic!("manifest line {}: {e}", i + 2));
+            let f = |k: usize| r[c[k]].to_string();
+            let decoded = (!r[c[9]].is_empty()).then(|| {
+                let (w, h) = r[c[9]].split_once('x').expect("decoded is WxH");
                 (w.parse().expect("width"), h.parse().expect("height"))
             });
             Row {
-                line: i + 2,
-                file: f[c[0]].clone(),
-                role: f[c[1]].clone(),
-                partner: f[c[2]].clone(),
-                mode: f[c[3]].parse().expect("a mode"),
-                expected: f[c[4]].clone(),
-                message: f[c[5]].clone(),
-                angle_deg: num(&f[c[6]]),
-                tolerance_deg: num(&f[c[7]]),
-                period_deg: num(&f[c[8]]),
+                line: r.position().map_or(i + 2, |p| p.line() as usize),
+                file: f(0),
+                role: f(1),
+                partner: f(2),
+                mode: r[c[3]].parse().expect("a mode"),
+                expected: f(4),
+                message: f(5),
+                angle_deg: num(&r[c[6]]),
+                tolerance_deg: num(&r[c[7]]),
+                period_deg: num(&r[c[8]]),
                 decoded,
-                notes: f[c[10]].clone(),
+                notes: f(10),
             }
         })
         .collect()
@@ -287,7 +283,7 @@ fn cli(args: &[&str]) -> Output {
         .expect("the CLI runs")
 }
 
-/// Exit status 2, nothing on stdout, exactly one stderr line `error: …` containing `needle`.
+/// Exit status 2, nothing on stdout, a first stderr line `error: …` containing `needle`, no panic.
 fn assert_cli_error(out: &Output, needle: &str, what: &str) -> Result<(), String> {
     let stderr = String::from_utf8_lossy(&out.stderr);
     let first = stderr.lines().next().unwrap_or("");
@@ -313,7 +309,7 @@ fn assert_cli_error(out: &Output, needle: &str, what: &str) -> Result<(), String
     }
 }
 
-/// The first line is the one-line error; a usage text may follow only for argument errors.
+/// [`assert_cli_error`], and that line is all of stderr: argument errors too (no usage text after it).
 fn assert_one_line_error(out: &Output, needle: &str, what: &str) -> Result<(), String> {
     assert_cli_error(out, needle, what)?;
     let lines = String::from_utf8_lossy(&out.stderr).lines().count();
@@ -449,46 +445,63 @@ fn cli_bad_options_exit_2_naming_the_option() {
     let cases: &[(&[&str], &str)] = &[
         (
             &["--mode", "nope"],
-            "`nope` is not one of robust, paper, exhaustive, moments",
+            "invalid value 'nope' for '--mode <MODE>' [possible values: robust, paper, exhaustive, moments]",
         ),
         (
             &["--seed", "-1"],
-            "option --seed: `-1` is not a valid number",
+            "invalid value '-1' for '--seed <N>': expected a whole number",
         ),
-        (&["--seed", "twelve"], "option --seed"),
-        (&["--generations", "0"], "invalid option `generations`"),
-        (&["--generations", "1e9"], "option --generations"),
-        (&["--population", "1"], "invalid option `populationSize`"),
+        (&["--seed", "twelve"], "invalid value 'twelve' for '--seed <N>'"),
+        (
+            &["--seed", "18446744073709551616"],
+            "for '--seed <N>': too large",
+        ),
+        (
+            &["--generations", "0"],
+            "--generations: invalid option `generations`",
+        ),
+        (&["--generations", "1e9"], "for '--generations <N>'"),
+        (
+            &["--population", "1"],
+            "--population: invalid option `populationSize`",
+        ),
         (&["--population", "7"], "must be even in robust mode"),
-        (&["--size", "3"], "invalid option `workingSize`"),
-        (&["--thresholds", "1,2"], "option --thresholds"),
-        (&["--thresholds", "1,2,300"], "option --thresholds"),
-        (&["--frobnicate"], "unknown option --frobnicate"),
-        (&["--seed"], "option --seed needs a value"),
+        (&["--size", "3"], "--size: invalid option `workingSize`"),
+        (&["--size", "-3"], "for '--size <PX>'"),
+        (&["--thresholds", "1,2"], "invalid value '1,2' for '--thresholds"),
+        (&["--thresholds", "1,2,300"], "for '--thresholds <otsu|R,G,B>'"),
+        (&["--roi", "1,2,3"], "invalid value '1,2,3' for '--roi <X,Y,W,H>'"),
+        (&["--test-roi", "a,b,c,d"], "for '--test-roi <X,Y,W,H>'"),
+        (&["--frobnicate"], "unexpected argument '--frobnicate'"),
+        (&["--seed"], "a value is required for '--seed <N>'"),
+        (&["--seed", "1", "--seed", "2"], "'--seed <N>' cannot be used multiple times"),
     ];
     let mut failures = Vec::new();
     for (extra, needle) in cases {
         let mut args = vec!["estimate", r.as_str(), t.as_str()];
         args.extend_from_slice(extra);
-        if let Err(e) = assert_cli_error(&cli(&args), needle, &format!("{extra:?}")) {
+        if let Err(e) = assert_one_line_error(&cli(&args), needle, &format!("{extra:?}")) {
             failures.push(e);
         }
     }
     let others: &[(&[&str], &str)] = &[
-        (&[], "no command given"),
-        (&["orient"], "unknown command `orient`"),
-        (&["estimate", r.as_str()], "missing TEST image"),
+        (&[], "'ga-orient' requires a subcommand"),
+        (&["orient"], "unrecognized subcommand 'orient'"),
+        (
+            &["estimate", r.as_str()],
+            "the following required arguments were not provided: <TEST>",
+        ),
         (
             &["rotate", r.as_str(), "abc", "--out", "/dev/null"],
-            "ANGLE `abc` is not a number",
+            "invalid value 'abc' for '<ANGLE>': not a number",
         ),
         (
             &["rotate", r.as_str(), "NaN", "--out", "/dev/null"],
-            "is not finite",
+            "for '<ANGLE>': not finite",
         ),
         (
             &["rotate", r.as_str(), "inf", "--out", "/dev/null"],
-            "is not finite",
+            "for '<ANGLE>': not finite",
         ),
         (
             &[
@@ -500,13 +513,24 @@ fn cli_bad_options_exit_2_naming_the_option() {
                 "--fill",
                 "1,2",
             ],
-            "option --fill",
+            "invalid value '1,2' for '--fill <R,G,B>'",
         ),
-        (&["threshold", r.as_str()], "missing --out"),
+        (
+            &["threshold", r.as_str()],
+            "required arguments were not provided: --out <EDGES.png>",
+        ),
+        (
+            &["threshold", r.as_str(), "--out"],
+            "a value is required for '--out",
+        ),
         (&["eval", &path("tests/fixtures/bad/empty.png")], "is empty"),
+        (
+            &["eval", &path("tests/fixtures/bad/empty.png"), "--jobs", "0"],
+            "invalid value '0' for '--jobs <N>'",
+        ),
     ];
     for (args, needle) in others {
-        if let Err(e) = assert_cli_error(&cli(args), needle, &format!("{args:?}")) {
+        if let Err(e) = assert_one_line_error(&cli(args), needle, &format!("{args:?}")) {
             failures.push(e);
         }
     }

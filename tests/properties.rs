@@ -109,8 +109,8 @@ fn otsu_separates_the_two_levels_of_every_channel() {
         .run(&two_level(), |t| {
             let planes = ColorPlanes::from_rgba(&t.image());
             let levels = channel_levels(&planes, Thresholds::Otsu).expect("an object is there");
-            for c in 0..3 {
-                let level = levels[c].level;
+            for (c, l) in levels.iter().enumerate() {
+                let level = l.level;
                 let (lo, hi) = (t.bg[c].min(t.fg[c]), t.bg[c].max(t.fg[c]));
                 // Pixels above `level` are one class: the level lies in [lo, hi).
                 prop_assert!(

@@ -21,34 +21,21 @@ pub struct Case {
     pub symmetry_order: u32,
 }
 
-/// Splits one CSV line, honouring double quotes (Python's csv module quotes fields that contain commas).
-pub fn split_csv_line(line: &str) -> Vec<String> {
-    let (mut out, mut cur, mut quoted) = (Vec::new(), String::new(), false);
-    let mut chars = line.chars().peekable();
-    while let Some(c) = chars.next() {
-        match c {
-            '"' if quoted && chars.peek() == Some(&'"') => {
-                cur.push('"');
-                chars.next();
-            }
-            '"' => quoted = !quoted,
-            ',' if !quoted => out.push(std::mem::take(&mut cur)),
-            _ => cur.push(c),
-        }
-    }
-    out.push(cur);
-    out
-}
-
-/// Parses a cases CSV (columns found by name in the header); file paths are joined to `base`. The error names
-/// the line and what is wrong with it.
+/// Parses a cases CSV (columns found by name in the header, fields trimmed, quoted fields as Python's csv module
+/// writes them); file paths are joined to `base`. The error names the line and what is wrong with it.
 pub fn parse_cases(text: &str, base: &Path) -> Result<Vec<Case>, String> {
-    let mut lines = text.lines();
-    let header = split_csv_line(lines.next().ok_or("the file is empty")?);
+    if text.trim().is_empty() {
+        return Err("the file is empty".into());
+    }
+    let mut reader = csv::ReaderBuilder::new()
+        .flexible(true) // a short row is reported below, naming its line
+        .trim(csv::Trim::All)
+        .from_reader(text.as_bytes());
+    let header = reader.headers().map_err(|e| e.to_string())?.clone();
     let col = |name: &str| {
         header
             .iter()
-            .position(|h| h.trim() == name)
+            .position(|h| h == name)
             .ok_or(format!("no `{name}` column"))
     };
     let (ci, cr, ct, ca, cv, cs) = (
@@ -60,12 +47,15 @@ pub fn parse_cases(text: &str, base: &Path) -> Result<Vec<Case>, String> {
         col("symmetry_order")?,
     );
     let mut cases = Vec::new();
-    for (n, line) in lines.enumerate().filter(|(_, l)| !l.trim().is_empty()) {
-        let f = split_csv_line(line);
-        let line_no = n + 2;
+    for record in reader.records() {
+        let f = record.map_err(|e| e.to_string())?;
+        if f.iter().all(str::is_empty) {
+            continue; // a line of blanks
+        }
+        let line_no = f.position().map_or(0, csv::Position::line);
         let get = |i: usize| {
             f.get(i)
-                .map(|s| s.trim().to_string())
+                .map(str::to_string)
                 .ok_or(format!("line {line_no} is short"))
         };
         let bad = |what: &str| format!("line {line_no}: bad {what}");
@@ -99,9 +89,23 @@ mod tests {
             (cases[0].true_angle_deg, cases[0].symmetry_order),
             (12.5, 2)
         );
+        // A quoted field holding commas and doubled quotes, CRLF line ends, a line of blanks.
+        let quoted =
+            "case_id,reference_file,test_file,true_angle_ccw_deg,variant,symmetry_order\r\n\
+                      \"b,\"\"c\"\"\",r.png,t.png,1,plain,1\r\n   \r\n";
+        let cases = parse_cases(quoted, Path::new(".")).unwrap();
+        assert_eq!(cases.len(), 1);
+        assert_eq!(cases[0].id, "b,\"c\"");
+        assert_eq!(cases[0].test, PathBuf::from("./t.png"));
         assert_eq!(
-            split_csv_line("a,\"b,\"\"c\"\"\",d"),
-            vec!["a", "b,\"c\"", "d"]
+            parse_cases(" \n", Path::new(".")).unwrap_err(),
+            "the file is empty"
+        );
+        let short =
+            "case_id,reference_file,test_file,true_angle_ccw_deg,variant,symmetry_order\nx,r\n";
+        assert_eq!(
+            parse_cases(short, Path::new(".")).unwrap_err(),
+            "line 2 is short"
         );
         assert!(parse_cases("case_id\n", Path::new("."))
             .unwrap_err()

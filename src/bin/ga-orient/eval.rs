@@ -1,0 +1,263 @@
+//! `ga-orient eval`: every case of a case list estimated (on `--jobs` threads), scored against its true angle and
+//! summarised per variant. Outcomes are gathered in the list's order, so the predictions file, the errors and the
+//! first error reported do not depend on the number of threads; only the timings do.
+
+use crate::args::EvalArgs;
+use crate::cases::{parse_cases, Case};
+use crate::{read_image, Fail};
+use ga_orient::geometry::angle_error;
+use ga_orient::{Error, Estimate, Estimator, Options, RgbaImage};
+use rayon::prelude::*;
+use serde_json::{json, Map, Value};
+use std::collections::BTreeMap;
+use std::io::Write;
+use std::num::NonZeroUsize;
+use std::path::Path;
+use std::sync::Mutex;
+use std::time::Instant;
+
+/// `ga-orient eval CASES.csv`: prints the statistics (a table, or `--json`), writes `--predictions`.
+pub fn cmd_eval(args: &EvalArgs) -> Result<(), Fail> {
+    let mut options = args.estimation.options(false).map_err(Fail)?;
+    // One seed for every case, drawn once when none is given, and reported: an evaluation can be replayed.
+    if options.seed.is_none() {
+        options.seed = Some(ga_orient::draw_seed()?);
+    }
+    let cases = read_cases(&args.cases)?;
+    // A circular object's angle is undefined: such cases are not scored.
+    let scored: Vec<&Case> = cases.iter().filter(|c| c.symmetry_order != 0).collect();
+    let jobs = args.jobs.map_or_else(all_cores, NonZeroUsize::get);
+    // A pool of our own: `--jobs` threads whatever else in the process uses rayon.
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(jobs)
+        .build()
+        .map_err(|e| Fail(format!("--jobs {jobs}: cannot start the threads: {e}")))?;
+    let progress = Progress::new(scored.len(), !args.quiet);
+    let outcomes: Vec<Result<Outcome, Fail>> = pool.install(|| {
+        let shared = decode_shared(&scored);
+        scored
+            .par_iter()
+            .map(|case| {
+                let outcome = run_case(case, &shared, &options);
+                progress.tick();
+                outcome
+            })
+            .collect()
+    });
+    progress.finish();
+    // Per variant: errors, milliseconds and fitness evaluations of each case.
+    type Samples = (Vec<f64>, Vec<f64>, Vec<usize>);
+    let mut by_variant: BTreeMap<String, Samples> = BTreeMap::new();
+    let (mut all_e, mut all_ms, mut all_ev) = (Vec::new(), Vec::new(), Vec::new());
+    let mut predictions = String::from("case_id,angle_deg\n");
+    let mut failures = Vec::new();
+    for (case, outcome) in scored.iter().zip(outcomes) {
+        // An unreadable image stops the evaluation (the first in the list's order, as with one thread).
+        let Outcome { result, ms } = outcome?;
+        let period = 360.0 / case.symmetry_order as f64;
+        let evaluations = result.as_ref().map_or(0, |e| e.evaluations);
+        let err = match &result {
+            Ok(e) => {
+                predictions.push_str(&format!("{},{:.6}\n", case.id, e.angle_deg));
+                angle_error(e.angle_deg, case.true_angle_deg, period)
+            }
+            Err(e) => {
+                failures.push(format!("{}: {e}", case.id));
+                period / 2.0 // scored as the worst possible error, as score.py does for a missing prediction
+            }
+        };
+        let v = by_variant.entry(case.variant.clone()).or_default();
+        v.0.push(err);
+        v.1.push(ms);
+        v.2.push(evaluations);
+        all_e.push(err);
+        all_ms.push(ms);
+        all_ev.push(evaluations);
+    }
+    for f in &failures {
+        eprintln!("warning: {f}");
+    }
+    if let Some(p) = &args.predictions {
+        std::fs::write(p, &predictions)
+            .map_err(|e| Fail(format!("cannot write {}: {e}", p.display())))?;
+    }
+    let mut variants = Map::new();
+    for (name, (e, ms, ev)) in &by_variant {
+        variants.insert(name.clone(), stats(e, ms, ev));
+    }
+    let mut overall = stats(&all_e, &all_ms, &all_ev);
+    if let Value::Object(o) = &mut overall {
+        o.insert("mode".into(), json!(options.mode.as_str()));
+        o.insert("seed".into(), json!(options.seed));
+        o.insert("failed".into(), json!(failures.len()));
+        o.insert("jobs".into(), json!(jobs));
+        o.insert("by_variant".into(), Value::Object(variants.clone()));
+    }
+    if args.json {
+        println!("{overall}");
+    } else {
+        println!(
+            "{:<14} {:>5} {:>8} {:>8} {:>8} {:>8} {:>6} {:>6} {:>6} {:>8}",
+            "variant", "n", "mean°", "median°", "p95°", "max°", "≤1°", "≤2°", "≤5°", "mean ms"
+        );
+        let row = |name: &str, s: &Value| {
+            let f = |k: &str| s[k].as_f64().unwrap_or(f64::NAN);
+            println!(
+                "{:<14} {:>5} {:>8.3} {:>8.3} {:>8.3} {:>8.2} {:>5.1}% {:>5.1}% {:>5.1}% {:>8.3}",
+                name,
+                s["n"],
+                f("mae_deg"),
+                f("median_deg"),
+                f("p95_deg"),
+                f("max_deg"),
+                100.0 * f("within_1deg"),
+                100.0 * f("within_2deg"),
+                100.0 * f("within_5deg"),
+                f("mean_ms")
+            )
+        };
+        for (name, s) in &variants {
+            row(name, s);
+        }
+        row("ALL", &overall);
+    }
+    Ok(())
+}
+
+/// The default of `--jobs`: one thread per core.
+fn all_cores() -> usize {
+    std::thread::available_parallelism().map_or(1, NonZeroUsize::get)
+}
+
+/// One case's estimate (or the library's reason for none) and the milliseconds the estimate took.
+struct Outcome {
+    result: Result<Estimate, Error>,
+    ms: f64,
+}
+
+/// Decoded images by path (or the message of why the file could not be read).
+type Decoded<'a> = BTreeMap<&'a Path, Result<RgbaImage, String>>;
+
+/// The images that more than one case uses (the references, mostly), each decoded once, in parallel. The others
+/// are decoded by their case, so that the test images are not all held in memory at once.
+fn decode_shared<'a>(cases: &[&'a Case]) -> Decoded<'a> {
+    let mut uses: BTreeMap<&Path, usize> = BTreeMap::new();
+    for c in cases {
+        for p in [&c.reference, &c.test] {
+            *uses.entry(p.as_path()).or_default() += 1;
+        }
+    }
+    let shared: Vec<&Path> = uses
+        .into_iter()
+        .filter_map(|(p, n)| (n > 1).then_some(p))
+        .collect();
+    shared
+        .into_par_iter()
+        .map(|p| (p, read_image(p).map_err(|Fail(m)| m)))
+        .collect()
+}
+
+/// The image at `path`: the shared copy, or decoded now into `own`.
+fn image<'a>(
+    path: &Path,
+    shared: &'a Decoded,
+    own: &'a mut Option<RgbaImage>,
+) -> Result<&'a RgbaImage, Fail> {
+    match shared.get(path) {
+        Some(Ok(img)) => Ok(img),
+        Some(Err(m)) => Err(Fail(m.clone())),
+        None => Ok(own.insert(read_image(path)?)),
+    }
+}
+
+/// Estimates one case; only the estimate itself is timed.
+fn run_case(case: &Case, shared: &Decoded, options: &Options) -> Result<Outcome, Fail> {
+    let (mut own_reference, mut own_test) = (None, None);
+    let reference = image(&case.reference, shared, &mut own_reference)?;
+    let test = image(&case.test, shared, &mut own_test)?;
+    let start = Instant::now();
+    let result = Estimator::new(reference, test, options).map(Estimator::finish);
+    let ms = start.elapsed().as_secs_f64() * 1e3;
+    Ok(Outcome { result, ms })
+}
+
+/// The `[####    ] n/N` bar on stderr, advanced by whichever thread finishes a case.
+struct Progress {
+    total: usize,
+    show: bool,
+    done: Mutex<usize>,
+}
+
+impl Progress {
+    fn new(total: usize, show: bool) -> Self {
+        Progress {
+            total,
+            show,
+            done: Mutex::new(0),
+        }
+    }
+
+    fn tick(&self) {
+        if !self.show {
+            return;
+        }
+        // Drawn under the lock, so the count on screen never goes back.
+        let Ok(mut done) = self.done.lock() else {
+            return;
+        };
+        *done += 1;
+        if *done % 16 == 1 || *done == self.total {
+            let bar = "#".repeat(*done * 30 / self.total.max(1));
+            eprint!("\r[{bar:<30}] {}/{}", *done, self.total);
+            let _ = std::io::stderr().flush();
+        }
+    }
+
+    fn finish(&self) {
+        if self.show {
+            eprintln!();
+        }
+    }
+}
+
+fn read_cases(path: &Path) -> Result<Vec<Case>, Fail> {
+    let text = std::fs::read_to_string(path)
+        .map_err(|e| Fail(format!("cannot read {}: {e}", path.display())))?;
+    parse_cases(&text, path.parent().unwrap_or(Path::new(".")))
+        .map_err(|e| Fail(format!("{}: {e}", path.display())))
+}
+
+/// Error statistics of a set of cases (and the mean number of fitness evaluations per estimate).
+fn stats(errors: &[f64], ms: &[f64], evaluations: &[usize]) -> Value {
+    let mut e = errors.to_vec();
+    e.sort_by(f64::total_cmp);
+    let n = e.len();
+    if n == 0 {
+        return json!({"n": 0});
+    }
+    let pct = |p: f64| {
+        // Linear interpolation between order statistics (numpy's default).
+        let r = p * (n - 1) as f64;
+        let (lo, hi) = (r.floor() as usize, r.ceil() as usize);
+        e[lo] + (e[hi] - e[lo]) * (r - lo as f64)
+    };
+    let within = |t: f64| e.iter().filter(|&&x| x <= t + 1e-6).count() as f64 / n as f64;
+    let median_ms = {
+        let mut m = ms.to_vec();
+        m.sort_by(f64::total_cmp);
+        m.get(m.len() / 2).copied().unwrap_or(0.0)
+    };
+    json!({
+        "n": n,
+        "mae_deg": e.iter().sum::<f64>() / n as f64,
+        "median_deg": pct(0.5),
+        "p95_deg": pct(0.95),
+        "max_deg": e[n - 1],
+        "within_1deg": within(1.0),
+        "within_2deg": within(2.0),
+        "within_5deg": within(5.0),
+        "mean_ms": ms.iter().sum::<f64>() / ms.len().max(1) as f64,
+        "median_ms": median_ms,
+        "mean_evaluations": evaluations.iter().sum::<usize>() as f64 / evaluations.len().max(1) as f64,
+    })
+}

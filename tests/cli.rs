@@ -1,0 +1,429 @@
+//! The `ga-orient` command line as a user meets it: `--help` on every subcommand, one `error: …` line for a bad
+//! flag, the README's "Command line" section against `--help`, and `eval --jobs N` giving the same predictions on
+//! any number of threads (on a case list made of the bundled samples).
+
+use std::collections::BTreeSet;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn root() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+}
+
+fn cli(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_ga-orient"))
+        .args(args)
+        .output()
+        .expect("the CLI runs")
+}
+
+fn stdout(out: &Output) -> String {
+    String::from_utf8_lossy(&out.stdout).into_owned()
+}
+
+fn stderr(out: &Output) -> String {
+    String::from_utf8_lossy(&out.stderr).into_owned()
+}
+
+/// Each subcommand with its arguments and flags (besides `--help` and `--version`).
+const SUBCOMMANDS: &[(&str, &[&str], &[&str])] = &[
+    (
+        "estimate",
+        &["<REFERENCE>", "<TEST>"],
+        &[
+            "--mode",
+            "--seed",
+            "--size",
+            "--thresholds",
+            "--population",
+            "--generations",
+            "--roi",
+            "--reference-roi",
+            "--test-roi",
+            "--fold",
+            "--json",
+            "--trace",
+        ],
+    ),
+    (
+        "threshold",
+        &["<IMAGE>"],
+        &["--out", "--mask", "--size", "--thresholds", "--roi"],
+    ),
+    ("rotate", &["<IMAGE>", "<ANGLE>"], &["--out", "--fill"]),
+    (
+        "eval",
+        &["<CASES.csv>"],
+        &[
+            "--mode",
+            "--seed",
+            "--size",
+            "--thresholds",
+            "--population",
+            "--generations",
+            "--roi",
+            "--reference-roi",
+            "--test-roi",
+            "--json",
+            "--predictions",
+            "--quiet",
+            "--jobs",
+        ],
+    ),
+];
+
+/// The long flags a text mentions (`--name`, the name being lower-case letters and hyphens).
+fn flags_in(text: &str) -> BTreeSet<String> {
+    text.match_indices("--")
+        .filter_map(|(i, _)| {
+            let name: String = text[i + 2..]
+                .chars()
+                .take_while(|c| c.is_ascii_lowercase() || *c == '-')
+                .collect();
+            let before = text[..i].chars().next_back();
+            // Not the middle of a longer dash run, not an empty name.
+            (!name.is_empty() && before != Some('-')).then(|| format!("--{name}"))
+        })
+        .collect()
+}
+
+#[test]
+fn help_on_every_subcommand_exits_0_and_lists_its_flags() {
+    let mut failures = Vec::new();
+    for (sub, positionals, flags) in SUBCOMMANDS {
+        for args in [vec![*sub, "--help"], vec![*sub, "-h"], vec!["help", *sub]] {
+            let out = cli(&args);
+            let text = stdout(&out);
+            if out.status.code() != Some(0) || !out.stderr.is_empty() {
+                failures.push(format!(
+                    "{args:?}: exit {:?}, stderr {:?}",
+                    out.status.code(),
+                    stderr(&out)
+                ));
+            }
+            if !text.contains(&format!("Usage: ga-orient {sub} ")) {
+                failures.push(format!("{args:?}: no usage line: {text:?}"));
+            }
+            for item in positionals.iter().chain(flags.iter()) {
+                if !text.contains(item) {
+                    failures.push(format!("{args:?}: `{item}` missing from the help"));
+                }
+            }
+            // Nothing more than listed (or the list above is out of date).
+            let extra: Vec<String> = flags_in(&text)
+                .into_iter()
+                .filter(|f| !flags.contains(&f.as_str()) && f != "--help" && f != "--version")
+                .collect();
+            if !extra.is_empty() {
+                failures.push(format!("{args:?}: unlisted flags {extra:?}"));
+            }
+        }
+    }
+    assert!(failures.is_empty(), "{}", failures.join("\n"));
+}
+
+#[test]
+fn top_level_help_lists_the_subcommands_and_version_works() {
+    for args in [&["--help"][..], &["-h"], &["help"]] {
+        let out = cli(args);
+        assert_eq!(out.status.code(), Some(0), "{args:?}: {}", stderr(&out));
+        let text = stdout(&out);
+        assert!(
+            text.contains("Usage: ga-orient <COMMAND>"),
+            "{args:?}: {text}"
+        );
+        for (sub, ..) in SUBCOMMANDS {
+            assert!(
+                text.lines().any(|l| l.trim_start().starts_with(sub)),
+                "{args:?}: `{sub}` not listed: {text}"
+            );
+        }
+    }
+    let version = env!("CARGO_PKG_VERSION");
+    for (args, name) in [
+        (&["--version"][..], "ga-orient"),
+        (&["-V"], "ga-orient"),
+        (&["estimate", "--version"], "ga-orient-estimate"),
+    ] {
+        let out = cli(args);
+        assert_eq!(out.status.code(), Some(0), "{args:?}");
+        assert_eq!(stdout(&out).trim(), format!("{name} {version}"), "{args:?}");
+    }
+}
+
+/// Exit 2, nothing on stdout, and all of stderr one line `error: …` containing `needle`.
+fn assert_one_error_line(out: &Output, needle: &str, what: &str) {
+    let err = stderr(out);
+    assert_eq!(out.status.code(), Some(2), "{what}: {err}");
+    assert!(out.stdout.is_empty(), "{what}: stdout {:?}", stdout(out));
+    assert_eq!(err.lines().count(), 1, "{what}: {err:?}");
+    assert!(err.starts_with("error: "), "{what}: {err:?}");
+    assert!(err.contains(needle), "{what}: {err:?} lacks {needle:?}");
+}
+
+#[test]
+fn an_unknown_flag_is_one_error_line_naming_it() {
+    for (sub, ..) in SUBCOMMANDS {
+        let out = cli(&[sub, "--frobnicate"]);
+        assert_one_error_line(&out, "unexpected argument '--frobnicate'", sub);
+    }
+    // A near miss is named, and the flag meant suggested, on the same line.
+    let key = root().join("samples/sil_key_a.png");
+    let key = key.to_string_lossy();
+    let out = cli(&["estimate", &key, &key, "--jsn"]);
+    assert_one_error_line(&out, "'--jsn'", "--jsn");
+    assert!(stderr(&out).contains("'--json'"), "{}", stderr(&out));
+    assert_one_error_line(&cli(&["--frobnicate"]), "'--frobnicate'", "top level");
+}
+
+#[test]
+fn readme_command_line_section_agrees_with_help() {
+    let readme = std::fs::read_to_string(root().join("README.md")).expect("README.md");
+    let start = readme
+        .find("\n## Command line\n")
+        .expect("a `## Command line` section");
+    let section = &readme[start + 1..];
+    let section = &section[..section[3..].find("\n## ").map_or(section.len(), |e| e + 3)];
+    let block = section
+        .split("```")
+        .nth(1)
+        .expect("a code block of usage lines");
+    // Usage lines `ga-orient SUB …`, continued on indented lines.
+    let mut usage: Vec<(String, String)> = Vec::new();
+    for line in block.lines() {
+        if let Some(rest) = line.strip_prefix("ga-orient ") {
+            let sub = rest.split_whitespace().next().unwrap_or("").to_string();
+            usage.push((sub, rest.to_string()));
+        } else if line.starts_with(' ') {
+            if let Some((_, text)) = usage.last_mut() {
+                text.push_str(line);
+            }
+        }
+    }
+    let subs: Vec<&str> = usage.iter().map(|(s, _)| s.as_str()).collect();
+    let want: Vec<&str> = SUBCOMMANDS.iter().map(|(s, ..)| *s).collect();
+    assert_eq!(subs, want, "README usage lines");
+    for (sub, text) in &usage {
+        let help = stdout(&cli(&[sub, "--help"]));
+        let mut from_help = flags_in(&help);
+        from_help.remove("--help");
+        from_help.remove("--version");
+        assert_eq!(flags_in(text), from_help, "README's `ga-orient {sub}` line");
+        for word in help
+            .lines()
+            .skip_while(|l| !l.starts_with("Arguments:"))
+            .skip(1)
+            .take_while(|l| !l.is_empty())
+            .filter_map(|l| l.split_whitespace().next())
+        {
+            let name = word.trim_matches(|c| c == '<' || c == '>');
+            assert!(
+                text.contains(name),
+                "README's `ga-orient {sub}` lacks {name}"
+            );
+        }
+    }
+}
+
+/// A temporary folder of this test process.
+fn temp_dir(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("ga-orient-cli-{}-{name}", std::process::id()));
+    std::fs::create_dir_all(&dir).expect("temp dir");
+    dir
+}
+
+/// A case list over the bundled samples (licensed images): the six rotated pairs of the paper's Fig. 3, the
+/// reverse of two of them (so that files are shared between cases in both roles), a repeat, and a circular case
+/// that is not scored. Paths are absolute, so the list may live anywhere.
+fn sample_cases(dir: &Path, extra: &[&str]) -> PathBuf {
+    let s = |name: &str| {
+        root()
+            .join("samples")
+            .join(name)
+            .to_string_lossy()
+            .into_owned()
+    };
+    let pairs = [
+        ("key", "sil_key_a.png", "sil_key_a_rot320.png", 320.0, 1),
+        ("apple", "sil_apple.png", "sil_apple_rot320.png", 320.0, 1),
+        ("bat", "sil_bat.png", "sil_bat_rot150.png", 150.0, 1),
+        ("car", "sil_car.png", "sil_car_rot190.png", 190.0, 1),
+        (
+            "part",
+            "ocv_pca_part_b.png",
+            "ocv_pca_part_b_rot330.png",
+            330.0,
+            2,
+        ),
+        (
+            "pencil",
+            "ocv_stuff_pencil.png",
+            "ocv_stuff_pencil_rot50.png",
+            50.0,
+            2,
+        ),
+        ("key_back", "sil_key_a_rot320.png", "sil_key_a.png", 40.0, 1),
+        ("bat_back", "sil_bat_rot150.png", "sil_bat.png", 210.0, 1),
+        (
+            "key_again",
+            "sil_key_a.png",
+            "sil_key_a_rot320.png",
+            320.0,
+            1,
+        ),
+        ("round", "sil_apple.png", "sil_apple.png", 0.0, 0),
+    ];
+    let mut text = String::from(
+        "case_id,reference_file,test_file,true_angle_ccw_deg,variant,notes,symmetry_order\n",
+    );
+    for (id, r, t, angle, k) in pairs {
+        let variant = if id.ends_with("_back") {
+            "back"
+        } else {
+            "plain"
+        };
+        text.push_str(&format!(
+            "{id},{},{},{angle},{variant},\"samples, Fig. 3\",{k}\n",
+            s(r),
+            s(t)
+        ));
+    }
+    for line in extra {
+        text.push_str(line);
+        text.push('\n');
+    }
+    let csv = dir.join("cases.csv");
+    std::fs::write(&csv, text).expect("write the case list");
+    csv
+}
+
+/// Runs `eval` on `csv` with `args`; returns the JSON summary and the predictions file's bytes.
+fn eval(csv: &Path, dir: &Path, args: &[&str]) -> (serde_json::Value, Vec<u8>, String) {
+    let preds = dir.join(format!("pred-{}.csv", args.join("_").replace('-', "")));
+    let (csv, preds_s) = (csv.to_string_lossy(), preds.to_string_lossy());
+    let mut all = vec!["eval", &csv, "--json", "--predictions", &preds_s];
+    all.extend_from_slice(args);
+    let out = cli(&all);
+    assert_eq!(out.status.code(), Some(0), "{all:?}: {}", stderr(&out));
+    let summary: serde_json::Value =
+        serde_json::from_slice(&out.stdout).expect("eval --json prints JSON");
+    let bytes = std::fs::read(&preds).expect("the predictions file");
+    (summary, bytes, stderr(&out))
+}
+
+#[test]
+fn eval_predictions_are_the_same_on_one_and_two_threads() {
+    let dir = temp_dir("jobs");
+    let csv = sample_cases(&dir, &[]);
+    let (one, p1, _) = eval(&csv, &dir, &["--seed", "5", "--jobs", "1", "--quiet"]);
+    let (two, p2, _) = eval(&csv, &dir, &["--seed", "5", "--jobs", "2", "--quiet"]);
+    assert_eq!(
+        String::from_utf8_lossy(&p1),
+        String::from_utf8_lossy(&p2),
+        "predictions differ between --jobs 1 and --jobs 2"
+    );
+    // In the list's order, the unscored circular case left out.
+    let ids: Vec<String> = String::from_utf8_lossy(&p1)
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').next().unwrap_or("").to_string())
+        .collect();
+    assert_eq!(
+        ids,
+        [
+            "key",
+            "apple",
+            "bat",
+            "car",
+            "part",
+            "pencil",
+            "key_back",
+            "bat_back",
+            "key_again"
+        ]
+    );
+    // The same errors too (only the timings may differ), and the summary says how it ran.
+    for key in [
+        "n",
+        "mae_deg",
+        "max_deg",
+        "within_1deg",
+        "mean_evaluations",
+        "failed",
+        "seed",
+    ] {
+        assert_eq!(one[key], two[key], "{key}");
+    }
+    assert_eq!(one["n"], 9);
+    assert_eq!(one["failed"], 0);
+    assert_eq!(
+        (one["jobs"].as_u64(), two["jobs"].as_u64()),
+        (Some(1), Some(2))
+    );
+    assert_eq!(one["by_variant"]["back"]["n"], 2);
+    assert!(one["max_deg"].as_f64().expect("max_deg") < 2.0, "{one}");
+    // The default (all cores) gives them as well, and the progress bar still counts to the end.
+    let (_, p_all, progress) = eval(&csv, &dir, &["--seed", "5"]);
+    assert_eq!(p_all, p1, "predictions differ with the default --jobs");
+    assert!(progress.contains("] 9/9"), "progress: {progress:?}");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn eval_without_a_seed_reports_the_one_it_drew_and_it_replays() {
+    let dir = temp_dir("seed");
+    let csv = sample_cases(&dir, &[]);
+    let (drawn, p_drawn, _) = eval(&csv, &dir, &["--quiet", "--mode", "paper"]);
+    let seed = drawn["seed"]
+        .as_u64()
+        .expect("the summary reports the seed");
+    let seed = seed.to_string();
+    let (_, p_replay, _) = eval(
+        &csv,
+        &dir,
+        &["--quiet", "--mode", "paper", "--seed", &seed, "--jobs", "1"],
+    );
+    assert_eq!(p_drawn, p_replay, "seed {seed} does not replay the run");
+    // The same for one estimate.
+    let (r, t) = (
+        root().join("samples/sil_bat.png"),
+        root().join("samples/sil_bat_rot150.png"),
+    );
+    let (r, t) = (r.to_string_lossy(), t.to_string_lossy());
+    let first = cli(&["estimate", &r, &t, "--mode", "paper", "--json"]);
+    assert_eq!(first.status.code(), Some(0), "{}", stderr(&first));
+    let first: serde_json::Value = serde_json::from_slice(&first.stdout).expect("JSON");
+    let seed = first["seed"]
+        .as_u64()
+        .expect("the estimate reports its seed")
+        .to_string();
+    let again = cli(&["estimate", &r, &t, "--mode", "paper", "--seed", &seed]);
+    let angle: f64 = stdout(&again).trim().parse().expect("an angle");
+    let want = first["angle_deg"].as_f64().expect("angle_deg");
+    assert!(
+        (angle - want).abs() < 1e-3,
+        "seed {seed}: {angle} vs {want}"
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn eval_stops_at_the_first_unreadable_image_in_list_order_on_any_number_of_threads() {
+    let dir = temp_dir("unreadable");
+    let missing = |n: &str| dir.join(n).to_string_lossy().into_owned();
+    let key = root().join("samples/sil_key_a.png");
+    let key = key.to_string_lossy();
+    let lines = [
+        format!("gone_a,{key},{},10,plain,,1", missing("gone_a.png")),
+        format!("gone_b,{},{key},10,plain,,1", missing("gone_b.png")),
+    ];
+    let lines: Vec<&str> = lines.iter().map(String::as_str).collect();
+    let csv = sample_cases(&dir, &lines);
+    let csv = csv.to_string_lossy();
+    for jobs in ["1", "2"] {
+        let out = cli(&["eval", &csv, "--quiet", "--seed", "1", "--jobs", jobs]);
+        assert_one_error_line(&out, "gone_a.png", &format!("--jobs {jobs}"));
+        assert!(stderr(&out).contains("cannot read"), "{}", stderr(&out));
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -77,6 +77,12 @@ rm -f "$OUT/node/package.json" "$OUT/node/.gitignore"
 mkdir -p "$OUT/ts5.6"
 sed 's/\b\(Uint8ClampedArray\|Uint8Array\|Float64Array\|ArrayBufferView\)<ArrayBuffer>/\1/g' "$OUT/ga_orient.d.ts" >"$OUT/ts5.6/ga_orient.d.ts"
 
+# ga-orient/worker (hand-written, js/): a promise client (worker.js; worker-node.js in Node) of the library run in a
+# worker thread (worker-thread.js, worker-thread-node.js; both serve through worker-serve.js). Its .d.ts imports
+# ./ga_orient.js, so the ts5.6/ copy next to that folder's types serves TypeScript before 5.7.
+cp js/worker.js js/worker-node.js js/worker-thread.js js/worker-thread-node.js js/worker-serve.js js/worker.d.ts "$OUT/"
+cp js/worker.d.ts "$OUT/ts5.6/"
+
 # Node: load the bytes with fs and instantiate synchronously, so `import { estimate } from 'ga-orient'` just works;
 # the default export is a no-op `init()` so code written for browsers (`await init()`) runs unchanged.
 cat >"$OUT/node.js" <<'EOF'
@@ -114,10 +120,17 @@ cat >"$OUT/package.json" <<EOF
       "browser": "./ga_orient.js",
       "default": "./ga_orient.js"
     },
+    "./worker": {
+      "types@<5.7": "./ts5.6/worker.d.ts",
+      "types": "./worker.d.ts",
+      "node": "./worker-node.js",
+      "default": "./worker.js"
+    },
+    "./worker-thread": "./worker-thread.js",
     "./ga_orient_bg.wasm": "./ga_orient_bg.wasm",
     "./package.json": "./package.json"
   },
-  "files": ["ga_orient.js", "ga_orient.d.ts", "ts5.6/", "ga_orient_bg.wasm", "ga_orient_bg.wasm.d.ts", "snippets/", "node/", "node.js", "README.md"],
+  "files": ["ga_orient.js", "ga_orient.d.ts", "ts5.6/", "ga_orient_bg.wasm", "ga_orient_bg.wasm.d.ts", "snippets/", "node/", "node.js", "worker.js", "worker.d.ts", "worker-node.js", "worker-thread.js", "worker-thread-node.js", "worker-serve.js", "README.md"],
   "sideEffects": false,
   "keywords": ["orientation", "genetic-algorithm", "image", "webassembly", "wasm"]
 }

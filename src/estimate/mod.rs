@@ -139,7 +139,7 @@ impl Estimator {
             check_dimensions(img.width(), img.height(), options.max_pixels)
                 .map_err(|e| e.in_image(which))?;
         }
-        Reference::new(reference, options)?.estimator(test)
+        Reference::of(reference, options)?.estimator(test)
     }
 
     /// The search over working silhouettes `reference` and `test`; `fine` gives the pair at the refinement size

@@ -10,12 +10,14 @@ use crate::search::{Search, Symmetry};
 use crate::segment::locate::{locate, Framed, Located};
 use crate::segment::object::{needs_cut, region, whole, whole_frame_silhouette};
 use crate::segment::Silhouette;
+use std::borrow::Borrow;
 use std::collections::BTreeMap;
 use std::sync::{Mutex, MutexGuard, OnceLock};
 
-/// A reference image, its object found and its segmentations kept for every test estimated against it.
-pub struct Reference {
-    image: RgbaImage,
+/// A reference image, its object found and its segmentations kept for every test estimated against it. It owns a
+/// copy of the image; a one-shot estimate borrows it instead (`I = &RgbaImage`).
+pub struct Reference<I: Borrow<RgbaImage> = RgbaImage> {
+    image: I,
     options: Options,
     /// Where the region of interest starts in the image.
     offset: (f64, f64),
@@ -44,15 +46,32 @@ fn locked<T>(m: &Mutex<T>) -> MutexGuard<'_, T> {
 impl Reference {
     /// Checks the options, finds the reference's object (in its region of interest, if the options give one).
     pub fn new(image: &RgbaImage, options: &Options) -> Result<Self> {
+        Reference::of(image.clone(), options)
+    }
+}
+
+impl<I: Borrow<RgbaImage>> Reference<I> {
+    /// [`Reference::new`] over an image it owns or borrows.
+    pub(crate) fn of(image: I, options: &Options) -> Result<Self> {
         options.validate()?;
-        check_dimensions(image.width(), image.height(), options.max_pixels)
-            .map_err(|e| e.in_image("reference"))?;
-        let (view, offset) = region(image, options.reference_roi, "referenceRoi")?;
-        let located = locate(&view, options.thresholds).map_err(|e| e.in_image("reference"))?;
+        let located = {
+            let image = image.borrow();
+            check_dimensions(image.width(), image.height(), options.max_pixels)
+                .map_err(|e| e.in_image("reference"))?;
+            let (view, offset) = region(image, options.reference_roi, "referenceRoi")?;
+            let located = locate(&view, options.thresholds).map_err(|e| e.in_image("reference"))?;
+            (
+                needs_cut(&view, &located),
+                (view.width(), view.height()),
+                offset,
+                located,
+            )
+        };
+        let (cut, size, offset, located) = located;
         Ok(Reference {
-            cut: needs_cut(&view, &located),
-            size: (view.width(), view.height()),
-            image: image.clone(),
+            cut,
+            size,
+            image,
             options: options.clone(),
             offset,
             located,
@@ -145,7 +164,10 @@ impl Reference {
     }
 
     fn view(&self) -> ImageView<'_> {
-        ImageView::new(&self.image, self.options.reference_roi.map(|r| r.rect()))
+        ImageView::new(
+            self.image.borrow(),
+            self.options.reference_roi.map(|r| r.rect()),
+        )
     }
 
     fn planes(&self) -> &ColorPlanes {
@@ -160,7 +182,10 @@ impl Reference {
             whole_frame_silhouette(
                 &mut self.located.clone(),
                 self.planes(),
-                self.options.reference_roi.is_none().then_some(&self.image),
+                self.options
+                    .reference_roi
+                    .is_none()
+                    .then_some(self.image.borrow()),
                 self.options.working_size,
                 self.options.thresholds,
             )

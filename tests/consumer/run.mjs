@@ -7,7 +7,9 @@
 //      inside a module Web Worker in the same page;
 //   5. the README's bundler recipes: a tiny app built by `vite build`, served by Vite's dev server, and built by
 //      webpack 5, each estimating one sample pair in Chromium (bundlers.mjs, apps/);
-//   6. every wasm angle equals the native CLI's (target/release/ga-orient estimate … --json --seed N) to 1e-6°.
+//   6. the Worker API (`ga-orient/worker`, worker-api-scenario.mjs): in Node (worker_threads) and in Chromium (a
+//      module Worker, from an esbuild bundle and unbundled through an import map), against main-thread results;
+//   7. every wasm angle equals the native CLI's (target/release/ga-orient estimate … --json --seed N) to 1e-6°.
 // Usage: node tests/consumer/run.mjs PATH/TO/ga-orient-X.Y.Z.tgz      (scripts/test.sh builds and packs it)
 import { execFileSync, spawnSync } from "node:child_process";
 import { copyFileSync, existsSync, mkdirSync, mkdtempSync, readFileSync, rmSync, writeFileSync } from "node:fs";
@@ -77,7 +79,8 @@ try {
   const installed = join(project, "node_modules/ga-orient");
   const manifest = JSON.parse(readFileSync(join(installed, "package.json"), "utf8"));
   check(manifest.name === "ga-orient" && manifest.type === "module" && manifest.sideEffects === false, "package.json: name, type module, sideEffects false");
-  for (const f of ["ga_orient.js", "ga_orient.d.ts", "ts5.6/ga_orient.d.ts", "ga_orient_bg.wasm", "node.js", "node/ga_orient.js", "node/ga_orient_bg.wasm"]) {
+  const workerFiles = ["worker.js", "worker.d.ts", "ts5.6/worker.d.ts", "worker-node.js", "worker-thread.js", "worker-thread-node.js", "worker-serve.js"];
+  for (const f of ["ga_orient.js", "ga_orient.d.ts", "ts5.6/ga_orient.d.ts", "ga_orient_bg.wasm", "node.js", "node/ga_orient.js", "node/ga_orient_bg.wasm", ...workerFiles]) {
     check(existsSync(join(installed, f)), `installed package has ${f}`);
   }
   console.log(`     install: ${seconds(t0)}`);
@@ -108,6 +111,12 @@ try {
     check(angleError(out.afterErrors, 40) < 0.5 && angleError(out.afterFree, 40) < 0.5, `node: usable after errors and free() (${out.afterErrors}°, ${out.afterFree}°)`);
     console.log(`     node: import + init ${out.initMs.toFixed(2)} ms; ${seconds(t0)}`);
   }
+
+  // 3b. The Worker API in Node: `ga-orient/worker` resolves to the worker_threads client.
+  t0 = performance.now();
+  for (const f of ["worker-api-node.mjs", "worker-api-scenario.mjs"]) copyFileSync(join(here, f), join(project, f));
+  const workerRun = spawnSync("node", ["worker-api-node.mjs", join(repo, "samples")], { cwd: project, encoding: "utf8", timeout: 60_000 });
+  reportWorkerApi("node worker_threads", workerRun.status === 0 ? JSON.parse(workerRun.stdout.trim().split("\n").pop()) : { fatal: `exited with ${workerRun.status}: ${workerRun.stderr}` }, t0);
 
   // 4. Browser: esbuild bundles the consumer against the installed package; Chromium runs it and a module worker.
   t0 = performance.now();
@@ -152,6 +161,42 @@ try {
     console.log(`     chromium: init ${results.initMs.toFixed(2)} ms (page, fetch + compile), ${results.worker[0]?.initMs?.toFixed(2)} ms (worker); ${seconds(t0)}`);
   }
 
+  // 4b. The Worker API in Chromium. esbuild bundles the page and, as a second entry, the package's thread script
+  // to worker-thread.js next to the bundle, where the client's `new URL("./worker-thread.js", import.meta.url)`
+  // looks. Unbundled, an import map points at the installed package, whose worker-thread.js imports its neighbours.
+  t0 = performance.now();
+  const workerSite = join(project, "worker-site");
+  mkdirSync(join(workerSite, "samples"), { recursive: true });
+  for (const f of ["worker-api-page.js", "worker-api-scenario.mjs"]) copyFileSync(join(here, f), join(workerSite, f));
+  await esbuild.build({
+    entryPoints: { "worker-api-bundle": join(workerSite, "worker-api-page.js"), "worker-thread": "ga-orient/worker-thread" },
+    absWorkingDir: project,
+    bundle: true,
+    format: "esm",
+    platform: "browser",
+    outdir: join(workerSite, "bundled"),
+    logLevel: "warning",
+  });
+  copyFileSync(join(installed, "ga_orient_bg.wasm"), join(workerSite, "bundled/ga_orient_bg.wasm"));
+  for (const f of ["sil_key_a.png", "sil_key_a_rot320.png"]) copyFileSync(join(repo, "samples", f), join(workerSite, "samples", f));
+  const importMap = JSON.stringify({ imports: { "ga-orient": "/node_modules/ga-orient/ga_orient.js", "ga-orient/worker": "/node_modules/ga-orient/worker.js" } });
+  const workerServer = await serveStatic(workerSite, {
+    mounts: { "/node_modules/ga-orient/": installed, "/bundled/samples/": join(workerSite, "samples"), "/unbundled/samples/": join(workerSite, "samples") },
+    pages: {
+      "/bundled/": '<!doctype html><meta charset="utf-8"><script type="module" src="./worker-api-bundle.js"></script>',
+      "/unbundled/": `<!doctype html><meta charset="utf-8"><script type="importmap">${importMap}</script><script type="module" src="/worker-api-page.js"></script>`,
+    },
+  });
+  try {
+    for (const how of ["bundled", "unbundled"]) {
+      const t1 = performance.now();
+      reportWorkerApi(`chromium module Worker (${how === "bundled" ? "esbuild bundle" : "unbundled, import map"})`, await pageResult(`${workerServer.url}${how}/`, "__workerApi"), t1);
+    }
+  } finally {
+    await workerServer.close();
+  }
+  console.log(`     worker API in chromium: ${seconds(t0)}`);
+
   // 5. The bundler recipes: each app estimates CASES[0] in Chromium, as the CLI does with the same seed.
   const app = prepareApps(project, join(repo, "samples"), CASES[0]);
   const recipes = [
@@ -182,6 +227,13 @@ try {
 
 console.log(failures === 0 ? `consumer tests: all passed (${CASES.length} cases × node, chromium, worker; 3 bundler recipes; ${seconds(started)})` : `consumer tests: ${failures} FAILED (${seconds(started)})`);
 process.exit(failures === 0 ? 0 : 1);
+
+/** Reports the checks of one worker-api-scenario.mjs run (or its `fatal`). */
+function reportWorkerApi(where, out, t0) {
+  if (out.fatal) return check(false, `${where}: ${out.fatal}`);
+  for (const c of out.checks) check(c.ok, `${where}: ${c.what}`);
+  console.log(`     ${where}: scenario ${out.ms.toFixed(0)} ms; ${seconds(t0)}`);
+}
 
 /** Opens `url` in the shared Chromium and waits for the page to set `window[key]`; page errors join a `fatal`. */
 async function pageResult(url, key) {

@@ -93,11 +93,16 @@ export async function checkTypes({ repo, project, installed, check }) {
   const members = [...dts.matchAll(/^export class \w+ \{([\s\S]*?)^\}/gm)].flatMap((m) =>
     [...m[1].matchAll(/^ {4}(?:readonly )?(\w+)\s*[(:]/gm)].map((x) => x[1]).filter((n) => n !== "constructor"),
   );
+  // … and of ga-orient/worker (hand-written): its functions and the client's methods.
+  const workerDts = readFileSync(join(installed, "worker.d.ts"), "utf8");
+  const workerExports = [...workerDts.matchAll(/^export (?:declare )?(?:function|class|const|interface|type) (\w+)/gm)].map((m) => m[1]);
+  const clientMembers = [...workerDts.matchAll(/^export interface WorkerClient \{([\s\S]*?)^\}/gm)].flatMap((m) => [...m[1].matchAll(/^ {2}(\w+)\(/gm)].map((x) => x[1]));
   const unused = [
-    ...exported.filter((n) => !new RegExp(`\\b${n}\\b`).test(code)),
+    ...[...exported, ...workerExports].filter((n) => !new RegExp(`\\b${n}\\b`).test(code)),
+    ...clientMembers.filter((n) => !new RegExp(`\\.${n}\\b`).test(code)).map((n) => `client.${n}`),
     ...members.filter((n) => !new RegExp(`\\.${n}\\b`).test(code)).map((n) => `.${n}`),
   ];
-  check(exported.length > 5 && unused.length === 0, `types: the consumers use all ${exported.length} exports and ${members.length} class members${unused.length ? `; unused: ${unused.join(", ")}` : ""}`);
+  check(exported.length > 5 && clientMembers.length === 5 && unused.length === 0, `types: the consumers use all ${exported.length} exports and ${members.length} class members, and ga-orient/worker's ${workerExports.length} exports and ${clientMembers.length} client methods${unused.length ? `; unused: ${unused.join(", ")}` : ""}`);
   // Every class is Disposable (wasm-bindgen's [Symbol.dispose], = free), and `using` it compiles (using.ts).
   for (const [, name, body] of dts.matchAll(/^export class (\w+) \{([\s\S]*?)^\}/gm)) {
     const ok = /\[Symbol\.dispose\]\(\): void/.test(body) && new RegExp(`^\\s*using \\w+ = new ${name}\\b`, "m").test(code);

@@ -167,3 +167,28 @@ export async function everything(reference: ImageLike, test: ImageLike, wasm: Ui
   void [done, generation];
   return final.angleDeg + numbers.length;
 }
+
+// ga-orient/worker: the same estimates from a worker thread, behind promises.
+import { createWorker } from "ga-orient/worker";
+import type { AbortSignalLike, CallOptions, CreateWorkerOptions, EstimateCallOptions, PreparedReference, WorkerClient, WorkerError, WorkerLike } from "ga-orient/worker";
+
+export async function inWorker(reference: ImageLike, test: ImageLike, signal: AbortSignalLike, worker?: WorkerLike): Promise<number> {
+  const options: CreateWorkerOptions = { transfer: true, worker };
+  const client: WorkerClient = createWorker(options);
+  const copy: CallOptions = { transfer: false };
+  const handle: PreparedReference = await client.prepare(reference, { seed: 1 }, copy);
+  const reports: GenerationReport[] = [];
+  const call: EstimateCallOptions = { signal, onProgress: (r: GenerationReport) => reports.push(r), transfer: false };
+  try {
+    const e: EstimateResult = await client.estimate(handle, test, call);
+    const pair: EstimateResult = await client.estimatePair(reference, test, { mode: "paper" }, { signal });
+    return e.angleDeg + pair.angleDeg + reports.length + handle.id;
+  } catch (err) {
+    const code: WorkerError["code"] = (err as WorkerError).code;
+    if (code === "ABORTED" || code === "TERMINATED" || code === "WORKER_ERROR" || code === "NO_OBJECT") return -1;
+    throw err;
+  } finally {
+    client.release(handle);
+    client.terminate();
+  }
+}

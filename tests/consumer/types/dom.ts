@@ -81,3 +81,8 @@ try {
 }
 const wasm = new Uint8Array(await (await fetch("/assets/ga_orient_bg.wasm")).arrayBuffer());
 console.log(estimate(reference, test, { seed: 1 }).angleDeg, edges.width, await everything(reference, test, wasm));
+
+// The Worker API with the DOM's AbortSignal and a module Worker started by the page (as a bundler would see it).
+import { inWorker } from "./common.js";
+const page = new Worker(new URL("ga-orient/worker-thread", import.meta.url), { type: "module" });
+console.log(await inWorker(reference, test, new AbortController().signal, page), await inWorker(reference, test, AbortSignal.timeout(1000)));

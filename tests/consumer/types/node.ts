@@ -14,3 +14,9 @@ try {
   console.log((err as GaOrientError).code, (err as Error).message);
 }
 console.log(await everything(reference, test, new Uint8Array(await readFile("node_modules/ga-orient/node/ga_orient_bg.wasm"))));
+
+// The Worker API with Node's AbortSignal and a worker_threads Worker of the package's Node thread script.
+import { Worker } from "node:worker_threads";
+import { inWorker } from "./common.js";
+const thread = new Worker(new URL("./node_modules/ga-orient/worker-thread-node.js", import.meta.url));
+console.log(await inWorker(reference, test, new AbortController().signal, thread));

@@ -3,7 +3,7 @@
 //                             [--csv PATH] [--rounds R] [--no-chromium]
 // Needs pkg/ (bash scripts/build-wasm.sh) and target/release/ga-orient (cargo build --release); the cases come from
 // ../shared/data/cases/cases.csv beside the checkout. Per-estimate times exclude decoding on both sides: the CLI's
-// `estimate --json` reports elapsed_ms for Evolution::new + finish; this script times estimate() on decoded images.
+// `estimate --json` reports elapsed_ms for Estimator::new + finish; this script times estimate() on decoded images.
 // Exits non-zero if an estimate fails or a wasm angle differs from the native one (same seed) by more than 1e-6°.
 import { execFileSync, spawnSync } from "node:child_process";
 import { existsSync, readFileSync } from "node:fs";

@@ -617,9 +617,8 @@ function evalCsv() {
 }
 
 // ---------------------------------------------------------------------------------------------------------------
-// Live camera: frames are the test image; one estimate in flight at a time, a few per second.
-
-const LIVE_INTERVAL_MS = 250;
+// Live camera: frames are the test image, each estimated against a reference prepared once in the worker; one
+// estimate in flight at a time, the next frame as soon as it is answered.
 // Frames are shrunk to this longest side before they are sent: the library cuts about the object itself, so a tool
 // that is a fifth of the frame still gets enough pixels.
 const LIVE_SIDE = 640;
@@ -642,7 +641,7 @@ async function toggleCamera() {
   const video = $('#camera-video');
   try {
     const stream = await navigator.mediaDevices.getUserMedia({ video: { width: { ideal: 640 }, height: { ideal: 480 } }, audio: false });
-    state.camera = { stream, count: 0, times: [] };
+    state.camera = { stream, count: 0, times: [], started: performance.now() };
     video.srcObject = stream;
     await video.play();
   } catch (err) {
@@ -673,13 +672,13 @@ function stopCamera() {
 async function liveLoop(cam) {
   const video = $('#camera-video');
   while (state.camera === cam) {
-    const t0 = performance.now();
     if (!state.images.reference) {
       $('#live-status').textContent = 'Choose a reference image (or press “Frame → reference”).';
     } else if (video.videoWidth) {
       try {
         const options = { ...readOptions() };
-        const reply = await worker.call({ type: 'frame', image: grabFrame(video, LIVE_SIDE), options });
+        const image = grabFrame(video, LIVE_SIDE);
+        const reply = await worker.call({ type: 'frame', image, options }, [image.data.buffer]);
         if (state.camera !== cam) return;
         const e = reply.estimate;
         cam.count++;
@@ -689,16 +688,19 @@ async function liveLoop(cam) {
         $('#live-confidence').textContent = fmt(e.confidence, 2);
         $('#live-fitness').textContent = fmt(e.fitness, 3);
         $('#live-count').textContent = String(cam.count);
-        $('#live-rate').textContent = `${(cam.times.length / 3).toFixed(1)} /s · ${fmt(reply.ms, 0)} ms`;
+        const rate = cam.times.length / Math.min(3, Math.max(0.001, (performance.now() - cam.started) / 1000));
+        $('#live-rate').textContent = `${rate.toFixed(1)} /s · ${fmt(reply.ms, 0)} ms`;
         $('#live-status').textContent = `Live: ${e.mode} mode against ${state.images.reference.name}.`;
         document.body.dataset.liveCount = String(cam.count);
+        document.body.dataset.liveRate = rate.toFixed(1);
       } catch (err) {
         if (state.camera !== cam) return;
         // A frame without an object is normal on a live feed: say so here, keep going.
         $('#live-status').textContent = err.code === 'NO_OBJECT' ? `Nothing to measure in this frame: ${err.message}` : `No estimate for this frame: ${err.message}`;
       }
     }
-    await sleep(Math.max(30, LIVE_INTERVAL_MS - (performance.now() - t0)));
+    // Yield to the page between frames (and wait a little while there is nothing to estimate).
+    await sleep(state.images.reference && video.videoWidth ? 0 : 100);
   }
 }
 

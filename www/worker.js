@@ -16,7 +16,9 @@
 //   { type: 'step', count }                            → { type: 'reports', reports, overlay, done, estimate, error, ms }
 //   { type: 'evaluate', angles, options }              → { type: 'eval-row', index, induced, estimate, error, ms }*
 //                                                        then { type: 'eval-done' }
-//   { type: 'frame', image, options }                  → { type: 'live', estimate, ms }   (camera; image = test)
+//   { type: 'frame', image, options }                  → { type: 'live', estimate, ms }   (camera; image = test,
+//                                                        against a Reference prepared once per reference image
+//                                                        and options)
 // `error` is the library's angleError between the estimate and the known angle, up to the object's symmetry (null
 // when there is no known angle). Any failure answers { type: 'error', id, message, code } (the library's error
 // code) and leaves the worker usable.
@@ -41,6 +43,21 @@ function dropEstimator() {
     try { estimator.free(); } catch { /* already freed */ }
     estimator = null;
   }
+}
+
+// The live camera's prepared reference: made once for the current reference image and options, so each frame only
+// segments the frame (the same bits as estimate(reference, frame, options)).
+let prepared = null; // { image, key, reference }
+
+function preparedReference(options) {
+  const image = need('reference');
+  const key = JSON.stringify(options ?? {});
+  if (!prepared || prepared.image !== image || prepared.key !== key) {
+    if (prepared) prepared.reference.free();
+    prepared = null;
+    prepared = { image, key, reference: new ga.Reference(image, options) };
+  }
+  return prepared.reference;
 }
 
 function need(role) {
@@ -118,7 +135,7 @@ async function handle(msg) {
     }
     case 'frame': {
       const t0 = performance.now();
-      const estimate = ga.estimate(need('reference'), msg.image, msg.options);
+      const estimate = preparedReference(msg.options).estimate(msg.image);
       return [{ type: 'live', id, estimate, ms: performance.now() - t0 }];
     }
     default:

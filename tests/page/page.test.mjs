@@ -265,6 +265,12 @@ describe('demo page', () => {
     assert.match(await page.textContent('#live-status'), new RegExp(`against ${RATCHET.reference}`));
     assert.ok(turn(angle, RATCHET.truth) <= 5, `live ${angle}° vs ${RATCHET.truth}°`);
     assert.ok(Number(await page.textContent('#live-confidence')) > 0.5);
+    // Frames follow each other as fast as the worker answers, against a reference prepared once: the rate over the
+    // last 3 s of 640 × 480 frames (printed; issue 15's target is 30 frames/s in headless Chromium).
+    await page.waitForTimeout(3_000);
+    const rate = Number(await page.evaluate(() => document.body.dataset.liveRate));
+    console.log(`# live camera: ${rate} frames/s (640 × 480 real workbench frames, prepared reference)`);
+    assert.ok(rate >= 5, `live rate ${rate}/s`);
     await page.screenshot({ path: join(ARTIFACTS, 'page-camera.png') });
     // Its own frame as the reference: the live angle is then about 0°.
     await page.click('#camera-reference');

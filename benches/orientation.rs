@@ -170,15 +170,17 @@ mod native {
         }
     }
 
+    /// A bundled sample image (licensed: samples/README.md).
+    fn sample(name: &str) -> RgbaImage {
+        load(
+            &Path::new(env!("CARGO_MANIFEST_DIR"))
+                .join("samples")
+                .join(name),
+        )
+    }
+
     /// A pair of real 853 × 480 camera frames (bundled, CC BY 4.0): locate, crop, search, edge polish.
     fn real_frames(c: &mut Criterion) {
-        let sample = |name: &str| {
-            load(
-                &Path::new(env!("CARGO_MANIFEST_DIR"))
-                    .join("samples")
-                    .join(name),
-            )
-        };
         let (r, t) = (
             sample("real_20231102150041.jpg"),
             sample("real_20231102150047.jpg"),
@@ -263,13 +265,6 @@ mod native {
     /// One reference prepared once against the one-shot call (issue 15's target: ≥ 1.5× at 100 px), on bundled
     /// pairs: a 100-px studio pair and the real camera frames.
     fn prepared(c: &mut Criterion) {
-        let sample = |name: &str| {
-            load(
-                &Path::new(env!("CARGO_MANIFEST_DIR"))
-                    .join("samples")
-                    .join(name),
-            )
-        };
         let o = Options {
             seed: Some(0),
             ..Options::default()

@@ -2,19 +2,10 @@
 //! pairs always, and the 90 shared real cases (`../shared/data/real`) when they are beside the checkout.
 #![cfg(not(target_arch = "wasm32"))]
 
-// The CLI's case list parser, shared with it.
-#[allow(dead_code)]
-#[path = "../src/bin/ga-orient/cases.rs"]
-mod cases;
+mod common;
 
-/// The default options with seed 0, so that the accuracy floors below are asserted on one fixed run.
-fn seeded() -> Options {
-    Options {
-        seed: Some(0),
-        ..Options::default()
-    }
-}
-use cases::parse_cases;
+use common::cases::parse_cases;
+use common::seeded;
 use ga_orient::geometry::angle_error;
 use ga_orient::image::RgbaImage;
 use ga_orient::{decode, estimate, Error, Options, Roi};

@@ -2,19 +2,10 @@
 //! PNG bytes to an angle, in every mode, the stand-alone binarisation, and the CLI's `eval` on a small case list.
 //! On a clone with nothing beside it every test here returns at once, and the suite says so in one line.
 
-// The CLI's case list parser, shared with it.
-#[allow(dead_code)]
-#[path = "../src/bin/ga-orient/cases.rs"]
-mod cases;
+mod common;
 
-/// The default options with seed 0, so that the accuracy floors below are asserted on one fixed run.
-fn seeded() -> Options {
-    Options {
-        seed: Some(0),
-        ..Options::default()
-    }
-}
-use cases::{parse_cases, Case};
+use common::cases::{parse_cases, Case};
+use common::seeded;
 use ga_orient::geometry::angle_error;
 use ga_orient::image::ColorPlanes;
 use ga_orient::segment::segment;

@@ -37,3 +37,6 @@ if [ ! -f pkg/ga_orient_bg.wasm ] || [ -n "$(find src Cargo.toml Cargo.lock scri
   bash scripts/build-wasm.sh
 fi
 node tests/node/bad_inputs.mjs
+
+echo; echo "== the JS example (examples/estimate.mjs) on a bundled real pair"
+node examples/estimate.mjs samples/real_20231102150041.jpg samples/real_20231102150047.jpg

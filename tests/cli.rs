@@ -29,8 +29,11 @@ fn stderr(out: &Output) -> String {
 const SUBCOMMANDS: &[(&str, &[&str], &[&str])] = &[
     (
         "estimate",
-        &["<REFERENCE>", "<TEST>"],
+        &["[REFERENCE]", "[TEST]"],
         &[
+            "--batch",
+            "--jobs",
+            "--quiet",
             "--mode",
             "--seed",
             "--size",
@@ -216,7 +219,7 @@ fn readme_command_line_section_agrees_with_help() {
             .take_while(|l| !l.is_empty())
             .filter_map(|l| l.split_whitespace().next())
         {
-            let name = word.trim_matches(|c| c == '<' || c == '>');
+            let name = word.trim_matches(|c| matches!(c, '<' | '>' | '[' | ']'));
             assert!(
                 text.contains(name),
                 "README's `ga-orient {sub}` lacks {name}"
@@ -426,4 +429,95 @@ fn eval_stops_at_the_first_unreadable_image_in_list_order_on_any_number_of_threa
         assert!(stderr(&out).contains("cannot read"), "{}", stderr(&out));
     }
     let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// `estimate --batch`: every pair of a list, one line each in the list's order, the same on one thread or two and
+/// the same angle as `estimate REFERENCE TEST` with that seed; a pair without an object is a line with its code.
+#[test]
+fn a_batch_gives_each_pair_its_one_shot_estimate_on_any_number_of_threads() {
+    let dir = temp_dir("batch");
+    let blank = dir.join("blank.png");
+    let white = ga_orient::RgbaImage::from_rgba(64, 64, vec![230; 64 * 64 * 4]).unwrap();
+    std::fs::write(&blank, ga_orient::image::encode_png(&white).unwrap()).unwrap();
+    let cases = sample_cases(
+        &dir,
+        &[&format!("empty,{0},{0},0,plain,none,1", blank.display())],
+    );
+    let run = |jobs: &str| {
+        let out = cli(&[
+            "estimate",
+            "--batch",
+            &cases.to_string_lossy(),
+            "--seed",
+            "4",
+            "--jobs",
+            jobs,
+            "--quiet",
+        ]);
+        assert!(out.status.success(), "{}", stderr(&out));
+        stdout(&out)
+    };
+    let one = run("1");
+    assert_eq!(one, run("2"), "--jobs 1 and --jobs 2");
+    let lines: Vec<&str> = one.lines().collect();
+    assert_eq!(
+        lines[0],
+        "case_id,angle_deg,confidence,ambiguous,seed,error"
+    );
+    assert_eq!(lines.len(), 1 + 11, "{one}");
+    let key: Vec<&str> = lines[1].split(',').collect();
+    assert_eq!((key[0], key[4], key[5]), ("key", "4", ""));
+    let single = cli(&[
+        "estimate",
+        &root().join("samples/sil_key_a.png").to_string_lossy(),
+        &root()
+            .join("samples/sil_key_a_rot320.png")
+            .to_string_lossy(),
+        "--seed",
+        "4",
+    ]);
+    let angle: f64 = stdout(&single).trim().parse().unwrap();
+    assert!(
+        (key[1].parse::<f64>().unwrap() - angle).abs() < 1e-3,
+        "{} vs {angle}",
+        key[1]
+    );
+    assert!(
+        lines[11].starts_with("empty,,,,4,NO_OBJECT"),
+        "{}",
+        lines[11]
+    );
+    // JSON lines: an object a pair, with its case_id (or its error and code).
+    let out = cli(&[
+        "estimate",
+        "--batch",
+        &cases.to_string_lossy(),
+        "--seed",
+        "4",
+        "--json",
+        "--quiet",
+    ]);
+    let objects: Vec<serde_json::Value> = stdout(&out)
+        .lines()
+        .map(|l| serde_json::from_str(l).unwrap())
+        .collect();
+    assert_eq!(objects.len(), 11);
+    assert_eq!(objects[0]["case_id"], "key");
+    assert_eq!(objects[0]["seed"], 4);
+    assert_eq!(objects[10]["code"], "NO_OBJECT");
+    // --jobs and --quiet belong to --batch; images and --batch exclude each other.
+    let key_png = root()
+        .join("samples/sil_key_a.png")
+        .to_string_lossy()
+        .into_owned();
+    assert_one_error_line(
+        &cli(&["estimate", &key_png, &key_png, "--jobs", "2"]),
+        "--batch",
+        "--jobs without --batch",
+    );
+    assert_one_error_line(
+        &cli(&["estimate", &key_png, "--batch", &cases.to_string_lossy()]),
+        "--batch",
+        "images and --batch",
+    );
 }

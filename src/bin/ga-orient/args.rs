@@ -130,15 +130,29 @@ fn invalid_option(e: Error) -> String {
 #[derive(Args)]
 pub struct EstimateArgs {
     /// Reference image (PNG, JPEG, BMP or TIFF)
-    pub reference: PathBuf,
+    #[arg(required_unless_present = "batch")]
+    pub reference: Option<PathBuf>,
     /// Test image: the same object, turned
-    pub test: PathBuf,
+    #[arg(required_unless_present = "batch")]
+    pub test: Option<PathBuf>,
+    /// Estimate every pair of a list instead (columns reference_file, test_file and optionally case_id, else the
+    /// pair's number; paths
+    /// relative to the list), one line a pair in the list's order: case_id,angle_deg,confidence,ambiguous,seed,error
+    #[arg(long, value_name = "LIST.csv", conflicts_with_all = ["reference", "test", "trace"])]
+    pub batch: Option<PathBuf>,
+    /// With --batch: pairs estimated at once, each on its own thread [default: the number of cores]
+    #[arg(long, value_name = "N", allow_negative_numbers = true, value_parser = parse_jobs)]
+    pub jobs: Option<NonZeroUsize>,
+    /// With --batch: no progress bar on stderr
+    #[arg(long)]
+    pub quiet: bool,
     #[command(flatten)]
     pub estimation: Estimation,
     /// Give the angle in [0, 360/k) when the reference has k-fold rotational symmetry
     #[arg(long)]
     pub fold: bool,
-    /// Print the whole estimate (angle, fitness, confidence, locations, seed, …) as one JSON object
+    /// Print the whole estimate (angle, fitness, confidence, locations, seed, …) as one JSON object (with --batch:
+    /// one a line, with its case_id, or its error and code)
     #[arg(long)]
     pub json: bool,
     /// Print each generation's report on stderr

@@ -21,23 +21,57 @@ pub struct Case {
     pub symmetry_order: u32,
 }
 
-/// Parses a cases CSV (columns found by name in the header, fields trimmed, quoted fields as Python's csv module
-/// writes them); file paths are joined to `base`. The error names the line and what is wrong with it.
-pub fn parse_cases(text: &str, base: &Path) -> Result<Vec<Case>, String> {
+/// One pair of a batch list (`estimate --batch`).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Pair {
+    /// `case_id`, or the pair's number in the list (from 1) when the list has no such column.
+    pub id: String,
+    /// `reference_file`, joined to the base directory.
+    pub reference: PathBuf,
+    /// `test_file`, joined to the base directory.
+    pub test: PathBuf,
+}
+
+/// A CSV's header and its non-blank records (columns found by name, fields trimmed, quoted fields as Python's csv
+/// module writes them).
+fn records(text: &str) -> Result<(csv::StringRecord, Vec<csv::StringRecord>), String> {
     if text.trim().is_empty() {
         return Err("the file is empty".into());
     }
     let mut reader = csv::ReaderBuilder::new()
-        .flexible(true) // a short row is reported below, naming its line
+        .flexible(true) // a short row is reported by the caller, naming its line
         .trim(csv::Trim::All)
         .from_reader(text.as_bytes());
     let header = reader.headers().map_err(|e| e.to_string())?.clone();
-    let col = |name: &str| {
-        header
-            .iter()
-            .position(|h| h == name)
-            .ok_or(format!("no `{name}` column"))
-    };
+    let mut rows = Vec::new();
+    for record in reader.records() {
+        let f = record.map_err(|e| e.to_string())?;
+        if !f.iter().all(str::is_empty) {
+            rows.push(f);
+        }
+    }
+    Ok((header, rows))
+}
+
+/// Field `i` of a record, or an error naming its line.
+fn field(f: &csv::StringRecord, i: usize) -> Result<String, String> {
+    f.get(i).map(str::to_string).ok_or(format!(
+        "line {} is short",
+        f.position().map_or(0, csv::Position::line)
+    ))
+}
+
+fn column(header: &csv::StringRecord, name: &str) -> Result<usize, String> {
+    header
+        .iter()
+        .position(|h| h == name)
+        .ok_or(format!("no `{name}` column"))
+}
+
+/// Parses a cases CSV; file paths are joined to `base`. The error names the line and what is wrong with it.
+pub fn parse_cases(text: &str, base: &Path) -> Result<Vec<Case>, String> {
+    let (header, rows) = records(text)?;
+    let col = |name: &str| column(&header, name);
     let (ci, cr, ct, ca, cv, cs) = (
         col("case_id")?,
         col("reference_file")?,
@@ -46,29 +80,46 @@ pub fn parse_cases(text: &str, base: &Path) -> Result<Vec<Case>, String> {
         col("variant")?,
         col("symmetry_order")?,
     );
-    let mut cases = Vec::new();
-    for record in reader.records() {
-        let f = record.map_err(|e| e.to_string())?;
-        if f.iter().all(str::is_empty) {
-            continue; // a line of blanks
-        }
-        let line_no = f.position().map_or(0, csv::Position::line);
-        let get = |i: usize| {
-            f.get(i)
-                .map(str::to_string)
-                .ok_or(format!("line {line_no} is short"))
-        };
-        let bad = |what: &str| format!("line {line_no}: bad {what}");
-        cases.push(Case {
-            id: get(ci)?,
-            reference: base.join(get(cr)?),
-            test: base.join(get(ct)?),
-            true_angle_deg: get(ca)?.parse().map_err(|_| bad("true_angle_ccw_deg"))?,
-            variant: get(cv)?,
-            symmetry_order: get(cs)?.parse().map_err(|_| bad("symmetry_order"))?,
-        });
-    }
-    Ok(cases)
+    rows.iter()
+        .map(|f| {
+            let line_no = f.position().map_or(0, csv::Position::line);
+            let bad = |what: &str| format!("line {line_no}: bad {what}");
+            Ok(Case {
+                id: field(f, ci)?,
+                reference: base.join(field(f, cr)?),
+                test: base.join(field(f, ct)?),
+                true_angle_deg: field(f, ca)?
+                    .parse()
+                    .map_err(|_| bad("true_angle_ccw_deg"))?,
+                variant: field(f, cv)?,
+                symmetry_order: field(f, cs)?.parse().map_err(|_| bad("symmetry_order"))?,
+            })
+        })
+        .collect()
+}
+
+/// Parses a batch list: `reference_file` and `test_file` columns, `case_id` if present (a cases CSV is a batch
+/// list too); file paths are joined to `base`.
+pub fn parse_pairs(text: &str, base: &Path) -> Result<Vec<Pair>, String> {
+    let (header, rows) = records(text)?;
+    let (cr, ct) = (
+        column(&header, "reference_file")?,
+        column(&header, "test_file")?,
+    );
+    let ci = column(&header, "case_id").ok();
+    rows.iter()
+        .enumerate()
+        .map(|(k, f)| {
+            Ok(Pair {
+                id: match ci {
+                    Some(i) => field(f, i)?,
+                    None => (k + 1).to_string(),
+                },
+                reference: base.join(field(f, cr)?),
+                test: base.join(field(f, ct)?),
+            })
+        })
+        .collect()
 }
 
 #[cfg(test)]
@@ -114,5 +165,34 @@ mod tests {
         assert!(parse_cases(bad, Path::new("."))
             .unwrap_err()
             .contains("line 2"));
+    }
+
+    #[test]
+    fn a_batch_list_needs_only_the_two_files() {
+        let pairs = parse_pairs(
+            "test_file,reference_file
+t.png,r.png
+
+u.png,r.png
+",
+            Path::new("/d"),
+        )
+        .unwrap();
+        assert_eq!(pairs.len(), 2);
+        assert_eq!((pairs[0].id.as_str(), pairs[1].id.as_str()), ("1", "2"));
+        assert_eq!(pairs[1].reference, PathBuf::from("/d/r.png"));
+        assert_eq!(pairs[1].test, PathBuf::from("/d/u.png"));
+        let cases = "case_id,reference_file,test_file,true_angle_ccw_deg,variant,symmetry_order
+k,r,t,1,plain,1
+";
+        assert_eq!(parse_pairs(cases, Path::new(".")).unwrap()[0].id, "k");
+        assert!(parse_pairs(
+            "reference_file
+r
+",
+            Path::new(".")
+        )
+        .unwrap_err()
+        .contains("test_file"));
     }
 }

@@ -26,19 +26,14 @@ pub fn cmd_eval(args: &EvalArgs) -> Result<(), Fail> {
     let cases = read_cases(&args.cases)?;
     // A circular object's angle is undefined: such cases are not scored.
     let scored: Vec<&Case> = cases.iter().filter(|c| c.symmetry_order != 0).collect();
-    let jobs = args.jobs.map_or_else(all_cores, NonZeroUsize::get);
-    // A pool of our own: `--jobs` threads whatever else in the process uses rayon.
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(jobs)
-        .build()
-        .map_err(|e| Fail(format!("--jobs {jobs}: cannot start the threads: {e}")))?;
+    let (pool, jobs) = thread_pool(args.jobs)?;
     let progress = Progress::new(scored.len(), !args.quiet);
     let outcomes: Vec<Result<Outcome, Fail>> = pool.install(|| {
-        let shared = decode_shared(&scored);
+        let shared = decode_shared(scored.iter().flat_map(|c| [&*c.reference, &*c.test]));
         scored
             .par_iter()
             .map(|case| {
-                let outcome = run_case(case, &shared, &options);
+                let outcome = run_case(&case.reference, &case.test, &shared, &options);
                 progress.tick();
                 outcome
             })
@@ -124,28 +119,33 @@ pub fn cmd_eval(args: &EvalArgs) -> Result<(), Fail> {
     Ok(())
 }
 
-/// The default of `--jobs`: one thread per core.
-fn all_cores() -> usize {
-    std::thread::available_parallelism().map_or(1, NonZeroUsize::get)
+/// A pool of our own of `--jobs` threads (default: one per core), whatever else in the process uses rayon.
+pub(crate) fn thread_pool(jobs: Option<NonZeroUsize>) -> Result<(rayon::ThreadPool, usize), Fail> {
+    let all_cores = || std::thread::available_parallelism().map_or(1, NonZeroUsize::get);
+    let jobs = jobs.map_or_else(all_cores, NonZeroUsize::get);
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(jobs)
+        .build()
+        .map_err(|e| Fail(format!("--jobs {jobs}: cannot start the threads: {e}")))?;
+    Ok((pool, jobs))
 }
 
 /// One case's estimate (or the library's reason for none) and the milliseconds the estimate took.
-struct Outcome {
-    result: Result<Estimate, Error>,
-    ms: f64,
+pub(crate) struct Outcome {
+    pub(crate) result: Result<Estimate, Error>,
+    pub(crate) ms: f64,
 }
 
 /// Decoded images by path (or the message of why the file could not be read).
-type Decoded<'a> = BTreeMap<&'a Path, Result<RgbaImage, String>>;
+pub(crate) type Decoded<'a> = BTreeMap<&'a Path, Result<RgbaImage, String>>;
 
-/// The images that more than one case uses (the references, mostly), each decoded once, in parallel. The others
-/// are decoded by their case, so that the test images are not all held in memory at once.
-fn decode_shared<'a>(cases: &[&'a Case]) -> Decoded<'a> {
+/// The images that more than one estimate uses (the references, mostly; `paths` lists every use), each decoded
+/// once, in parallel. The others are decoded by their estimate, so that the test images are not all held in
+/// memory at once.
+pub(crate) fn decode_shared<'a>(paths: impl Iterator<Item = &'a Path>) -> Decoded<'a> {
     let mut uses: BTreeMap<&Path, usize> = BTreeMap::new();
-    for c in cases {
-        for p in [&c.reference, &c.test] {
-            *uses.entry(p.as_path()).or_default() += 1;
-        }
+    for p in paths {
+        *uses.entry(p).or_default() += 1;
     }
     let shared: Vec<&Path> = uses
         .into_iter()
@@ -170,11 +170,16 @@ fn image<'a>(
     }
 }
 
-/// Estimates one case; only the estimate itself is timed.
-fn run_case(case: &Case, shared: &Decoded, options: &Options) -> Result<Outcome, Fail> {
+/// Estimates one pair; only the estimate itself is timed.
+pub(crate) fn run_case(
+    reference: &Path,
+    test: &Path,
+    shared: &Decoded,
+    options: &Options,
+) -> Result<Outcome, Fail> {
     let (mut own_reference, mut own_test) = (None, None);
-    let reference = image(&case.reference, shared, &mut own_reference)?;
-    let test = image(&case.test, shared, &mut own_test)?;
+    let reference = image(reference, shared, &mut own_reference)?;
+    let test = image(test, shared, &mut own_test)?;
     let start = Instant::now();
     let result = Estimator::new(reference, test, options).map(Estimator::finish);
     let ms = start.elapsed().as_secs_f64() * 1e3;
@@ -182,14 +187,14 @@ fn run_case(case: &Case, shared: &Decoded, options: &Options) -> Result<Outcome,
 }
 
 /// The `[####    ] n/N` bar on stderr, advanced by whichever thread finishes a case.
-struct Progress {
+pub(crate) struct Progress {
     total: usize,
     show: bool,
     done: Mutex<usize>,
 }
 
 impl Progress {
-    fn new(total: usize, show: bool) -> Self {
+    pub(crate) fn new(total: usize, show: bool) -> Self {
         Progress {
             total,
             show,
@@ -197,7 +202,7 @@ impl Progress {
         }
     }
 
-    fn tick(&self) {
+    pub(crate) fn tick(&self) {
         if !self.show {
             return;
         }
@@ -213,7 +218,7 @@ impl Progress {
         }
     }
 
-    fn finish(&self) {
+    pub(crate) fn finish(&self) {
         if self.show {
             eprintln!();
         }

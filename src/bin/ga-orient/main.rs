@@ -7,6 +7,7 @@
 )]
 
 mod args;
+mod batch;
 mod cases;
 mod eval;
 
@@ -97,8 +98,20 @@ fn estimate_json(e: &Estimate, elapsed_ms: f64) -> Value {
 }
 
 fn cmd_estimate(args: &EstimateArgs) -> Result<(), Fail> {
+    let (ref_path, test_path) = match (&args.batch, &args.reference, &args.test) {
+        (Some(list), ..) => return batch::cmd_batch(args, list),
+        (None, ..) if args.jobs.is_some() || args.quiet => {
+            return Err(Fail("--jobs and --quiet go with --batch LIST.csv".into()))
+        }
+        (None, Some(r), Some(t)) => (r.as_path(), t.as_path()),
+        // clap requires both images unless --batch is given.
+        _ => {
+            return Err(Fail(
+                "estimate needs REFERENCE and TEST, or --batch LIST.csv".into(),
+            ))
+        }
+    };
     let options = args.estimation.options(args.fold).map_err(Fail)?;
-    let (ref_path, test_path) = (args.reference.as_path(), args.test.as_path());
     let reference = read_image(ref_path)?;
     let test = read_image(test_path)?;
     let start = Instant::now();

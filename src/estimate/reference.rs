@@ -22,10 +22,13 @@ pub struct Reference<I: Borrow<RgbaImage> = RgbaImage> {
     /// Where the region of interest starts in the image.
     offset: (f64, f64),
     located: Located,
+    /// The silhouette that locating made, when it was made at the image's own size (taken out of `located`).
+    located_silhouette: Option<Silhouette>,
     /// Size of the region looked at.
     size: (usize, usize),
     /// Whether the reference alone asks for the square cut about its object.
     cut: bool,
+    /// The region's planes: the ones locating made, when it located at the image's own size.
     planes: OnceLock<ColorPlanes>,
     /// The whole frame's silhouette at the working size.
     whole: OnceLock<Result<Silhouette>>,
@@ -54,28 +57,25 @@ impl<I: Borrow<RgbaImage>> Reference<I> {
     /// [`Reference::new`] over an image it owns or borrows.
     pub(crate) fn of(image: I, options: &Options) -> Result<Self> {
         options.validate()?;
-        let located = {
-            let image = image.borrow();
-            check_dimensions(image.width(), image.height(), options.max_pixels)
-                .map_err(|e| e.in_image("reference"))?;
-            let (view, offset) = region(image, options.reference_roi, "referenceRoi")?;
-            let located = locate(&view, options.thresholds).map_err(|e| e.in_image("reference"))?;
-            (
-                needs_cut(&view, &located),
-                (view.width(), view.height()),
-                offset,
-                located,
-            )
-        };
-        let (cut, size, offset, located) = located;
+        let image_ref = image.borrow();
+        check_dimensions(image_ref.width(), image_ref.height(), options.max_pixels)
+            .map_err(|e| e.in_image("reference"))?;
+        let (view, offset) = region(image_ref, options.reference_roi, "referenceRoi")?;
+        let mut located = locate(&view, options.thresholds).map_err(|e| e.in_image("reference"))?;
+        let (cut, size) = (needs_cut(&view, &located), (view.width(), view.height()));
+        let planes = located
+            .planes
+            .take()
+            .map_or_else(OnceLock::new, OnceLock::from);
         Ok(Reference {
             cut,
             size,
+            offset,
+            located_silhouette: located.silhouette.take(),
+            located,
             image,
             options: options.clone(),
-            offset,
-            located,
-            planes: OnceLock::new(),
+            planes,
             whole: OnceLock::new(),
             whole_fine: OnceLock::new(),
             framed: OnceLock::new(),
@@ -100,7 +100,7 @@ impl<I: Borrow<RgbaImage>> Reference<I> {
             // The paper's frame: one object filling two frames of one size, segmented as they are.
             let tp = lt.planes.take().unwrap_or_else(|| tv.to_planes());
             let t = whole_frame_silhouette(
-                &mut lt,
+                lt.silhouette.take(),
                 &tp,
                 options.test_roi.is_none().then_some(test),
                 options.working_size,
@@ -171,16 +171,13 @@ impl<I: Borrow<RgbaImage>> Reference<I> {
     }
 
     fn planes(&self) -> &ColorPlanes {
-        self.planes.get_or_init(|| match &self.located.planes {
-            Some(p) => p.clone(),
-            None => self.view().to_planes(),
-        })
+        self.planes.get_or_init(|| self.view().to_planes())
     }
 
     fn whole(&self) -> &Result<Silhouette> {
         self.whole.get_or_init(|| {
             whole_frame_silhouette(
-                &mut self.located.clone(),
+                self.located_silhouette.clone(),
                 self.planes(),
                 self.options
                     .reference_roi

@@ -11,14 +11,18 @@ use rand_pcg::Pcg64Mcg;
 /// The moments baseline as a one-generation search, scored with the paper's overlap.
 pub struct Moments {
     angle: f64,
+    /// The overlap at `angle`.
+    at_angle: f64,
     fitness: OverlapFitness,
 }
 
 impl Moments {
     /// The angle of the pair's principal axes.
     pub fn new(fitness: OverlapFitness) -> Self {
+        let angle = moments_angle(fitness.reference(), fitness.test());
         Moments {
-            angle: moments_angle(fitness.reference(), fitness.test()),
+            angle,
+            at_angle: fitness.evaluate(angle),
             fitness,
         }
     }
@@ -30,10 +34,10 @@ impl Search for Moments {
         true
     }
     fn best(&self) -> Candidate {
-        about_centroids(self.angle, self.fitness.evaluate(self.angle), &self.fitness)
+        about_centroids(self.angle, self.at_angle, &self.fitness)
     }
     fn population(&self) -> Vec<(f64, f64)> {
-        vec![(self.angle, self.fitness.evaluate(self.angle))]
+        vec![(self.angle, self.at_angle)]
     }
     fn evaluations(&self) -> usize {
         1

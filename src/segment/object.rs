@@ -39,13 +39,13 @@ pub(crate) fn needs_cut(view: &ImageView, at: &Located) -> bool {
 /// The silhouette of a whole frame (`planes`, made from `image` unchanged if given) at the working size: the one
 /// locating it made when that was at this size already, else a segmentation of its own.
 pub(crate) fn whole_frame_silhouette(
-    at: &mut Located,
+    located: Option<Silhouette>,
     planes: &ColorPlanes,
     image: Option<&RgbaImage>,
     working_size: usize,
     thresholds: Thresholds,
 ) -> Result<Silhouette> {
-    match at.silhouette.take() {
+    match located {
         Some(s) if planes.fits_within(working_size) => Ok(s),
         _ => at_working_size(planes, image, working_size, thresholds),
     }
@@ -90,7 +90,7 @@ pub fn find_object(
     if !needs_cut(&view, &at) {
         let planes = at.planes.take().unwrap_or_else(|| view.to_planes());
         let silhouette = whole_frame_silhouette(
-            &mut at,
+            at.silhouette.take(),
             &planes,
             roi.is_none().then_some(image),
             working_size,

@@ -4,38 +4,21 @@
 
 use crate::args::EstimateArgs;
 use crate::cases::{parse_pairs, Pair};
-use crate::eval::{decode_shared, run_case, thread_pool, Outcome, Progress};
+use crate::eval::{estimate_all, one_seed, Outcome};
 use crate::{estimate_json, Fail};
-use rayon::prelude::*;
 use serde_json::{json, Value};
 use std::path::Path;
 
 /// Prints `case_id,angle_deg,confidence,ambiguous,seed,error` lines (or, with `--json`, one estimate object a
 /// line, with its `case_id`).
 pub fn cmd_batch(args: &EstimateArgs, list: &Path) -> Result<(), Fail> {
-    let mut options = args.estimation.options(args.fold).map_err(Fail)?;
-    // One seed for every pair, drawn once when none is given and printed on every line: a batch can be replayed.
-    if options.seed.is_none() {
-        options.seed = Some(ga_orient::draw_seed()?);
-    }
+    let options = one_seed(args.estimation.options(args.fold).map_err(Fail)?)?;
     let text = std::fs::read_to_string(list)
         .map_err(|e| Fail(format!("cannot read {}: {e}", list.display())))?;
     let pairs: Vec<Pair> = parse_pairs(&text, list.parent().unwrap_or(Path::new(".")))
         .map_err(|e| Fail(format!("{}: {e}", list.display())))?;
-    let (pool, _) = thread_pool(args.jobs)?;
-    let progress = Progress::new(pairs.len(), !args.quiet);
-    let outcomes: Vec<Result<Outcome, Fail>> = pool.install(|| {
-        let shared = decode_shared(pairs.iter().flat_map(|p| [&*p.reference, &*p.test]));
-        pairs
-            .par_iter()
-            .map(|p| {
-                let outcome = run_case(&p.reference, &p.test, &shared, &options);
-                progress.tick();
-                outcome
-            })
-            .collect()
-    });
-    progress.finish();
+    let files: Vec<(&Path, &Path)> = pairs.iter().map(|p| (&*p.reference, &*p.test)).collect();
+    let (outcomes, _) = estimate_all(&files, &options, args.jobs, !args.quiet)?;
     let mut lines = Vec::with_capacity(pairs.len() + 1);
     if !args.json {
         lines.push("case_id,angle_deg,confidence,ambiguous,seed,error".to_string());

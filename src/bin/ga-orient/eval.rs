@@ -18,28 +18,12 @@ use std::time::Instant;
 
 /// `ga-orient eval CASES.csv`: prints the statistics (a table, or `--json`), writes `--predictions`.
 pub fn cmd_eval(args: &EvalArgs) -> Result<(), Fail> {
-    let mut options = args.estimation.options(false).map_err(Fail)?;
-    // One seed for every case, drawn once when none is given, and reported: an evaluation can be replayed.
-    if options.seed.is_none() {
-        options.seed = Some(ga_orient::draw_seed()?);
-    }
+    let options = one_seed(args.estimation.options(false).map_err(Fail)?)?;
     let cases = read_cases(&args.cases)?;
     // A circular object's angle is undefined: such cases are not scored.
     let scored: Vec<&Case> = cases.iter().filter(|c| c.symmetry_order != 0).collect();
-    let (pool, jobs) = thread_pool(args.jobs)?;
-    let progress = Progress::new(scored.len(), !args.quiet);
-    let outcomes: Vec<Result<Outcome, Fail>> = pool.install(|| {
-        let shared = decode_shared(scored.iter().flat_map(|c| [&*c.reference, &*c.test]));
-        scored
-            .par_iter()
-            .map(|case| {
-                let outcome = run_case(&case.reference, &case.test, &shared, &options);
-                progress.tick();
-                outcome
-            })
-            .collect()
-    });
-    progress.finish();
+    let pairs: Vec<(&Path, &Path)> = scored.iter().map(|c| (&*c.reference, &*c.test)).collect();
+    let (outcomes, jobs) = estimate_all(&pairs, &options, args.jobs, !args.quiet)?;
     // Per variant: errors, milliseconds and fitness evaluations of each case.
     type Samples = (Vec<f64>, Vec<f64>, Vec<usize>);
     let mut by_variant: BTreeMap<String, Samples> = BTreeMap::new();
@@ -119,8 +103,42 @@ pub fn cmd_eval(args: &EvalArgs) -> Result<(), Fail> {
     Ok(())
 }
 
+/// The options with one seed for a whole list, drawn once when none is given: every estimate of the list runs with
+/// it, and it is reported, so the list can be replayed.
+pub(crate) fn one_seed(mut options: Options) -> Result<Options, Fail> {
+    if options.seed.is_none() {
+        options.seed = Some(ga_orient::draw_seed()?);
+    }
+    Ok(options)
+}
+
+/// Every (reference, test) pair estimated on `jobs` threads (a progress bar on stderr if `show_progress`): the
+/// outcomes in the pairs' order, whatever the number of threads, and that number.
+pub(crate) fn estimate_all(
+    pairs: &[(&Path, &Path)],
+    options: &Options,
+    jobs: Option<NonZeroUsize>,
+    show_progress: bool,
+) -> Result<(Vec<Result<Outcome, Fail>>, usize), Fail> {
+    let (pool, jobs) = thread_pool(jobs)?;
+    let progress = Progress::new(pairs.len(), show_progress);
+    let outcomes = pool.install(|| {
+        let shared = decode_shared(pairs.iter().flat_map(|&(r, t)| [r, t]));
+        pairs
+            .par_iter()
+            .map(|&(reference, test)| {
+                let outcome = run_case(reference, test, &shared, options);
+                progress.tick();
+                outcome
+            })
+            .collect()
+    });
+    progress.finish();
+    Ok((outcomes, jobs))
+}
+
 /// A pool of our own of `--jobs` threads (default: one per core), whatever else in the process uses rayon.
-pub(crate) fn thread_pool(jobs: Option<NonZeroUsize>) -> Result<(rayon::ThreadPool, usize), Fail> {
+fn thread_pool(jobs: Option<NonZeroUsize>) -> Result<(rayon::ThreadPool, usize), Fail> {
     let all_cores = || std::thread::available_parallelism().map_or(1, NonZeroUsize::get);
     let jobs = jobs.map_or_else(all_cores, NonZeroUsize::get);
     let pool = rayon::ThreadPoolBuilder::new()
@@ -137,12 +155,12 @@ pub(crate) struct Outcome {
 }
 
 /// Decoded images by path (or the message of why the file could not be read).
-pub(crate) type Decoded<'a> = BTreeMap<&'a Path, Result<RgbaImage, String>>;
+type Decoded<'a> = BTreeMap<&'a Path, Result<RgbaImage, String>>;
 
 /// The images that more than one estimate uses (the references, mostly; `paths` lists every use), each decoded
 /// once, in parallel. The others are decoded by their estimate, so that the test images are not all held in
 /// memory at once.
-pub(crate) fn decode_shared<'a>(paths: impl Iterator<Item = &'a Path>) -> Decoded<'a> {
+fn decode_shared<'a>(paths: impl Iterator<Item = &'a Path>) -> Decoded<'a> {
     let mut uses: BTreeMap<&Path, usize> = BTreeMap::new();
     for p in paths {
         *uses.entry(p).or_default() += 1;
@@ -171,7 +189,7 @@ fn image<'a>(
 }
 
 /// Estimates one pair; only the estimate itself is timed.
-pub(crate) fn run_case(
+fn run_case(
     reference: &Path,
     test: &Path,
     shared: &Decoded,
@@ -187,14 +205,14 @@ pub(crate) fn run_case(
 }
 
 /// The `[####    ] n/N` bar on stderr, advanced by whichever thread finishes a case.
-pub(crate) struct Progress {
+struct Progress {
     total: usize,
     show: bool,
     done: Mutex<usize>,
 }
 
 impl Progress {
-    pub(crate) fn new(total: usize, show: bool) -> Self {
+    fn new(total: usize, show: bool) -> Self {
         Progress {
             total,
             show,
@@ -202,7 +220,7 @@ impl Progress {
         }
     }
 
-    pub(crate) fn tick(&self) {
+    fn tick(&self) {
         if !self.show {
             return;
         }
@@ -218,7 +236,7 @@ impl Progress {
         }
     }
 
-    pub(crate) fn finish(&self) {
+    fn finish(&self) {
         if self.show {
             eprintln!();
         }

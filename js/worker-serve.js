@@ -1,30 +1,62 @@
 // What the worker thread does with the client's messages (protocol: worker.js). No algorithm here: every number
-// comes from the library's Reference and Estimator.
+// comes from the library's functions, Reference and Estimator.
+
+/** How many progress reports a run may be ahead of the client's onProgress (each one it has handled is acked). */
+const AHEAD = 4;
 
 /** Serves `ga` (the library, ready once `ready` resolves) to a client: `post(msg, transfer)`, `listen(onMessage)`. */
 export function serve(ga, ready, post, listen) {
   const references = new Map(); // id → Reference
-  const runs = new Map(); // id of a running estimate → { aborted }
+  const runs = new Map(); // id of a running estimate → { aborted, acked, wake }
   const tick = nextTask();
+  // A library that did not load (the .wasm not found or not compiled) fails every call with one code.
+  const loaded = Promise.resolve(ready).catch((e) => {
+    throw Object.assign(new Error(`ga-orient worker: the library did not load: ${e?.message ?? e}`), { code: "WORKER_ERROR" });
+  });
+  loaded.catch(() => {}); // reported by the calls
+
+  // The library's functions the client can call: the image or bytes first, then the arguments.
+  const functions = {
+    threshold: (m) => ga.threshold(m.image, ...m.args),
+    rotateImage: (m) => ga.rotateImage(m.image, ...m.args),
+    decodeImage: (m) => ga.decodeImage(m.bytes),
+    defaults: () => ga.defaults(),
+    angleError: (m) => ga.angleError(...m.args),
+  };
 
   const fail = (id, e) => post({ id, error: { name: e?.name ?? "Error", message: String(e?.message ?? e), code: e?.code } });
 
-  async function run(id, make, progress) {
+  async function run(id, make, { progress, overlay }) {
     const state = runs.get(id);
     let est;
     try {
-      await ready;
+      await loaded;
       if (state.aborted) return;
+      // The time spent computing this call: not the waits for the client or for other calls.
+      let t0 = performance.now();
+      let computeMs = 0;
       est = make();
+      let sent = 0;
       // One generation per task, so an abort (or another call) gets in between.
       for (;;) {
         if (state.aborted) return post({ id, aborted: true, generation: est.generation });
         const report = est.step();
         if (report === undefined) break;
-        if (progress) post({ id, progress: report }, [report.angles.buffer, report.fitnesses.buffer]);
+        if (progress) {
+          const p = { ...report, seed: est.seed, done: est.done };
+          if (overlay) p.overlay = est.overlay();
+          post({ id, progress: p }, buffersOf(p));
+          sent++;
+        }
+        computeMs += performance.now() - t0;
         await tick();
+        while (sent - state.acked >= AHEAD && !state.aborted) await new Promise((wake) => (state.wake = wake));
+        t0 = performance.now();
       }
-      post({ id, result: est.run() });
+      const result = { ...est.run() };
+      if (overlay) result.overlay = est.overlay();
+      result.computeMs = computeMs + performance.now() - t0;
+      post({ id, result }, buffersOf(result));
     } catch (e) {
       fail(id, e);
     } finally {
@@ -35,28 +67,45 @@ export function serve(ga, ready, post, listen) {
 
   listen(async (msg) => {
     const { id, type } = msg;
+    const wake = (change) => {
+      const state = runs.get(id);
+      if (!state) return;
+      change(state);
+      state.wake?.();
+      state.wake = null;
+    };
     switch (type) {
       case "abort":
-        if (runs.has(id)) runs.get(id).aborted = true;
-        return;
+        return wake((s) => (s.aborted = true));
+      case "ack":
+        return wake((s) => s.acked++);
       case "release":
         references.get(msg.ref)?.free();
         references.delete(msg.ref);
         return;
       case "estimate":
       case "pair":
-        runs.set(id, { aborted: false });
-        return run(id, () => (type === "pair" ? new ga.Estimator(msg.reference, msg.test, msg.options) : prepared(msg.ref).estimator(msg.test)), msg.progress);
+        runs.set(id, { aborted: false, acked: 0, wake: null });
+        return run(id, () => (type === "pair" ? new ga.Estimator(msg.reference, msg.test, msg.options) : prepared(msg.ref).estimator(msg.test)), msg);
       case "prepare":
         try {
-          await ready;
+          await loaded;
           references.set(id, new ga.Reference(msg.image, msg.options));
           return post({ id, result: id });
         } catch (e) {
           return fail(id, e);
         }
       default:
-        return fail(id, Object.assign(new Error(`ga-orient worker: unknown message type ${JSON.stringify(type)}`), { code: "BAD_ARGUMENT" }));
+        try {
+          if (!Object.hasOwn(functions, type)) {
+            throw Object.assign(new Error(`ga-orient worker: unknown message type ${JSON.stringify(type)}`), { code: "BAD_ARGUMENT" });
+          }
+          await loaded;
+          const result = functions[type](msg);
+          return post({ id, result }, buffersOf(result));
+        } catch (e) {
+          return fail(id, e);
+        }
     }
   });
 
@@ -65,6 +114,22 @@ export function serve(ga, ready, post, listen) {
     if (!r) throw Object.assign(new Error(`ga-orient worker: no prepared reference ${JSON.stringify(ref)} (released?)`), { code: "BAD_ARGUMENT" });
     return r;
   }
+}
+
+/**
+ * The buffers of a result's typed arrays, at its top level and one level down (a report's or an estimate's
+ * `overlay`), to transfer rather than copy: the library makes each array fresh, never a view of wasm memory.
+ */
+function buffersOf(value, depth = 0, out = []) {
+  if (value === null || typeof value !== "object") return out;
+  for (const v of Object.values(value)) {
+    if (ArrayBuffer.isView(v)) {
+      if (v.buffer instanceof ArrayBuffer && v.byteOffset === 0 && v.byteLength === v.buffer.byteLength && !out.includes(v.buffer)) out.push(v.buffer);
+    } else if (depth === 0 && v !== null && typeof v === "object" && !Array.isArray(v)) {
+      buffersOf(v, 1, out);
+    }
+  }
+  return out;
 }
 
 /**

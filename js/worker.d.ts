@@ -1,7 +1,19 @@
 // ga-orient/worker: the library in a worker thread behind promises (hand-written; the implementation is worker.js).
-import type { EstimateOptions, EstimateResult, GaOrientError, GenerationReport, ImageLike } from "./ga_orient.js";
+import type {
+  Defaults,
+  EstimateOptions,
+  EstimateResult,
+  GaOrientError,
+  GenerationReport,
+  ImageLike,
+  RgbaImageResult,
+  Roi,
+  ThresholdOptions,
+  ThresholdResult,
+} from "./ga_orient.js";
 
-/** What the client's promises reject with: the library's errors keep their `code` and message. */
+/** What the client's promises reject with: the library's errors keep their `code` and message. (A call whose
+ * onProgress threw rejects with what it threw.) */
 export interface WorkerError extends Error {
   /** The library's code, or `ABORTED` (the signal fired; `name` is "AbortError"), `TERMINATED` (terminate() or
    * the worker exited), `WORKER_ERROR` (the worker failed, e.g. its script or the wasm did not load). */
@@ -22,17 +34,41 @@ export interface AbortSignalLike {
 }
 
 export interface CallOptions {
-  /** Transfer the images' pixel buffers to the worker (default: createWorker's `transfer`, itself default true):
-   * the caller's `data` is then detached (empty). `false` copies them. A buffer is transferred only when the
-   * array is all of it. */
+  /** Transfer the images' pixel buffers (and bytes) to the worker (default: createWorker's `transfer`, itself
+   * default true): the caller's `data` is then detached (empty). `false` copies them. A buffer is transferred only
+   * when the array is all of it. Results come back transferred (their arrays are fresh). */
   transfer?: boolean;
 }
 
 export interface EstimateCallOptions extends CallOptions {
   /** Cancels the run: the promise rejects at once with code `ABORTED`; the worker stays usable. */
   signal?: AbortSignalLike;
-  /** Called with each generation's report, as `Estimator.step()` gives it in the worker. */
-  onProgress?: (report: GenerationReport) => void;
+  /** Called with each generation's report, in order, one call at a time. When it returns a promise, the next
+   * report (and the result) waits for it and the run pauses in the worker (at most a few generations ahead):
+   * that paces or pauses a run. A throw or a rejected promise rejects the call with that error and ends the run. */
+  onProgress?: (report: WorkerReport) => unknown;
+  /** Also send the overlay (`Estimator.overlay()`): with each report and, at the final estimate, in the result. */
+  overlay?: boolean;
+}
+
+/** A generation's report, as `Estimator.step()` gives it in the worker, with the run's seed, whether it is the last
+ * and its overlay. */
+export interface WorkerReport extends GenerationReport {
+  /** The run's seed, given or drawn (known from the first report): pass it back as `seed` to replay the run. */
+  seed: number;
+  /** True on the run's last generation (`Estimator.done`): the result follows. */
+  done: boolean;
+  /** With `overlay: true`: the reference edges placed by this generation's best on the test edges. */
+  overlay?: RgbaImageResult;
+}
+
+/** The estimate, as on the main thread, with what the worker adds. */
+export interface WorkerEstimate extends EstimateResult {
+  /** Milliseconds the worker computed for this call (segmenting, generations, refinement, overlays), not counting
+   * the waits for onProgress or for other calls. */
+  computeMs: number;
+  /** With `overlay: true`: the overlay at the final estimate. */
+  overlay?: RgbaImageResult;
 }
 
 /** A browser `Worker` or a Node `worker_threads` Worker running ga-orient's worker-thread.js / worker-thread-node.js. */
@@ -59,9 +95,21 @@ export interface WorkerClient {
   /** Finds the reference's object once, in the worker (as `new Reference(image, options)`). */
   prepare(image: ImageLike, options?: EstimateOptions, call?: CallOptions): Promise<PreparedReference>;
   /** `reference.estimate(test)` in the worker, stepped generation by generation (same bits). */
-  estimate(reference: PreparedReference, test: ImageLike, call?: EstimateCallOptions): Promise<EstimateResult>;
+  estimate(reference: PreparedReference, test: ImageLike, call?: EstimateCallOptions): Promise<WorkerEstimate>;
   /** `estimate(reference, test, options)` in the worker, stepped generation by generation (same bits). */
-  estimatePair(reference: ImageLike, test: ImageLike, options?: EstimateOptions, call?: EstimateCallOptions): Promise<EstimateResult>;
+  estimatePair(reference: ImageLike, test: ImageLike, options?: EstimateOptions, call?: EstimateCallOptions): Promise<WorkerEstimate>;
+  /** `threshold(image, options)` in the worker: the silhouette, its edge map, where the object is. */
+  threshold(image: ImageLike, options?: ThresholdOptions & { roi?: Roi }, call?: CallOptions): Promise<ThresholdResult>;
+  /** `rotateImage(image, angleDeg, fill)` in the worker: the paper's test image, turned CCW. */
+  rotateImage(image: ImageLike, angleDeg: number, fill?: [number, number, number], call?: CallOptions): Promise<RgbaImageResult>;
+  /** `decodeImage(bytes)` in the worker (Node's has the decoder; in browsers it rejects with `NO_DECODER`, or
+   * `TOO_LARGE` when a PNG or BMP header says so). An `ArrayBuffer`, or an array that is all of its buffer, is
+   * transferred unless `transfer: false`. */
+  decodeImage(bytes: Uint8Array | ArrayBuffer, call?: CallOptions): Promise<RgbaImageResult>;
+  /** `defaults()` of the worker's library (and a sign that it loaded: else it rejects with `WORKER_ERROR`). */
+  defaults(): Promise<Defaults>;
+  /** `angleError(a, b, period)`: the library's smallest turn between two angles, modulo `period` (default 360). */
+  angleError(a: number, b: number, period?: number): Promise<number>;
   /** Frees a prepared reference in the worker. */
   release(reference: PreparedReference): void;
   /** Ends the worker; pending and later calls reject with code `TERMINATED`. */

@@ -3,8 +3,13 @@
 // References and steps each run's Estimator one generation at a time, so progress covers the whole run and an
 // AbortSignal stops it between generations. Protocol (client → thread; every answer carries the call's id):
 //   { id, type: "prepare", image, options }              → { id, result: id }        (a Reference kept as `id`)
-//   { id, type: "estimate", ref, test, progress }        → { id, progress: report }*, then { id, result }
-//   { id, type: "pair", reference, test, options, progress } → same
+//   { id, type: "estimate", ref, test, progress, overlay } → { id, progress: report }*, then { id, result }
+//   { id, type: "pair", reference, test, options, progress, overlay } → same
+//   { id, type: "threshold" | "rotateImage" | "decodeImage" | "defaults" | "angleError", image?, bytes?, args }
+//                                                        → { id, result }   (the library's function of that name,
+//                                                          on the image or bytes first, then `args`)
+//   { id, type: "ack" }                                  → no answer: one progress report handled by onProgress
+//                                                          (the thread runs at most a few reports ahead of them)
 //   { id, type: "abort" } / { type: "release", ref }     → no answer (an aborted run answers { id, aborted: true,
 //                                                          generation }, which the client, already settled, drops)
 // A failure answers { id, error: { name, message, code } }.
@@ -20,25 +25,43 @@ export function createWorker(options = {}) {
   const keepAlive = () => typeof worker.unref === "function" && (calls.size ? worker.ref() : worker.unref());
   keepAlive();
 
-  const answer = (data) => {
-    const call = calls.get(data?.id);
-    if (!call) return; // an aborted call's late messages
-    if ("progress" in data) return call.onProgress?.(data.progress);
-    calls.delete(data.id);
+  /** Ends a call once: its promise settles with `how(call)`; later messages of it are dropped. */
+  const settle = (id, how) => {
+    const call = calls.get(id);
+    if (!call) return;
+    calls.delete(id);
     keepAlive();
     call.done();
-    if ("error" in data) call.reject(failure(data.error.message, data.error.code, data.error.name));
-    else call.resolve(data.result);
+    how(call);
+  };
+  const answer = (data) => {
+    const id = data?.id;
+    const call = calls.get(id);
+    if (!call) return; // an aborted call's late messages
+    if ("progress" in data) {
+      // One report at a time, each after the previous one's onProgress (and its promise) is done; the ack lets the
+      // thread go on, so a promise that waits paces or pauses the run.
+      call.chain = call.chain.then(async () => {
+        if (!calls.has(id)) return;
+        try {
+          await call.onProgress(data.progress);
+        } catch (e) {
+          worker.postMessage({ type: "abort", id });
+          return settle(id, (c) => c.reject(e));
+        }
+        if (calls.has(id)) worker.postMessage({ type: "ack", id });
+      });
+      return;
+    }
+    // The result after the reports before it have been handled.
+    call.chain.then(() =>
+      settle(id, (c) => ("error" in data ? c.reject(failure(data.error.message, data.error.code, data.error.name)) : c.resolve(data.result))),
+    );
   };
   const fail = (error) => {
     if (dead) return;
     dead = error;
-    for (const call of calls.values()) {
-      call.done();
-      call.reject(error);
-    }
-    calls.clear();
-    keepAlive();
+    for (const id of [...calls.keys()]) settle(id, (c) => c.reject(error));
   };
   const crashed = (e) => {
     fail(failure(`ga-orient worker: ${e?.message || "the worker failed (could its script or the wasm not load?)"}`, "WORKER_ERROR"));
@@ -51,43 +74,54 @@ export function createWorker(options = {}) {
     worker.on("exit", () => fail(failure("ga-orient worker: the worker exited", "TERMINATED")));
   } else {
     worker.addEventListener("message", (e) => answer(e.data));
-    worker.addEventListener("error", crashed);
-  }
-
-  function call(msg, images, { signal, onProgress, transfer = transferByDefault } = {}) {
-    if (dead) return Promise.reject(dead);
-    if (signal?.aborted) return Promise.reject(aborted(signal));
-    const id = next++;
-    const buffers = [];
-    for (const [key, image] of Object.entries(images)) msg[key] = plain(image, transfer && buffers);
-    return new Promise((resolve, reject) => {
-      // The promise settles at once; the thread stops at its next generation and frees the run's Estimator.
-      const abort = () => {
-        calls.delete(id);
-        keepAlive();
-        worker.postMessage({ type: "abort", id });
-        reject(aborted(signal));
-      };
-      signal?.addEventListener("abort", abort, { once: true });
-      const done = () => signal?.removeEventListener("abort", abort);
-      calls.set(id, { resolve, reject, onProgress, done });
-      keepAlive();
-      try {
-        worker.postMessage({ ...msg, id, progress: typeof onProgress === "function" }, buffers);
-      } catch (e) {
-        // Not cloneable (a function in the options, a detached buffer): nothing was sent.
-        calls.delete(id);
-        keepAlive();
-        done();
-        reject(e);
-      }
+    worker.addEventListener("error", (e) => {
+      e.preventDefault?.(); // reported through the calls' rejections, not as an uncaught error as well
+      crashed(e);
     });
   }
 
+  /** Posts `msg` with `images` (name → image) and `arrays` (name → bytes) as fields; resolves to its result. */
+  function call(msg, { images = {}, arrays = {} }, { signal, onProgress, overlay, transfer = transferByDefault } = {}) {
+    if (dead) return Promise.reject(dead);
+    if (signal?.aborted) return Promise.reject(aborted(signal));
+    const id = next++;
+    const buffers = transfer ? [] : null;
+    for (const [key, image] of Object.entries(images)) msg[key] = plain(image, buffers);
+    for (const [key, bytes] of Object.entries(arrays)) {
+      msg[key] = bytes;
+      adopt(bytes instanceof ArrayBuffer ? new Uint8Array(bytes) : bytes, buffers);
+    }
+    return new Promise((resolve, reject) => {
+      // The promise settles at once; the thread stops at its next generation and frees the run's Estimator.
+      const abort = () => {
+        if (!calls.has(id)) return;
+        worker.postMessage({ type: "abort", id });
+        settle(id, (c) => c.reject(aborted(signal)));
+      };
+      signal?.addEventListener("abort", abort, { once: true });
+      const done = () => signal?.removeEventListener("abort", abort);
+      calls.set(id, { resolve, reject, onProgress, done, chain: Promise.resolve() });
+      keepAlive();
+      try {
+        worker.postMessage({ ...msg, id, progress: typeof onProgress === "function", overlay: Boolean(overlay) }, buffers ?? []);
+      } catch (e) {
+        // Not cloneable (a function in the options, a detached buffer): nothing was sent.
+        settle(id, (c) => c.reject(e));
+      }
+    });
+  }
+  /** One of the library's functions, run in the thread. */
+  const apply = (type, args, data, callOptions) => call({ type, args }, data, { transfer: callOptions?.transfer });
+
   return {
-    prepare: (image, estimateOptions, callOptions) => call({ type: "prepare", options: estimateOptions }, { image }, { transfer: callOptions?.transfer }).then((id) => Object.freeze({ id })),
-    estimate: (reference, test, callOptions) => call({ type: "estimate", ref: reference?.id }, { test }, callOptions),
-    estimatePair: (reference, test, estimateOptions, callOptions) => call({ type: "pair", options: estimateOptions }, { reference, test }, callOptions),
+    prepare: (image, estimateOptions, callOptions) => call({ type: "prepare", options: estimateOptions }, { images: { image } }, { transfer: callOptions?.transfer }).then((id) => Object.freeze({ id })),
+    estimate: (reference, test, callOptions) => call({ type: "estimate", ref: reference?.id }, { images: { test } }, callOptions),
+    estimatePair: (reference, test, estimateOptions, callOptions) => call({ type: "pair", options: estimateOptions }, { images: { reference, test } }, callOptions),
+    threshold: (image, thresholdOptions, callOptions) => apply("threshold", [thresholdOptions], { images: { image } }, callOptions),
+    rotateImage: (image, angleDeg, fill, callOptions) => apply("rotateImage", [angleDeg, fill], { images: { image } }, callOptions),
+    decodeImage: (bytes, callOptions) => apply("decodeImage", [], { arrays: { bytes } }, callOptions),
+    defaults: () => apply("defaults", [], {}),
+    angleError: (a, b, period) => apply("angleError", [a, b, period], {}),
     release(reference) {
       if (!dead) worker.postMessage({ type: "release", ref: reference?.id });
     },
@@ -101,11 +135,16 @@ export function createWorker(options = {}) {
 /** `{ width, height, data }` of an image; its pixel buffer joins `buffers` (to be transferred) when it owns it whole. */
 function plain(image, buffers) {
   const { width, height, data } = image ?? {};
+  adopt(data, buffers);
+  return { width, height, data };
+}
+
+/** Adds the buffer of the array `data` to `buffers` (when not null) if the array is all of it. */
+function adopt(data, buffers) {
   const buffer = data?.buffer;
   if (buffers && buffer instanceof ArrayBuffer && data.byteOffset === 0 && data.byteLength === buffer.byteLength && !buffers.includes(buffer)) {
     buffers.push(buffer);
   }
-  return { width, height, data };
 }
 
 function failure(message, code, name) {

@@ -160,8 +160,9 @@ BMP and TIFF. Every failure is a thrown `Error` whose message names the bad fiel
 of failure it is. With a bundler, serve `ga-orient/ga_orient_bg.wasm` and pass its URL to `init()`.
 
 `import { createWorker } from "ga-orient/worker"` runs it in a worker thread behind promises (`prepare`,
-`estimate` with `{ signal, onProgress }`, `estimatePair`, `release`, `terminate`); the pixel buffers passed are
-transferred (detached) unless `{ transfer: false }`.
+`estimate` and `estimatePair` with `{ signal, onProgress, overlay }`, `threshold`, `rotateImage`, `decodeImage`,
+`defaults`, `angleError`, `release`, `terminate`); the pixel buffers passed are transferred (detached) unless
+`{ transfer: false }`.
 EOF
 
 size() { echo "$(stat -c %s "$1") bytes, $(gzip -9 -c "$1" | wc -c) gzipped"; }

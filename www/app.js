@@ -1,8 +1,8 @@
-// The page: inputs, controls and drawing. It holds no algorithm: the Worker (www/worker.js) owns the wasm module
-// and every number shown here is one the library reported.
+// The page: inputs, controls and drawing. It holds no algorithm: the package's Worker API (ga-orient/worker, built
+// into pkg/ by scripts/build-wasm.sh) runs the wasm module in a worker thread, and every number shown here is one
+// the library reported.
 
 import { drawImage, drawImageWithBoxes, canvasPoint, drawDial, drawChart, placeholder } from './draw.js';
-import { WorkerClient } from './client.js';
 
 const $ = (sel) => document.querySelector(sel);
 const MAX_BYTES = 64 * 1024 * 1024; // a file larger than this is refused before decoding
@@ -22,10 +22,15 @@ const REAL = [
 ];
 const SAMPLES = [...FIG3, ...REAL];
 
-const worker = new WorkerClient(new URL('./worker.js', import.meta.url));
-// The module loads once, in the worker; its answer carries the library's defaults (ga-orient's defaults()), which
-// the option fields show and the page's own checks use.
-const library = worker.call({ type: 'init' });
+// The module loads once, in the worker; its first answer is the library's defaults (ga-orient's defaults()), which
+// the option fields show and the page's own checks use. The page keeps its images (it redraws them and sends
+// them again), so calls copy them to the worker, unless one hands over a buffer the page no longer needs.
+const library = import('../pkg/worker.js').then(async ({ createWorker }) => {
+  const client = createWorker({ transfer: false });
+  return { client, defaults: await client.defaults() };
+});
+/** The worker's client, once the library has loaded. */
+const worker = async () => (await library).client;
 
 const state = {
   images: { reference: null, test: null }, // { name, width, height }
@@ -36,10 +41,14 @@ const state = {
   truthSource: '',
   loadToken: { reference: 0, test: 0 },
   runToken: 0,
-  active: false, // an Estimator exists in the worker for the current pair
+  run: null, // the AbortController of the run in the worker
+  active: false, // a run is in progress in the worker for the current pair
   paused: false,
-  looping: false,
+  gate: null, // lets a paused run's report go (Step or Resume)
+  credits: 0, // Step presses made before the report they let go arrived
+  drawnAt: 0,
   history: [],
+  overlay: null, // the last report's overlay
   lastReport: null,
   limit: 0,
   startedAt: 0,
@@ -115,25 +124,25 @@ async function loadImage(role, blob, name, { truth } = {}) {
   clearError();
   setState(document.body.dataset.state === 'running' ? 'running' : 'idle', `Reading ${name}…`);
   try {
-    const image = await decodeBlob(blob, name);
+    const w = await worker();
+    let image = await decodeBlob(blob, name);
     if (token !== state.loadToken[role]) return false;
-    let reply;
-    if (image) {
-      reply = await worker.call({ type: 'set', role, image, name }, [image.data.buffer]);
-    } else {
+    if (!image) {
       const bytes = await blob.arrayBuffer();
       if (token !== state.loadToken[role]) return false;
       // The browser could not decode it. The page's wasm module has no decoder of its own (browsers decode), but
       // it still reads a PNG or BMP header, to say when an image is too large rather than unreadable.
-      reply = await worker.call({ type: 'decode', role, bytes, name }, [bytes]).catch((err) => {
+      image = await w.decodeImage(bytes, { transfer: true }).catch((err) => {
         throw new Error(err.code === 'NO_DECODER'
           ? `The ${role} image ${name} is not an image this browser can read (PNG, JPEG, BMP, GIF, WebP…), or it is damaged.`
           : `The ${role} image ${name} could not be read: ${err.message}`);
       });
     }
+    // Threshold first: an image with no object is refused before it replaces the current one.
+    const result = await w.threshold(image);
     if (token !== state.loadToken[role]) return false;
     if (role === 'reference') setRoi(null);
-    showThresholded(role, reply, name);
+    showThresholded(role, { image, result }, name);
     if (role === 'reference') {
       state.truth = null;
       state.truthSource = '';
@@ -298,10 +307,12 @@ async function makeTest() {
   if (!state.images.reference) return showError('Choose a reference image first.');
   const token = ++state.loadToken.test;
   try {
-    const reply = await worker.call({ type: 'make-test', angle });
+    const w = await worker();
+    const image = await w.rotateImage(state.pixels.reference, angle);
+    const result = await w.threshold(image);
     if (token !== state.loadToken.test) return;
     const name = `${state.images.reference.name.replace(/\.[^.]*$/, '')}_rot${angle}.png (made here)`;
-    showThresholded('test', reply, name);
+    showThresholded('test', { image, result }, name);
     state.truth = angle;
     state.truthSource = 'induced';
     afterInputChange();
@@ -312,7 +323,8 @@ async function makeTest() {
 }
 
 // ---------------------------------------------------------------------------------------------------------------
-// The GA run: the page asks the worker for generations at the chosen pace and draws each report.
+// The GA run: the worker runs it; the page draws each generation's report and holds the next one (onProgress's
+// promise) for the chosen pace, or while paused until Step or Resume.
 
 function readOptions() {
   const o = { mode: $('#mode').value };
@@ -342,21 +354,31 @@ function defaultLimit(o) {
 async function startRun() {
   if (!state.images.reference || !state.images.test) throw new Error('Choose a reference and a test image first.');
   const options = readOptions();
-  const token = ++state.runToken;
-  state.active = false;
+  const w = await worker();
+  stopRun();
+  const token = state.runToken;
+  const controller = new AbortController();
+  state.run = controller;
+  state.active = true;
   state.history = [];
   state.lastReport = null;
   state.options = options;
   state.limit = defaultLimit(options);
   state.startedAt = performance.now();
+  state.drawnAt = 0;
   clearResult();
   drawGa();
-  const { seed } = await worker.call({ type: 'start', options, truth: state.truth });
-  if (token !== state.runToken) return null;
-  showSeed(seed);
-  state.active = true;
   $('#pause').disabled = false;
-  return token;
+  const truth = state.truth;
+  // The whole run in the worker, its reports (with the overlay) paced by onProgress's promise.
+  w.estimatePair(state.pixels.reference, state.pixels.test, options, { signal: controller.signal, overlay: true, onProgress: (r) => progress(token, r) })
+    .then((e) => token === state.runToken && finish(e, truth, token))
+    .catch((err) => {
+      if (token !== state.runToken) return; // reset or replaced: its rejection (ABORTED) is expected
+      state.active = false;
+      $('#pause').disabled = true;
+      showError(err);
+    });
 }
 
 async function run() {
@@ -365,8 +387,7 @@ async function run() {
   setPauseButton();
   setState('running');
   try {
-    const token = await startRun();
-    if (token) loop(token);
+    await startRun();
   } catch (err) {
     showError(err);
   }
@@ -374,45 +395,67 @@ async function run() {
 
 const sleep = (ms) => new Promise((r) => setTimeout(r, ms));
 
-async function loop(token) {
-  if (state.looping) return;
-  state.looping = true;
-  $('#pause').disabled = false;
-  try {
-    while (token === state.runToken && state.active && !state.paused) {
-      const speed = Number($('#speed').value);
-      const t0 = performance.now();
-      const reply = await worker.call({ type: 'step', count: speed === 0 ? 25 : 1 });
-      if (token !== state.runToken) return;
-      applyReports(reply);
-      if (reply.done) return;
-      const wait = speed === 0 ? 0 : 1000 / speed - (performance.now() - t0);
-      await sleep(Math.max(0, wait));
-    }
-  } catch (err) {
-    if (token === state.runToken) {
-      state.active = false;
-      showError(err);
-    }
-  } finally {
-    state.looping = false;
+/** One generation's report: drawn, then held for the chosen pace, or while paused until Step or Resume. */
+async function progress(token, report) {
+  if (token !== state.runToken) return;
+  const { overlay, seed, done, ...generation } = report; // the library's GenerationReport, and the run's seed
+  const t0 = performance.now();
+  if (report.generation === 1) showSeed(seed);
+  state.history.push(generation);
+  state.lastReport = generation;
+  state.overlay = overlay;
+  const speed = Number($('#speed').value);
+  // Instant runs are drawn at most every 30 ms (and at the end); paced ones every generation.
+  if (speed !== 0 || state.paused || t0 - state.drawnAt > 30) drawRun();
+  if (done) return; // the result follows
+  if (state.paused) {
+    setState('running', 'Paused — press Step for the next generation');
+    if (state.credits > 0) state.credits--;
+    else await new Promise((resolve) => (state.gate = resolve));
+  } else if (speed > 0) {
+    await sleep(Math.max(0, 1000 / speed - (performance.now() - t0)));
   }
+}
+
+function drawRun() {
+  state.drawnAt = performance.now();
+  if (state.overlay) drawImage($('#overlay'), state.overlay);
+  drawGa();
+}
+
+/** Lets a held report go. */
+function release() {
+  const gate = state.gate;
+  state.gate = null;
+  gate?.();
+}
+
+/** Ends the current run, if any: the worker stops it at its next generation. */
+function stopRun() {
+  state.runToken++;
+  state.run?.abort();
+  state.run = null;
+  state.active = false;
+  state.credits = 0;
+  release();
 }
 
 async function stepOnce() {
   clearError();
-  try {
-    state.paused = true;
-    setPauseButton();
-    if (!state.active) {
+  if (state.active) {
+    if (!state.paused) {
+      state.paused = true;
+      setPauseButton();
       setState('running', 'Paused — press Step for the next generation');
-      if (!(await startRun())) return;
-    }
-    const token = state.runToken;
-    const reply = await worker.call({ type: 'step', count: 1 });
-    if (token !== state.runToken) return;
-    applyReports(reply);
-    if (!reply.done) setState('running', 'Paused — press Step for the next generation');
+    } else if (state.gate) release();
+    else state.credits++;
+    return;
+  }
+  state.paused = true;
+  setPauseButton();
+  setState('running', 'Paused — press Step for the next generation');
+  try {
+    await startRun();
   } catch (err) {
     showError(err);
   }
@@ -425,7 +468,7 @@ function togglePause() {
   if (state.paused) setState('running', 'Paused');
   else {
     setState('running');
-    loop(state.runToken);
+    release();
   }
 }
 
@@ -436,11 +479,11 @@ function setPauseButton() {
 }
 
 function resetRun() {
-  state.runToken++;
-  state.active = false;
+  stopRun();
   state.paused = false;
   state.history = [];
   state.lastReport = null;
+  state.overlay = null;
   state.limit = 0;
   setPauseButton();
   $('#pause').disabled = true;
@@ -448,14 +491,6 @@ function resetRun() {
   drawGa();
   placeholder($('#overlay'), 'Press Run: the overlay follows the best angle');
   if (document.body.dataset.state !== 'error') setState('idle');
-}
-
-function applyReports(reply) {
-  for (const r of reply.reports) state.history.push(r);
-  if (reply.reports.length) state.lastReport = reply.reports[reply.reports.length - 1];
-  if (reply.overlay) drawImage($('#overlay'), reply.overlay);
-  drawGa();
-  if (reply.done) finish(reply);
 }
 
 function showTruth() {
@@ -478,10 +513,18 @@ function drawGa() {
 
 const fmt = (v, d = 2) => (Number.isFinite(v) ? v.toFixed(d) : '—');
 
-function finish(reply) {
-  const e = reply.estimate;
+/** How far an estimate is from a known angle: the library's angle error modulo the turn that maps the object onto
+ * itself (360 / k for k-fold symmetry, so the nearest equivalent angle counts). */
+const errorOf = async (known, e) => (known == null ? null : (await worker()).angleError(known, e.angleDeg, 360 / Math.max(1, e.symmetryOrder)));
+
+async function finish(result, truth, token) {
+  const { overlay, computeMs, ...e } = result; // the library's estimate, and what the worker adds
   state.active = false;
   $('#pause').disabled = true;
+  drawGa();
+  drawImage($('#overlay'), overlay ?? state.overlay); // at the final, refined estimate
+  const error = await errorOf(truth, e);
+  if (token !== state.runToken) return;
   state.found.reference = bboxOf(e.referenceLocation);
   state.found.test = bboxOf(e.location);
   drawOriginal('reference');
@@ -494,29 +537,28 @@ function finish(reply) {
   $('#result-equivalents').textContent = e.equivalentAnglesDeg.length ? e.equivalentAnglesDeg.map((a) => `${fmt(a, 1)}°`).join(', ') : '—';
   $('#result-generations').textContent = String(e.generations);
   $('#result-evaluations').textContent = String(e.evaluations);
-  $('#result-time').textContent = `${fmt(reply.ms, 0)} ms compute · ${fmt(wall / 1000, 1)} s shown`;
+  $('#result-time').textContent = `${fmt(computeMs, 0)} ms compute · ${fmt(wall / 1000, 1)} s shown`;
   $('#result-mode').textContent = e.mode + (e.ambiguous ? ' · ambiguous' : '');
   showSeed(e.seed);
-  const truth = $('#result-truth');
-  truth.replaceChildren();
-  if (state.truth != null && reply.error != null) {
-    const err = reply.error; // the library's angle error, up to the object's symmetry
+  const truthLine = $('#result-truth');
+  truthLine.replaceChildren();
+  if (truth != null && error != null) {
     const span = document.createElement('span');
-    span.className = err <= 1 ? 'ok' : 'bad';
-    span.textContent = `error ${fmt(err, 2)}°`;
-    truth.append(`True angle ${state.truth}° (${state.truthSource}) · `, span);
+    span.className = error <= 1 ? 'ok' : 'bad';
+    span.textContent = `error ${fmt(error, 2)}°`;
+    truthLine.append(`True angle ${truth}° (${state.truthSource}) · `, span);
   } else {
-    truth.textContent = 'True angle unknown for this pair.';
+    truthLine.textContent = 'True angle unknown for this pair.';
   }
   state.lastRun = {
     tool: 'ga-orient demo page',
     date: new Date().toISOString(),
     reference: state.images.reference,
     test: state.images.test,
-    trueAngleDeg: state.truth,
+    trueAngleDeg: truth,
     options: state.options,
     estimate: e,
-    computeMs: reply.ms,
+    computeMs,
     wallMs: wall,
     // The reports as the library gave them; typed arrays as plain arrays, for JSON.
     generations: state.history.map((r) => ({ ...r, angles: Array.from(r.angles), fitnesses: Array.from(r.fitnesses) })),
@@ -582,11 +624,15 @@ async function evaluate() {
   for (const b of busy) b.disabled = true;
   setState('running', `Evaluating ${angles.length} induced angles…`);
   try {
-    await worker.call({ type: 'evaluate', angles, options }, [], (msg) => {
-      const e = msg.estimate;
-      const err = msg.error; // the library's angle error, up to the object's symmetry
-      state.evalRows.push({ induced: msg.induced, estimated: e.angleDeg, error: err, fitness: e.fitness, confidence: e.confidence, ms: msg.ms });
-      const tr = rows[msg.index];
+    const w = await worker();
+    const reference = state.pixels.reference;
+    // Each induced angle: the paper's protocol (the reference turned by the library), estimated in the worker.
+    for (const [index, induced] of angles.entries()) {
+      const test = await w.rotateImage(reference, induced);
+      const e = await w.estimatePair(reference, test, options);
+      const err = await errorOf(induced, e); // the library's angle error, up to the object's symmetry
+      state.evalRows.push({ induced, estimated: e.angleDeg, error: err, fitness: e.fitness, confidence: e.confidence, ms: e.computeMs });
+      const tr = rows[index];
       tr.className = '';
       const cells = tr.children;
       cells[2].textContent = fmt(e.angleDeg, 2);
@@ -594,9 +640,9 @@ async function evaluate() {
       cells[3].className = err <= 1 ? 'err-ok' : 'err-bad';
       cells[4].textContent = fmt(e.fitness, 3);
       cells[5].textContent = fmt(e.confidence, 2);
-      cells[6].textContent = `${fmt(msg.ms, 0)} ms`;
+      cells[6].textContent = `${fmt(e.computeMs, 0)} ms`;
       setState('running', `Evaluating… ${state.evalRows.length} of ${angles.length}`);
-    });
+    }
     const errs = state.evalRows.map((r) => r.error);
     const mean = errs.reduce((s, v) => s + v, 0) / errs.length;
     $('#eval-summary').textContent = `${fmt(mean, 2)}° / ${fmt(Math.max(...errs), 2)}°`;
@@ -669,6 +715,21 @@ function stopCamera() {
   document.body.dataset.camera = 'off';
 }
 
+// The reference prepared in the worker for the live camera: made once for the current reference image and
+// options, so each frame only segments the frame (the same bits as estimating the pair).
+let live = null; // { image, key, handle }
+
+async function liveReference(w, options) {
+  const image = state.pixels.reference;
+  const key = JSON.stringify(options);
+  if (!live || live.image !== image || live.key !== key) {
+    if (live) w.release(live.handle);
+    live = null;
+    live = { image, key, handle: await w.prepare(image, options) };
+  }
+  return live.handle;
+}
+
 async function liveLoop(cam) {
   const video = $('#camera-video');
   while (state.camera === cam) {
@@ -676,11 +737,11 @@ async function liveLoop(cam) {
       $('#live-status').textContent = 'Choose a reference image (or press “Frame → reference”).';
     } else if (video.videoWidth) {
       try {
-        const options = { ...readOptions() };
-        const image = grabFrame(video, LIVE_SIDE);
-        const reply = await worker.call({ type: 'frame', image, options }, [image.data.buffer]);
+        const w = await worker();
+        const reference = await liveReference(w, readOptions());
+        // The frame is fresh: its buffer is handed over, not copied.
+        const e = await w.estimate(reference, grabFrame(video, LIVE_SIDE), { transfer: true });
         if (state.camera !== cam) return;
-        const e = reply.estimate;
         cam.count++;
         cam.times.push(performance.now());
         cam.times = cam.times.filter((t) => t > performance.now() - 3000);
@@ -689,7 +750,7 @@ async function liveLoop(cam) {
         $('#live-fitness').textContent = fmt(e.fitness, 3);
         $('#live-count').textContent = String(cam.count);
         const rate = cam.times.length / Math.min(3, Math.max(0.001, (performance.now() - cam.started) / 1000));
-        $('#live-rate').textContent = `${rate.toFixed(1)} /s · ${fmt(reply.ms, 0)} ms`;
+        $('#live-rate').textContent = `${rate.toFixed(1)} /s · ${fmt(e.computeMs, 0)} ms`;
         $('#live-status').textContent = `Live: ${e.mode} mode against ${state.images.reference.name}.`;
         document.body.dataset.liveCount = String(cam.count);
         document.body.dataset.liveRate = rate.toFixed(1);
@@ -708,10 +769,12 @@ async function frameToReference() {
   if (!state.camera) return;
   clearError();
   const image = grabFrame($('#camera-video'), LIVE_SIDE);
+  const token = ++state.loadToken.reference;
   try {
-    const reply = await worker.call({ type: 'set', role: 'reference', image, name: 'camera frame' });
+    const result = await (await worker()).threshold(image);
+    if (token !== state.loadToken.reference) return;
     setRoi(null);
-    showThresholded('reference', reply, 'camera frame');
+    showThresholded('reference', { image, result }, 'camera frame');
     state.truth = null;
     afterInputChange();
   } catch (err) {
@@ -736,10 +799,11 @@ async function applyRoi(roi) {
   clearError();
   const token = ++state.loadToken.reference;
   try {
-    const reply = await worker.call({ type: 'roi', roi });
+    const image = state.pixels.reference;
+    const result = await (await worker()).threshold(image, roi ? { roi } : undefined);
     if (token !== state.loadToken.reference) return;
     setRoi(roi);
-    showThresholded('reference', reply, state.images.reference.name);
+    showThresholded('reference', { image, result }, state.images.reference.name);
     resetRun();
     setState('idle', roi ? 'Region of interest set on the reference' : 'Region of interest cleared');
   } catch (err) {
@@ -828,7 +892,6 @@ async function main() {
   setupControls();
   drawGa();
   placeholder($('#overlay'), 'Press Run: the overlay follows the best angle');
-  worker.onCrash = (message) => showError(message);
   try {
     state.defaults = (await library).defaults;
   } catch (err) {

@@ -7,7 +7,9 @@ import { createWorker } from "ga-orient/worker";
 import { scenario } from "./worker-api-scenario.mjs";
 
 const samples = process.argv[2];
-const out = await scenario({ ga, createWorker, load: async (name) => ga.decodeImage(readFileSync(`${samples}/${name}`)),
+const file = (name) => readFileSync(`${samples}/${name}`);
+const out = await scenario({ ga, createWorker, load: async (name) => ga.decodeImage(file(name)),
+  bytes: async (name) => new Uint8Array(file(name)).buffer,
   makeWorker: () => new Worker(new URL("./node_modules/ga-orient/worker-thread-node.js", import.meta.url)),
 });
 console.log(JSON.stringify(out));

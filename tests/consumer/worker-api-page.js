@@ -17,7 +17,7 @@ async function load(name) {
 const makeWorker = () => new Worker(new URL(import.meta.url.includes("/bundled/") ? "./worker-thread.js" : "/node_modules/ga-orient/worker-thread.js", import.meta.url), { type: "module" });
 
 init()
-  .then(() => scenario({ ga, createWorker, load, makeWorker }))
+  .then(() => scenario({ ga, createWorker, load, bytes: async (name) => (await fetch(`./samples/${name}`)).arrayBuffer(), makeWorker }))
   .then(
     (out) => (window.__workerApi = out),
     (e) => (window.__workerApi = { fatal: String(e && e.stack ? e.stack : e) }),

@@ -2,9 +2,9 @@
 // (worker-api-page.js, bundled by esbuild and unbundled): every worker result is compared with the main thread's,
 // bit for bit, with the same seed. Returns a list of { ok, what } for run.mjs to report.
 
-/** `load(name)` gives a sample's RGBA pixels; `ga` is the library on the main thread; `makeWorker()` starts the
- * package's thread script (for the `worker` option). */
-export async function scenario({ ga, createWorker, load, makeWorker }) {
+/** `load(name)` gives a sample's RGBA pixels, `bytes(name)` its file as an ArrayBuffer; `ga` is the library on the
+ * main thread; `makeWorker()` starts the package's thread script (for the `worker` option). */
+export async function scenario({ ga, createWorker, load, bytes, makeWorker }) {
   const checks = [];
   const check = (ok, what) => checks.push({ ok: Boolean(ok), what });
   const t0 = performance.now();
@@ -36,20 +36,102 @@ export async function scenario({ ga, createWorker, load, makeWorker }) {
     const sent = copy(test);
     const reports = [];
     const r = await client.estimate(handle, sent, { onProgress: (p) => reports.push(p.generation) });
-    check(same(r, expected[name]), `estimate(handle, ${name}) equals Reference.estimate on the main thread (${r.angleDeg.toFixed(3)}°)`);
+    check(same(library(r), expected[name]) && r.computeMs >= 0 && !("overlay" in r), `estimate(handle, ${name}) equals Reference.estimate on the main thread (${r.angleDeg.toFixed(3)}°; computeMs ${r.computeMs?.toFixed(1)})`);
     const inOrder = reports.every((g, i) => g === i + 1);
     check(reports.length === r.generations && inOrder && r.generations > 0, `estimate(handle, ${name}): onProgress for every one of its ${r.generations} generations (${reports.length})`);
     check(detached(sent), `estimate(handle, ${name}): the test's pixel buffer was transferred`);
   }
   const kept = copy(tests["sil_key_a_rot320.png"]);
   const notTransferred = await client.estimate(handle, kept, { transfer: false });
-  check(kept.data.byteLength === reference.width * reference.height * 4 && same(notTransferred, expected["sil_key_a_rot320.png"]), "estimate(…, { transfer: false }) copies: the caller's buffer stays");
+  check(kept.data.byteLength === reference.width * reference.height * 4 && same(library(notTransferred), expected["sil_key_a_rot320.png"]), "estimate(…, { transfer: false }) copies: the caller's buffer stays");
 
   // estimatePair: a one-off pair, as estimate() on the main thread.
   const pairReports = [];
   const pair = await client.estimatePair(copy(reference), copy(tests["sil_key_a_rot320.png"]), options, { onProgress: (p) => pairReports.push(p) });
-  check(same(pair, pairExpected), `estimatePair() equals estimate() on the main thread (${pair.angleDeg.toFixed(3)}°)`);
-  check(pairReports.length === pair.generations && pairReports[0].angles instanceof Float64Array, `estimatePair(): ${pairReports.length} GenerationReports with their Float64Arrays`);
+  check(same(library(pair), pairExpected), `estimatePair() equals estimate() on the main thread (${pair.angleDeg.toFixed(3)}°)`);
+  check(pairReports.length === pair.generations && pairReports[0].angles instanceof Float64Array && pairReports.every((p) => p.seed === pair.seed && !("overlay" in p)), `estimatePair(): ${pairReports.length} GenerationReports with their Float64Arrays and the run's seed`);
+
+  // overlay: each report's and the result's overlay is the Estimator's overlay() at that point on the main thread.
+  const stepped = new ga.Estimator(reference, tests["sil_key_a_rot320.png"], options);
+  const mainOverlays = [];
+  for (let r; (r = stepped.step()) !== undefined; ) mainOverlays.push({ report: r, overlay: stepped.overlay(), done: stepped.done });
+  const mainFinal = stepped.run();
+  const mainFinalOverlay = stepped.overlay();
+  stepped.free();
+  const overlaid = [];
+  const withOverlay = await client.estimatePair(copy(reference), copy(tests["sil_key_a_rot320.png"]), options, { overlay: true, onProgress: (p) => overlaid.push(p) });
+  const { overlay: finalOverlay, ...withoutOverlay } = withOverlay;
+  check(overlaid.length === mainOverlays.length && overlaid.every(({ overlay, seed, done, ...report }, i) => same(report, mainOverlays[i].report) && same(overlay, mainOverlays[i].overlay) && seed === mainFinal.seed && done === mainOverlays[i].done) && overlaid.at(-1)?.done === true,
+    `estimatePair(…, { overlay: true }): every report (${overlaid.length}) carries Estimator.overlay() and .done of its generation, as on the main thread (the last one done)`);
+  check(same(library(withoutOverlay), mainFinal) && same(finalOverlay, mainFinalOverlay) && finalOverlay.data instanceof Uint8ClampedArray, "… and the result carries the overlay at the final estimate");
+  const preparedOverlay = await client.estimate(handle, copy(tests["sil_key_a_rot320.png"]), { overlay: true });
+  check(same(preparedOverlay.overlay, mainFinalOverlay), "estimate(handle, …, { overlay: true }) without onProgress: the result's overlay");
+
+  // Pacing: an onProgress promise holds the next report and the result; the thread waits a few generations ahead.
+  const paced = makeWorker();
+  let seenGeneration = 0;
+  const seen = (m) => m?.progress && (seenGeneration = Math.max(seenGeneration, m.progress.generation));
+  if (typeof paced.on === "function") paced.on("message", seen);
+  else paced.addEventListener("message", (e) => seen(e.data));
+  const pacedClient = createWorker({ worker: paced, transfer: false });
+  const paperOptions = { ...options, mode: "paper" };
+  const order = [];
+  let aheadWhilePaused = -1;
+  const pacedResult = await pacedClient.estimatePair(reference, tests["sil_key_a_rot320.png"], paperOptions, {
+    onProgress: async (p) => {
+      order.push(p.generation);
+      if (p.generation !== 3) return;
+      await new Promise((resolve) => setTimeout(resolve, 300));
+      aheadWhilePaused = seenGeneration;
+    },
+  });
+  order.push("result");
+  const inOrder = order.length === 101 && order.slice(0, 100).every((g, i) => g === i + 1);
+  check(inOrder && aheadWhilePaused >= 3 && aheadWhilePaused <= 3 + 8, `onProgress returning a promise paces the run: reports in order, the result last; paused at generation 3, the thread reached ${aheadWhilePaused}`);
+  check(same(library(pacedResult), ga.estimate(reference, tests["sil_key_a_rot320.png"], paperOptions)), "a paced run gives estimate()'s bits");
+  const thrown = new Error("drawing failed");
+  const threw = await outcome(pacedClient.estimatePair(reference, tests["sil_key_a_rot320.png"], paperOptions, { onProgress: (p) => { if (p.generation === 2) throw thrown; } }));
+  check(threw.error === thrown, `an onProgress that throws rejects the call with its error (${threw.error?.message})`);
+  const pacedAfter = await pacedClient.estimatePair(reference, tests["sil_key_a_rot320.png"], options);
+  check(same(library(pacedAfter), pairExpected), "the worker is usable after that");
+  pacedClient.terminate();
+
+  // The library's functions, in the worker: the main thread's answers.
+  const thresholdSent = copy(reference);
+  const roi = { x: 10, y: 10, width: reference.width - 20, height: reference.height - 20 };
+  const thresholdKinds = [
+    ["threshold(image)", await client.threshold(thresholdSent), ga.threshold(reference)],
+    ["threshold(image, { roi, workingSize: 64 })", await client.threshold(reference, { roi, workingSize: 64 }, { transfer: false }), ga.threshold(reference, { roi, workingSize: 64 })],
+  ];
+  for (const [what, got, want] of thresholdKinds) check(same(got, want) && got.edges instanceof Uint8ClampedArray && got.mask instanceof Uint8Array, `${what} equals the main thread's (levels ${got.levels})`);
+  check(detached(thresholdSent) && reference.data.byteLength > 0, "threshold(): the image is transferred, unless { transfer: false }");
+  const turned = await client.rotateImage(copy(reference), 40);
+  const filled = await client.rotateImage(copy(reference), 123.5, [255, 0, 0]);
+  check(same(turned, tests["rotateImage(reference, 40)"]) && same(filled, ga.rotateImage(reference, 123.5, [255, 0, 0])), "rotateImage(image, angle[, fill]) equals the main thread's");
+  check(same(await client.defaults(), ga.defaults()), "defaults() equals the main thread's");
+  const errors = await Promise.all([client.angleError(350, 10), client.angleError(10, 100, 90), client.angleError(0, 359.5)]);
+  check(same(errors, [ga.angleError(350, 10), ga.angleError(10, 100, 90), ga.angleError(0, 359.5)]), `angleError(a, b[, period]) equals the main thread's (${errors})`);
+  const file = await bytes("sil_key_a.png");
+  let mainDecoded;
+  try {
+    mainDecoded = { value: ga.decodeImage(file.slice(0)) };
+  } catch (e) {
+    mainDecoded = { error: e };
+  }
+  const decoded = await outcome(client.decodeImage(file));
+  check(file.byteLength === 0, "decodeImage(): the ArrayBuffer is transferred");
+  check(mainDecoded.value ? same(decoded.value, mainDecoded.value) : decoded.error?.code === mainDecoded.error.code && decoded.error.message === mainDecoded.error.message,
+    `decodeImage(bytes) does as the main thread's (${mainDecoded.value ? "decoded" : mainDecoded.error.code})`);
+  const notImage = await outcome(client.decodeImage(new Uint8Array([1, 2, 3])));
+  check(["DECODE_FAILED", "NO_DECODER"].includes(notImage.error?.code), `decodeImage(not an image) rejects with the library's code (${notImage.error?.code})`);
+  let blankThresholdError;
+  try {
+    ga.threshold(blank);
+  } catch (e) {
+    blankThresholdError = e;
+  }
+  const badThreshold = await outcome(client.threshold(copy(blank)));
+  check(badThreshold.error?.code === "NO_OBJECT" && badThreshold.error.message === blankThresholdError?.message, `threshold(blank) rejects with NO_OBJECT and the library's message (${badThreshold.error?.message})`);
 
   // Abort: mid-run (from the first report) and before the call; the worker stays usable.
   const controller = new AbortController();
@@ -58,7 +140,7 @@ export async function scenario({ ga, createWorker, load, makeWorker }) {
   const before = await outcome(client.estimatePair(copy(reference), copy(reference), options, { signal: controller.signal }));
   check(before.error?.code === "ABORTED", "an estimate with an already aborted signal rejects with code ABORTED");
   const after = await client.estimate(handle, copy(tests["sil_key_a_rot320.png"]));
-  check(same(after, expected["sil_key_a_rot320.png"]), "after an abort the next estimate still works, with the same bits");
+  check(same(library(after), expected["sil_key_a_rot320.png"]), "after an abort the next estimate still works, with the same bits");
 
   // Abort seen from the thread: on a worker of our own (the `worker` option), whose raw answers say where the run
   // stopped. A paper run has 100 generations; it is aborted at the third report.
@@ -77,7 +159,7 @@ export async function scenario({ ga, createWorker, load, makeWorker }) {
   clearTimeout(timer);
   check(early.error?.code === "ABORTED" && early.error.cause === "enough" && typeof generation === "number" && generation < 100, `the thread stopped the aborted run at generation ${generation} of 100 and freed its Estimator (signal.reason is the error's cause)`);
   const paperAfter = await adopted.estimatePair(reference, tests["sil_key_a_rot320.png"], paper);
-  check(same(paperAfter, ga.estimate(reference, tests["sil_key_a_rot320.png"], paper)) && paperAfter.generations === 100, "createWorker({ worker }) adopts a started thread; the same paper run again gives estimate()'s bits");
+  check(same(library(paperAfter), ga.estimate(reference, tests["sil_key_a_rot320.png"], paper)) && paperAfter.generations === 100, "createWorker({ worker }) adopts a started thread; the same paper run again gives estimate()'s bits");
   adopted.terminate();
 
   // The library's errors, with their code and message.
@@ -89,7 +171,7 @@ export async function scenario({ ga, createWorker, load, makeWorker }) {
   const released = await outcome(client.estimate(handle, copy(reference)));
   check(released.error?.code === "BAD_ARGUMENT", `estimate() on a released reference rejects with BAD_ARGUMENT (${released.error?.message})`);
   const stillOk = await client.estimatePair(copy(reference), copy(tests["sil_key_a_rot320.png"]), options);
-  check(same(stillOk, pairExpected), "the worker is usable after those errors");
+  check(same(library(stillOk), pairExpected), "the worker is usable after those errors");
 
   // terminate(): pending and later calls reject.
   const pending = [client.estimatePair(copy(reference), copy(tests["sil_key_a_rot320.png"]), { ...options, mode: "paper" }), client.prepare(copy(reference))].map(outcome);
@@ -103,10 +185,21 @@ export async function scenario({ ga, createWorker, load, makeWorker }) {
 
 const outcome = (promise) => promise.then((value) => ({ value }), (error) => ({ error }));
 
+/** An estimate without what the worker adds (computeMs, overlay): the library's fields. */
+function library(e) {
+  const { computeMs, overlay, ...rest } = e;
+  return rest;
+}
+
 /** Deep equality with Object.is on the leaves: the same bits. */
 function same(a, b) {
   if (Object.is(a, b)) return true;
   if (typeof a !== "object" || typeof b !== "object" || a === null || b === null) return false;
+  if (ArrayBuffer.isView(a) || ArrayBuffer.isView(b)) {
+    if (a.constructor !== b.constructor || a.length !== b.length) return false;
+    for (let i = 0; i < a.length; i++) if (!Object.is(a[i], b[i])) return false;
+    return true;
+  }
   const ka = Object.keys(a);
   return ka.length === Object.keys(b).length && ka.every((k) => same(a[k], b[k]));
 }

@@ -170,19 +170,38 @@ export async function everything(reference: ImageLike, test: ImageLike, wasm: Ui
 
 // ga-orient/worker: the same estimates from a worker thread, behind promises.
 import { createWorker } from "ga-orient/worker";
-import type { AbortSignalLike, CallOptions, CreateWorkerOptions, EstimateCallOptions, PreparedReference, WorkerClient, WorkerError, WorkerLike } from "ga-orient/worker";
+import type { AbortSignalLike, CallOptions, CreateWorkerOptions, EstimateCallOptions, PreparedReference, WorkerClient, WorkerError, WorkerEstimate, WorkerLike, WorkerReport } from "ga-orient/worker";
 
 export async function inWorker(reference: ImageLike, test: ImageLike, signal: AbortSignalLike, worker?: WorkerLike): Promise<number> {
   const options: CreateWorkerOptions = { transfer: true, worker };
   const client: WorkerClient = createWorker(options);
   const copy: CallOptions = { transfer: false };
-  const handle: PreparedReference = await client.prepare(reference, { seed: 1 }, copy);
+  const d: Defaults = await client.defaults();
+  const handle: PreparedReference = await client.prepare(reference, { seed: 1, workingSize: d.workingSize }, copy);
   const reports: GenerationReport[] = [];
   const call: EstimateCallOptions = { signal, onProgress: (r: GenerationReport) => reports.push(r), transfer: false };
+  // A paced run with overlays: each report waits for the previous one's promise.
+  const paced: EstimateCallOptions = {
+    overlay: true,
+    onProgress: async (r: WorkerReport) => {
+      const o: RgbaImageResult | undefined = r.overlay;
+      reports.push(r);
+      if (!r.done) await Promise.resolve(o ? o.width : r.seed); // e.g. the next animation frame, or a paused run's resume
+    },
+  };
   try {
     const e: EstimateResult = await client.estimate(handle, test, call);
-    const pair: EstimateResult = await client.estimatePair(reference, test, { mode: "paper" }, { signal });
-    return e.angleDeg + pair.angleDeg + reports.length + handle.id;
+    const pair: WorkerEstimate = await client.estimatePair(reference, test, { mode: "paper" }, { signal });
+    const shown: WorkerEstimate = await client.estimatePair(reference, test, undefined, paced);
+    const ms: number = pair.computeMs + (shown.overlay?.data.length ?? 0);
+    const t: ThresholdResult = await client.threshold(reference, { roi: { x: 0, y: 0, width: 8, height: 8 }, workingSize: 0 }, copy);
+    const turned: RgbaImageResult = await client.rotateImage(reference, 40, [0, 0, 0], copy);
+    const again: RgbaImageResult = await client.rotateImage(turned, 10);
+    const decoded: RgbaImageResult = await client.decodeImage(new Uint8Array([1, 2, 3]), { transfer: false });
+    const fromFile: RgbaImageResult = await client.decodeImage(new ArrayBuffer(8));
+    const error: number = await client.angleError(e.angleDeg, 320, 360 / Math.max(1, e.symmetryOrder));
+    const period: number = await client.angleError(e.angleDeg, pair.angleDeg);
+    return e.angleDeg + pair.angleDeg + reports.length + handle.id + ms + t.levels[0] + again.width + decoded.height + fromFile.width + error + period;
   } catch (err) {
     const code: WorkerError["code"] = (err as WorkerError).code;
     if (code === "ABORTED" || code === "TERMINATED" || code === "WORKER_ERROR" || code === "NO_OBJECT") return -1;

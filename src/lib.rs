@@ -20,7 +20,8 @@ pub mod wasm;
 
 pub use error::{Error, Result};
 pub use estimate::{
-    draw_seed, estimate, Estimate, Estimator, GenerationReport, Mode, Options, Reference,
+    draw_seed, estimate, Detection, Estimate, Estimator, FindOptions, Findings, GenerationReport,
+    Mode, Options, OrientedBox, Reference,
 };
 pub use image::{decode, RgbaImage};
 pub use search::{Candidate, Chromosome};

@@ -73,6 +73,39 @@ const SUBCOMMANDS: &[(&str, &[&str], &[&str])] = &[
             "--jobs",
         ],
     ),
+    (
+        "find",
+        &["<REFERENCE>", "<SCENE>"],
+        &[
+            "--mode",
+            "--seed",
+            "--size",
+            "--thresholds",
+            "--max-objects",
+            "--min-score",
+            "--roi",
+            "--reference-roi",
+            "--json",
+        ],
+    ),
+    (
+        "eval-scenes",
+        &["<SCENES.csv>"],
+        &[
+            "--mode",
+            "--seed",
+            "--size",
+            "--thresholds",
+            "--max-objects",
+            "--min-score",
+            "--roi",
+            "--reference-roi",
+            "--json",
+            "--predictions",
+            "--quiet",
+            "--jobs",
+        ],
+    ),
 ];
 
 /// The long flags a text mentions (`--name`, the name being lower-case letters and hyphens).
@@ -519,5 +552,87 @@ fn a_batch_gives_each_pair_its_one_shot_estimate_on_any_number_of_threads() {
         &cli(&["estimate", &key_png, "--batch", &cases.to_string_lossy()]),
         "--batch",
         "images and --batch",
+    );
+}
+
+#[test]
+fn find_prints_each_copy_and_eval_scenes_scores_a_list_on_any_number_of_threads() {
+    let (reference, scene) = (
+        root().join("samples/scene_ref_20231102150215.jpg"),
+        root().join("samples/scene_20231102150255.jpg"),
+    );
+    let (r, s) = (reference.to_string_lossy(), scene.to_string_lossy());
+    let out = cli(&["find", &r, &s, "--seed", "0", "--json"]);
+    assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
+    let v: serde_json::Value = serde_json::from_str(&stdout(&out)).unwrap();
+    assert_eq!(v["seed"], 0);
+    let detections = v["detections"].as_array().unwrap();
+    assert_eq!(detections.len(), 1, "{v}");
+    let angle = detections[0]["angle_deg"].as_f64().unwrap();
+    assert!((angle - 315.96).abs() <= 2.0, "{angle}");
+    assert_eq!(
+        detections[0]["oriented_box"]["corners"]
+            .as_array()
+            .unwrap()
+            .len(),
+        4
+    );
+    // The text form: one line a copy, its angle first.
+    let text = stdout(&cli(&["find", &r, &s, "--seed", "0"]));
+    assert_eq!(text.lines().count(), 1);
+    assert!(text.starts_with(&format!("{angle:.3} at x ")), "{text}");
+    assert_one_error_line(
+        &cli(&["find", &r, &s, "--min-score", "2"]),
+        "--min-score",
+        "min score",
+    );
+    assert_one_error_line(
+        &cli(&["find", &r, &s, "--max-objects", "0"]),
+        "--max-objects",
+        "max objects",
+    );
+
+    let dir = temp_dir("scenes");
+    let list = dir.join("scenes.csv");
+    std::fs::write(
+        &list,
+        format!(
+            "case_id,reference_file,scene_file,targets,dont_care\n\
+             one,{r},{s},\"[{{\"\"angle_ccw_deg\"\": 315.96, \"\"x\"\": 502.9, \"\"y\"\": 266.1, \"\"length\"\": 197.8}}]\",[]\n\
+             two,{r},{s},[],[]\n"
+        ),
+    )
+    .unwrap();
+    let mut predictions = Vec::new();
+    for jobs in ["1", "2"] {
+        let p = dir.join(format!("p{jobs}.csv"));
+        let out = cli(&[
+            "eval-scenes",
+            &list.to_string_lossy(),
+            "--seed",
+            "0",
+            "--json",
+            "--jobs",
+            jobs,
+            "--predictions",
+            &p.to_string_lossy(),
+        ]);
+        assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
+        let v: serde_json::Value = serde_json::from_str(&stdout(&out)).unwrap();
+        // The copy is found in the first scene; in the second, with no targets, it is a false detection.
+        assert_eq!(
+            (v["scenes"].as_u64(), v["targets"].as_u64()),
+            (Some(2), Some(1)),
+            "{v}"
+        );
+        assert_eq!(v["recall_5deg"].as_f64(), Some(1.0), "{v}");
+        assert_eq!(v["false_per_frame"].as_f64(), Some(0.5), "{v}");
+        predictions.push(std::fs::read_to_string(&p).unwrap());
+    }
+    assert_eq!(predictions[0], predictions[1]);
+    assert!(
+        predictions[0].starts_with("case_id,angle_deg,x,y,score\none,"),
+        "{}",
+        predictions[0]
     );
 }

@@ -2,10 +2,12 @@
 //! generation, and its conclusion turned into an [`Estimate`]. Every mode streams [`GenerationReport`]s, which is
 //! what the CLI prints and the page animates.
 
+mod find;
 mod options;
 mod reference;
 pub mod render;
 
+pub use find::{Detection, FindOptions, Findings, OrientedBox};
 pub use options::{draw_seed, Mode, Options};
 pub use reference::Reference;
 

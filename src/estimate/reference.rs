@@ -7,7 +7,7 @@ use super::{Estimate, Estimator, Options};
 use crate::error::Result;
 use crate::image::{check_dimensions, ColorPlanes, ImageView, RgbaImage};
 use crate::search::{Search, Symmetry};
-use crate::segment::locate::{locate, Framed, Located};
+use crate::segment::locate::{locate, Framed, Located, Roi};
 use crate::segment::object::{needs_cut, region, whole, whole_frame_silhouette};
 use crate::segment::Silhouette;
 use std::borrow::Borrow;
@@ -91,7 +91,31 @@ impl<I: Borrow<RgbaImage>> Reference<I> {
 
     /// A steppable estimate of `test` against this reference.
     pub fn estimator(&self, test: &RgbaImage) -> Result<Estimator> {
-        let options = &self.options;
+        self.estimator_with(test, &self.options)
+    }
+
+    /// [`Reference::estimator`] looking only at `roi` of the test, with `seed`.
+    pub(crate) fn estimator_in(
+        &self,
+        test: &RgbaImage,
+        roi: Option<Roi>,
+        seed: u64,
+    ) -> Result<Estimator> {
+        let options = Options {
+            test_roi: roi,
+            seed: Some(seed),
+            ..self.options.clone()
+        };
+        self.estimator_with(test, &options)
+    }
+
+    /// Where the reference's object is, in its image's pixels.
+    pub(crate) fn located(&self) -> &Located {
+        &self.located
+    }
+
+    /// The estimator with `options`, which differ from the reference's at most in the test's region and the seed.
+    fn estimator_with(&self, test: &RgbaImage, options: &Options) -> Result<Estimator> {
         check_dimensions(test.width(), test.height(), options.max_pixels)
             .map_err(|e| e.in_image("test"))?;
         let (tv, t_off) = region(test, options.test_roi, "testRoi")?;

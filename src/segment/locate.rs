@@ -269,11 +269,40 @@ fn locate_in(
     }
 }
 
+/// Every candidate object of a scene with several objects, best first: the regions of its flattened binary
+/// image (module documentation, steps 1–2) at `size` (longest side), scored as [`locate`] scores them (step 3),
+/// with their score. Frame-spanning bands and specks are left out; so is everything when no channel separates.
+pub fn regions(view: &ImageView, size: usize) -> Vec<(Located, f64)> {
+    let coarse = view.resized_to_fit(size);
+    let step = (
+        view.width() as f64 / coarse.width as f64,
+        view.height() as f64 / coarse.height as f64,
+    );
+    let background = Background::estimate(&coarse, (view.width(), view.height()));
+    let flat = background.flatten(&coarse, (0.0, 0.0), step);
+    let edges = gradient_magnitude(&coarse);
+    let mut found = scored_regions(&flat, &edges);
+    found.sort_by(|a, b| b.score.total_cmp(&a.score));
+    found
+        .into_iter()
+        .map(|r| (from_pixels(&r.pixels, coarse.width, step, None), r.score))
+        .collect()
+}
+
 /// The best-scoring region of the flattened binary image (module documentation, step 3); `edges` is the
 /// image's gradient magnitude.
 fn best_region(flat: &ColorPlanes, edges: &[f32]) -> Option<Region> {
+    scored_regions(flat, edges)
+        .into_iter()
+        .max_by(|a, b| a.score.total_cmp(&b.score))
+}
+
+/// The regions of the flattened binary image, scored, in raster order of their first pixel.
+fn scored_regions(flat: &ColorPlanes, edges: &[f32]) -> Vec<Region> {
     let (w, h) = (flat.width, flat.height);
-    let levels = deviation_levels(flat).ok()?;
+    let Ok(levels) = deviation_levels(flat) else {
+        return Vec::new();
+    };
     let raw = object_side(flat, &levels);
     // Fragments of one tool (a chrome shaft between a dark head and handle) are joined across a one-pixel gap.
     let joined = dilated(&raw, w, h);
@@ -288,7 +317,7 @@ fn best_region(flat: &ColorPlanes, edges: &[f32]) -> Option<Region> {
         .filter(|p| p.len() >= MIN_REGION)
         .map(|pixels| scored(pixels, &raw, edges, w, h))
         .filter(|r| !spans_frame(r.bbox, w, h))
-        .max_by(|a, b| a.score.total_cmp(&b.score))
+        .collect()
 }
 
 /// Scores a region (its `pixels`, all set in `inside`): the mean gradient along its boundary, squared, times the

@@ -5,7 +5,9 @@
 
 use crate::error::Error;
 use crate::estimate::render::overlay;
-use crate::estimate::{Estimate, Estimator, GenerationReport, Mode, Options, Reference};
+use crate::estimate::{
+    Estimate, Estimator, FindOptions, GenerationReport, Mode, Options, Reference,
+};
 use crate::image::{decode, rotate_image, ColorPlanes, RgbaImage};
 use crate::search::Candidate;
 use crate::segment::{find_object, Location, Roi, Silhouette, Thresholds};
@@ -194,6 +196,44 @@ export interface EstimateResult {
   location: Location;
   /** Where the object is in the reference image. */
   referenceLocation: Location;
+}
+
+/** Options of `Reference.find()`; unknown keys are an error. */
+export interface FindOptions {
+  /** At most this many copies, best first (1..=1000, default 20). */
+  maxObjects?: number;
+  /** Lowest score (fitness) of a copy, in [0, 1] (default 0.72). */
+  minScore?: number;
+  /** Only this region of the scene is looked at (input pixels). */
+  roi?: Roi;
+}
+
+/** The reference object's box, turned and scaled onto a copy, in scene pixels. */
+export interface OrientedBox {
+  centerX: number;
+  centerY: number;
+  width: number;
+  height: number;
+  /** CCW turn on screen, as the copy's `angleDeg`. */
+  angleDeg: number;
+  /** The four corners in order around the box, [x, y] each. */
+  corners: [number, number][];
+}
+
+/** One copy of the reference object in a scene: its estimate (`location` is where it is in the scene), its score
+ * and box. */
+export interface Detection extends EstimateResult {
+  /** How well it matches the reference, in [0, 1]: copies are ranked by it. */
+  score: number;
+  orientedBox: OrientedBox;
+}
+
+/** What `Reference.find()` returns. */
+export interface FindResult {
+  /** Best first. */
+  detections: Detection[];
+  /** The seed every copy's estimate ran with (given, or drawn once for the scene). */
+  seed: number;
 }
 "#;
 
@@ -502,6 +542,54 @@ fn options_from_js(v: Option<&JsValue>, allowed: &[&'static str]) -> Result<Opti
     }
     o.validate().map_err(js_err)?;
     Ok(o)
+}
+
+/// `Reference.find()`'s options: `maxObjects`, `minScore`, `roi`.
+fn find_options_from_js(v: Option<&JsValue>) -> Result<FindOptions, Fault> {
+    let mut f = FindOptions::default();
+    let Some(v) = v.filter(|v| !v.is_undefined() && !v.is_null()) else {
+        return Ok(f);
+    };
+    if !v.is_object() || v.is_array() {
+        return Err(Fault::new(
+            "BAD_OPTION",
+            format!("options must be an object, got {}", type_name(v)),
+        ));
+    }
+    const KEYS: [&str; 3] = ["maxObjects", "minScore", "roi"];
+    for key in Object::keys(v.unchecked_ref::<Object>()).iter() {
+        let key = key.as_string().unwrap_or_default();
+        let Some(&field) = KEYS.iter().find(|&&k| k == key) else {
+            return Err(Fault::new(
+                "BAD_OPTION",
+                format!(
+                    "unknown option `{key}` (expected one of: {})",
+                    KEYS.join(", ")
+                ),
+            ));
+        };
+        let value = get(v, field)?;
+        if value.is_undefined() {
+            continue;
+        }
+        match field {
+            "maxObjects" => f.max_objects = option_integer(&value, field, 1000.0)? as usize,
+            "minScore" => {
+                f.min_score = value.as_f64().filter(|x| x.is_finite()).ok_or_else(|| {
+                    Fault::new(
+                        "BAD_OPTION",
+                        format!(
+                            "invalid option `minScore`: must be a number in [0, 1], got {}",
+                            type_name(&value)
+                        ),
+                    )
+                })?
+            }
+            _ => f.roi = Some(roi_from_js(&value, field)?),
+        }
+    }
+    f.validate().map_err(js_err)?;
+    Ok(f)
 }
 
 /// `{x, y, width, height}`, whole numbers of pixels (checked against the image by the core).
@@ -1290,6 +1378,46 @@ impl JsReference {
     ) -> Result<JsValue, Fault> {
         let test = image_from_js(&test, "test")?;
         estimate_to_js(&self.inner.estimate(&test).map_err(js_err)?)
+    }
+
+    /// Every copy of the reference object in `scene`, best first: candidate regions of the scene, each searched
+    /// as an estimate would (`mode: "paper"` looks for the one object of the scene).
+    #[wasm_bindgen(unchecked_return_type = "FindResult")]
+    pub fn find(
+        &self,
+        #[wasm_bindgen(unchecked_param_type = "ImageLike")] scene: JsValue,
+        #[wasm_bindgen(unchecked_optional_param_type = "FindOptions")] options: Option<Object>,
+    ) -> Result<JsValue, Fault> {
+        let scene = image_from_js(&scene, "scene")?;
+        let find = find_options_from_js(options.as_deref())?;
+        let found = self.inner.find(&scene, &find).map_err(js_err)?;
+        let detections = Array::new();
+        for d in &found.detections {
+            let o: JsValue = estimate_to_js(&d.estimate)?;
+            let o: &Object = o.unchecked_ref();
+            set(o, "score", d.score)?;
+            let b = &d.oriented_box;
+            let ob = Object::new();
+            set(&ob, "centerX", b.center.0)?;
+            set(&ob, "centerY", b.center.1)?;
+            set(&ob, "width", b.size.0)?;
+            set(&ob, "height", b.size.1)?;
+            set(&ob, "angleDeg", b.angle_deg)?;
+            let corners: Array = b
+                .corners()
+                .iter()
+                .map(|&(x, y)| -> JsValue {
+                    Array::of2(&JsValue::from_f64(x), &JsValue::from_f64(y)).into()
+                })
+                .collect();
+            set(&ob, "corners", corners)?;
+            set(o, "orientedBox", ob)?;
+            detections.push(o);
+        }
+        let out = Object::new();
+        set(&out, "detections", detections)?;
+        set(&out, "seed", found.seed as f64)?;
+        Ok(out.into())
     }
 
     /// A steppable `Estimator` of `test` against this reference (it does not keep the reference alive: free

@@ -958,3 +958,27 @@ fn the_estimator_reports_its_seed_given_or_drawn() {
     let seed = est.seed();
     assert_eq!(num(&ok(est.run()), "seed"), seed as f64);
 }
+
+#[wasm_bindgen_test]
+fn find_gives_every_copy_in_a_scene_with_the_native_bits() {
+    let reference = image(include_bytes!("../../samples/scene_ref_20231102150215.jpg"));
+    let scene = image(include_bytes!("../../samples/scene_20231102150255.jpg"));
+    let prepared = ok(JsReference::new(reference, Some(obj(&[("seed", 0.into())]))));
+    let found = ok(prepared.find(scene.clone(), None));
+    assert_eq!(num(&found, "seed"), 0.0);
+    let detections = get(&found, "detections").dyn_into::<Array>().unwrap();
+    assert_eq!(detections.length(), 1);
+    let d = detections.get(0);
+    // `ga-orient find samples/scene_ref_20231102150215.jpg samples/scene_20231102150255.jpg --seed 0 --json`.
+    assert_eq!(num(&d, "angleDeg").to_bits(), 316.2312775805541f64.to_bits());
+    assert_eq!(num(&d, "score").to_bits(), 0.8056218922138214f64.to_bits());
+    assert_eq!(num(&get(&d, "location"), "centroidX"), 489.52542372881356);
+    let corners = get(&get(&d, "orientedBox"), "corners").dyn_into::<Array>().unwrap();
+    assert_eq!(corners.length(), 4);
+    // Options: a lower bar finds more; bad ones are refused with their code.
+    let loose = ok(prepared.find(scene.clone(), Some(obj(&[("minScore", 0.0.into()), ("maxObjects", 5.into())]))));
+    assert!(get(&loose, "detections").dyn_into::<Array>().unwrap().length() > 1);
+    fails_with(prepared.find(scene.clone(), Some(obj(&[("minScore", 2.0.into())]))), "BAD_OPTION");
+    fails_with(prepared.find(scene.clone(), Some(obj(&[("maxObject", 2.into())]))), "BAD_OPTION");
+    fails_with(prepared.find(JsValue::from_f64(1.0), None), "BAD_PIXELS");
+}

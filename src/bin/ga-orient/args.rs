@@ -5,7 +5,7 @@
 
 use clap::builder::{PossibleValuesParser, TypedValueParser};
 use clap::{Args, Parser, Subcommand};
-use ga_orient::{Error, Mode, Options, Roi, Thresholds};
+use ga_orient::{Error, FindOptions, Mode, Options, Roi, Thresholds};
 use std::num::NonZeroUsize;
 use std::path::PathBuf;
 use std::str::FromStr;
@@ -33,6 +33,10 @@ pub enum Command {
     Rotate(RotateArgs),
     /// Estimate every case of a case list (cases.csv) and print the error statistics per variant
     Eval(EvalArgs),
+    /// Find every copy of the object of REFERENCE in SCENE, best first: angle, centroid and score a line, or --json
+    Find(FindArgs),
+    /// Find the copies in every scene of a scene list (scenes.csv) and print recall and false detections
+    EvalScenes(EvalScenesArgs),
 }
 
 /// How an image is segmented: shared by every command that finds the object.
@@ -215,6 +219,111 @@ pub struct EvalArgs {
     /// Cases estimated at once, each on its own thread [default: the number of cores]
     #[arg(long, value_name = "N", allow_negative_numbers = true, value_parser = parse_jobs)]
     pub jobs: Option<NonZeroUsize>,
+}
+
+/// The flags of `find` and `eval-scenes`: how the reference is segmented and searched, and what is looked for.
+#[derive(Args)]
+pub struct Finding {
+    /// Search method (paper: the one object of the scene)
+    #[arg(long, default_value = "robust", value_parser = mode_parser())]
+    pub mode: Mode,
+    /// Seed of the random generator (one for every copy and scene); when absent one is drawn and reported
+    #[arg(long, value_name = "N", allow_negative_numbers = true, value_parser = whole::<u64>)]
+    pub seed: Option<u64>,
+    #[command(flatten)]
+    pub segmentation: Segmentation,
+    /// At most this many copies a scene, best first
+    #[arg(long, value_name = "N", default_value_t = FindOptions::default().max_objects, allow_negative_numbers = true,
+          value_parser = whole::<usize>)]
+    pub max_objects: usize,
+    /// Lowest score (fitness, 0..=1) of a copy
+    #[arg(long, value_name = "S", default_value_t = FindOptions::default().min_score, allow_negative_numbers = true)]
+    pub min_score: f64,
+    /// Look only at this region (pixels) of the scene
+    #[arg(long, value_name = "X,Y,W,H", value_parser = parse_roi)]
+    pub roi: Option<Roi>,
+    /// Region of the reference image
+    #[arg(long, value_name = "X,Y,W,H", value_parser = parse_roi)]
+    pub reference_roi: Option<Roi>,
+}
+
+impl Finding {
+    /// The library's options for the reference and for the search of the scene (validated).
+    pub fn options(&self) -> Result<(Options, FindOptions), String> {
+        let o = Options {
+            mode: self.mode,
+            seed: self.seed,
+            working_size: self.segmentation.size,
+            thresholds: self.segmentation.thresholds,
+            reference_roi: self.reference_roi,
+            ..Options::default()
+        };
+        o.validate().map_err(invalid_option)?;
+        let f = FindOptions {
+            max_objects: self.max_objects,
+            min_score: self.min_score,
+            roi: self.roi,
+        };
+        f.validate().map_err(|e| match &e {
+            Error::InvalidOption { field, .. } if *field == "maxObjects" => {
+                format!("--max-objects: {e}")
+            }
+            Error::InvalidOption { field, .. } if *field == "minScore" => {
+                format!("--min-score: {e}")
+            }
+            _ => e.to_string(),
+        })?;
+        Ok((o, f))
+    }
+}
+
+/// `ga-orient find`.
+#[derive(Args)]
+pub struct FindArgs {
+    /// Reference image: the object to look for
+    pub reference: PathBuf,
+    /// Scene image: a frame with any number of objects
+    pub scene: PathBuf,
+    #[command(flatten)]
+    pub finding: Finding,
+    /// Print every copy (angle, score, confidence, scale, location, oriented box) and the seed as one JSON object
+    #[arg(long)]
+    pub json: bool,
+}
+
+impl FindArgs {
+    pub fn options(&self) -> Result<(Options, FindOptions), String> {
+        self.finding.options()
+    }
+}
+
+/// `ga-orient eval-scenes`.
+#[derive(Args)]
+pub struct EvalScenesArgs {
+    /// Scene list: case_id, reference_file, scene_file, targets, dont_care (JSON lists of {angle_ccw_deg, x, y,
+    /// length}; paths relative to the list)
+    #[arg(value_name = "SCENES.csv")]
+    pub scenes: PathBuf,
+    #[command(flatten)]
+    pub finding: Finding,
+    /// Print the figures (and the seed used) as one JSON object
+    #[arg(long)]
+    pub json: bool,
+    /// Write every detection (case_id,angle_deg,x,y,score), the input of score_scenes.py
+    #[arg(long, value_name = "OUT.csv")]
+    pub predictions: Option<PathBuf>,
+    /// No messages about scenes that failed
+    #[arg(long)]
+    pub quiet: bool,
+    /// Scenes searched at once, each on its own thread [default: the number of cores]
+    #[arg(long, value_name = "N", allow_negative_numbers = true, value_parser = parse_jobs)]
+    pub jobs: Option<NonZeroUsize>,
+}
+
+impl EvalScenesArgs {
+    pub fn options(&self) -> Result<(Options, FindOptions), String> {
+        self.finding.options()
+    }
 }
 
 /// The modes by name, listed in `--help`.

@@ -57,7 +57,7 @@ pub fn cmd_batch(args: &EstimateArgs, list: &Path) -> Result<(), Fail> {
 }
 
 /// A CSV field, quoted when it holds a comma, a quote or a line end.
-fn csv_field(s: &str) -> String {
+pub(crate) fn csv_field(s: &str) -> String {
     if s.contains([',', '"', '\n', '\r']) {
         format!("\"{}\"", s.replace('"', "\"\""))
     } else {

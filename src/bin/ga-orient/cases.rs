@@ -122,6 +122,77 @@ pub fn parse_pairs(text: &str, base: &Path) -> Result<Vec<Pair>, String> {
         .collect()
 }
 
+/// A copy of the reference object in a scene: its true turn, centroid and length, in scene pixels.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Target {
+    pub angle_deg: f64,
+    pub x: f64,
+    pub y: f64,
+    pub length: f64,
+}
+
+/// One scene of a scene list (`scenes.csv`): a reference, a frame with several objects, and where the copies of
+/// the reference object are (`targets`) or objects of its class that may be found or not (`dont_care`, angle 0).
+#[derive(Clone, Debug, PartialEq)]
+pub struct SceneCase {
+    pub id: String,
+    pub reference: PathBuf,
+    pub scene: PathBuf,
+    pub targets: Vec<Target>,
+    pub dont_care: Vec<Target>,
+}
+
+/// Parses a scene list: `case_id`, `reference_file`, `scene_file`, `targets` and `dont_care` (JSON lists of
+/// `{angle_ccw_deg, x, y, length}`; `dont_care` without the angle); file paths are joined to `base`.
+pub fn parse_scenes(text: &str, base: &Path) -> Result<Vec<SceneCase>, String> {
+    let (header, rows) = records(text)?;
+    let col = |name: &str| column(&header, name);
+    let (ci, cr, cs, ct, cd) = (
+        col("case_id")?,
+        col("reference_file")?,
+        col("scene_file")?,
+        col("targets")?,
+        col("dont_care")?,
+    );
+    let instances = |json: &str, line: u64, with_angle: bool| -> Result<Vec<Target>, String> {
+        let bad = |what: &str| format!("line {line}: {what}");
+        let v: serde_json::Value =
+            serde_json::from_str(json).map_err(|e| bad(&format!("not a JSON list: {e}")))?;
+        let list = v.as_array().ok_or_else(|| bad("not a JSON list"))?;
+        list.iter()
+            .map(|t| {
+                let num = |k: &str| {
+                    t.get(k)
+                        .and_then(serde_json::Value::as_f64)
+                        .ok_or_else(|| bad(&format!("an instance without a number `{k}`")))
+                };
+                Ok(Target {
+                    angle_deg: if with_angle {
+                        num("angle_ccw_deg")?
+                    } else {
+                        0.0
+                    },
+                    x: num("x")?,
+                    y: num("y")?,
+                    length: num("length")?,
+                })
+            })
+            .collect()
+    };
+    rows.iter()
+        .map(|f| {
+            let line = f.position().map_or(0, csv::Position::line);
+            Ok(SceneCase {
+                id: field(f, ci)?,
+                reference: base.join(field(f, cr)?),
+                scene: base.join(field(f, cs)?),
+                targets: instances(&field(f, ct)?, line, true)?,
+                dont_care: instances(&field(f, cd)?, line, false)?,
+            })
+        })
+        .collect()
+}
+
 #[cfg(test)]
 mod tests {
     #[allow(unused_imports)]
@@ -165,6 +236,31 @@ mod tests {
         assert!(parse_cases(bad, Path::new("."))
             .unwrap_err()
             .contains("line 2"));
+    }
+
+    #[test]
+    fn a_scene_list_holds_json_lists_of_instances() {
+        let text = "case_id,reference_file,scene_file,targets,dont_care,n_objects,class
+s1,refs/a.jpg,scenes/b.jpg,\"[{\"\"angle_ccw_deg\"\": 315.5, \"\"x\"\": 50.0, \"\"y\"\": 6, \"\"length\"\": 198.4}]\",[],3,Ratchet
+";
+        let scenes = parse_scenes(text, Path::new("/d")).unwrap();
+        assert_eq!(scenes.len(), 1);
+        assert_eq!(scenes[0].scene, PathBuf::from("/d/scenes/b.jpg"));
+        assert_eq!(
+            scenes[0].targets,
+            vec![Target {
+                angle_deg: 315.5,
+                x: 50.0,
+                y: 6.0,
+                length: 198.4
+            }]
+        );
+        assert!(scenes[0].dont_care.is_empty());
+        let bad =
+            "case_id,reference_file,scene_file,targets,dont_care\ns,r,s,\"[{\"\"x\"\": 1}]\",[]\n";
+        assert!(parse_scenes(bad, Path::new("."))
+            .unwrap_err()
+            .contains("line 2: an instance without a number `angle_ccw_deg`"));
     }
 
     #[test]

@@ -138,7 +138,7 @@ pub(crate) fn estimate_all(
 }
 
 /// A pool of our own of `--jobs` threads (default: one per core), whatever else in the process uses rayon.
-fn thread_pool(jobs: Option<NonZeroUsize>) -> Result<(rayon::ThreadPool, usize), Fail> {
+pub(crate) fn thread_pool(jobs: Option<NonZeroUsize>) -> Result<(rayon::ThreadPool, usize), Fail> {
     let all_cores = || std::thread::available_parallelism().map_or(1, NonZeroUsize::get);
     let jobs = jobs.map_or_else(all_cores, NonZeroUsize::get);
     let pool = rayon::ThreadPoolBuilder::new()

@@ -1,4 +1,4 @@
-//! `ga-orient`: estimate, threshold, rotate and batch-evaluate from the command line.
+//! `ga-orient`: estimate, threshold, rotate, find every copy in a scene, and batch-evaluate from the command line.
 //! Bad input exits with status 2 and a one-line `error: …` on stderr.
 // No panic paths on user input: every failure is an exit status 2 with one `error: …` line.
 #![cfg_attr(
@@ -10,6 +10,7 @@ mod args;
 mod batch;
 mod cases;
 mod eval;
+mod scenes;
 
 use args::{one_line, Cli, Command, EstimateArgs, RotateArgs, ThresholdArgs};
 use clap::Parser;
@@ -46,6 +47,8 @@ fn main() -> ExitCode {
         Command::Threshold(a) => cmd_threshold(&a),
         Command::Rotate(a) => cmd_rotate(&a),
         Command::Eval(a) => eval::cmd_eval(&a),
+        Command::Find(a) => scenes::cmd_find(&a),
+        Command::EvalScenes(a) => scenes::cmd_eval_scenes(&a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

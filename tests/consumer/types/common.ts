@@ -18,6 +18,10 @@ import type {
   Defaults,
   EstimateOptions,
   EstimateResult,
+  Detection,
+  FindOptions,
+  FindResult,
+  OrientedBox,
   GaOrientError,
   GenerationReport,
   ImageLike,
@@ -149,6 +153,15 @@ export async function everything(reference: ImageLike, test: ImageLike, wasm: Ui
   const stepper: Estimator = prepared.estimator(test);
   numbers.push(againstIt.angleDeg, stepper.step()?.bestAngleDeg ?? 0);
   stepper.free();
+  // Every copy of the reference in a scene, best first.
+  const look: FindOptions = { maxObjects: 5, minScore: 0.7, roi };
+  const found: FindResult = prepared.find(test, look);
+  for (const d of found.detections as Detection[]) {
+    const box: OrientedBox = d.orientedBox;
+    const [x0, y0] = box.corners[0];
+    numbers.push(d.score, d.angleDeg, d.location.centroidX, box.centerX, box.centerY, box.width, box.height, box.angleDeg, x0, y0);
+  }
+  numbers.push(found.seed);
   prepared.free();
 
   try {

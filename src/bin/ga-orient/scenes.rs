@@ -1,0 +1,225 @@
+//! `ga-orient find` (every copy of a reference object in a scene) and `ga-orient eval-scenes` (a scene list scored
+//! as `../shared/data/scenes/score_scenes.py` scores it).
+
+use crate::args::{EvalScenesArgs, FindArgs};
+use crate::batch::csv_field;
+use crate::cases::{parse_scenes, SceneCase, Target};
+use crate::eval::{one_seed, thread_pool};
+use crate::{location_json, read_image, Fail};
+use ga_orient::geometry::angle_error;
+use ga_orient::{Detection, Findings, Reference};
+use rayon::prelude::*;
+use serde_json::{json, Value};
+use std::collections::BTreeMap;
+use std::io::Write;
+use std::path::Path;
+use std::time::Instant;
+
+fn detection_json(d: &Detection) -> Value {
+    let e = &d.estimate;
+    let b = &d.oriented_box;
+    json!({
+        "angle_deg": e.angle_deg,
+        "score": d.score,
+        "confidence": e.confidence,
+        "ambiguous": e.ambiguous,
+        "scale": e.scale,
+        "location": location_json(&e.location),
+        "oriented_box": {
+            "center": [b.center.0, b.center.1],
+            "size": [b.size.0, b.size.1],
+            "angle_deg": b.angle_deg,
+            "corners": b.corners().map(|(x, y)| [x, y]),
+        },
+    })
+}
+
+pub fn cmd_find(args: &FindArgs) -> Result<(), Fail> {
+    let (options, find) = args.options().map_err(Fail)?;
+    let reference = read_image(&args.reference)?;
+    let scene = read_image(&args.scene)?;
+    let start = Instant::now();
+    let prepared = Reference::new(&reference, &options)
+        .map_err(|e| Fail(format!("{}: {e}", args.reference.display())))?;
+    let found = prepared
+        .find(&scene, &find)
+        .map_err(|e| Fail(format!("{}: {e}", args.scene.display())))?;
+    let ms = start.elapsed().as_secs_f64() * 1e3;
+    if args.json {
+        let detections: Vec<Value> = found.detections.iter().map(detection_json).collect();
+        println!(
+            "{}",
+            json!({"detections": detections, "seed": found.seed, "elapsed_ms": ms})
+        );
+    } else {
+        for d in &found.detections {
+            let c = d.estimate.location.centroid;
+            println!(
+                "{:.3} at x {:.1}, y {:.1} (score {:.3})",
+                d.estimate.angle_deg, c.0, c.1, d.score
+            );
+        }
+    }
+    Ok(())
+}
+
+/// What scoring one scene gives: the errors of its targets found (any error), the false detections.
+#[derive(Default)]
+struct Scored {
+    errors: Vec<f64>,
+    targets: usize,
+    false_detections: usize,
+}
+
+/// Matches detections to instances as score_scenes.py does: highest score first, each to the nearest free target
+/// or don't-care instance whose centroid is within a quarter of its length; the rest are false.
+fn score_scene(case: &SceneCase, detections: &[Detection]) -> Scored {
+    let instances: Vec<(bool, &Target)> = case
+        .targets
+        .iter()
+        .map(|t| (true, t))
+        .chain(case.dont_care.iter().map(|t| (false, t)))
+        .collect();
+    let mut taken = vec![false; instances.len()];
+    let mut order: Vec<&Detection> = detections.iter().collect();
+    order.sort_by(|a, b| b.score.total_cmp(&a.score));
+    let mut out = Scored {
+        targets: case.targets.len(),
+        ..Scored::default()
+    };
+    for d in order {
+        let (x, y) = d.estimate.location.centroid;
+        let nearest = instances
+            .iter()
+            .enumerate()
+            .filter(|&(i, (_, t))| !taken[i] && (x - t.x).hypot(y - t.y) <= t.length / 4.0)
+            .min_by(|a, b| {
+                let da = (x - a.1 .1.x).hypot(y - a.1 .1.y);
+                let db = (x - b.1 .1.x).hypot(y - b.1 .1.y);
+                da.total_cmp(&db)
+            });
+        match nearest {
+            None => out.false_detections += 1,
+            Some((i, &(is_target, t))) => {
+                taken[i] = true;
+                if is_target {
+                    out.errors
+                        .push(angle_error(d.estimate.angle_deg, t.angle_deg, 360.0));
+                }
+            }
+        }
+    }
+    out
+}
+
+pub fn cmd_eval_scenes(args: &EvalScenesArgs) -> Result<(), Fail> {
+    let (options, find) = args.options().map_err(Fail)?;
+    let options = one_seed(options)?;
+    let text = std::fs::read_to_string(&args.scenes)
+        .map_err(|e| Fail(format!("cannot read {}: {e}", args.scenes.display())))?;
+    let cases = parse_scenes(&text, args.scenes.parent().unwrap_or(Path::new(".")))
+        .map_err(|e| Fail(format!("{}: {e}", args.scenes.display())))?;
+    let (pool, jobs) = thread_pool(args.jobs)?;
+    type Outcome = Result<(Findings, f64), String>;
+    let outcomes: Vec<Outcome> = pool.install(|| {
+        // Each reference is prepared once, for all its scenes.
+        let mut paths: Vec<&Path> = cases.iter().map(|c| c.reference.as_path()).collect();
+        paths.sort();
+        paths.dedup();
+        let references: BTreeMap<&Path, Result<Reference, String>> = paths
+            .into_par_iter()
+            .map(|p| {
+                let prepared = read_image(p).map_err(|Fail(m)| m).and_then(|img| {
+                    Reference::new(&img, &options).map_err(|e| format!("{}: {e}", p.display()))
+                });
+                (p, prepared)
+            })
+            .collect();
+        cases
+            .par_iter()
+            .map(|c| {
+                let reference = references[c.reference.as_path()]
+                    .as_ref()
+                    .map_err(Clone::clone)?;
+                let scene = read_image(&c.scene).map_err(|Fail(m)| m)?;
+                let start = Instant::now();
+                let found = reference
+                    .find(&scene, &find)
+                    .map_err(|e| format!("{}: {e}", c.scene.display()))?;
+                Ok((found, start.elapsed().as_secs_f64() * 1e3))
+            })
+            .collect()
+    });
+    let mut predictions = String::from("case_id,angle_deg,x,y,score\n");
+    let (mut errors, mut targets, mut false_detections, mut failed) = (Vec::new(), 0, 0, 0);
+    let mut ms = Vec::new();
+    for (c, outcome) in cases.iter().zip(&outcomes) {
+        match outcome {
+            Ok((found, t)) => {
+                for d in &found.detections {
+                    let p = d.estimate.location.centroid;
+                    predictions.push_str(&format!(
+                        "{},{:.6},{:.3},{:.3},{:.6}\n",
+                        csv_field(&c.id),
+                        d.estimate.angle_deg,
+                        p.0,
+                        p.1,
+                        d.score
+                    ));
+                }
+                let s = score_scene(c, &found.detections);
+                errors.extend(s.errors);
+                targets += s.targets;
+                false_detections += s.false_detections;
+                ms.push(*t);
+            }
+            Err(m) => {
+                failed += 1;
+                targets += c.targets.len();
+                if !args.quiet {
+                    eprintln!("{}: {m}", c.id);
+                }
+            }
+        }
+    }
+    if let Some(p) = &args.predictions {
+        std::fs::write(p, predictions)
+            .map_err(|e| Fail(format!("cannot write {}: {e}", p.display())))?;
+    }
+    let share =
+        |limit: f64| errors.iter().filter(|&&e| e <= limit).count() as f64 / targets.max(1) as f64;
+    let frames = cases.len().max(1) as f64;
+    let mut sorted = errors.clone();
+    sorted.sort_by(f64::total_cmp);
+    let median = (!sorted.is_empty()).then(|| sorted[sorted.len() / 2]);
+    let mean_ms = ms.iter().sum::<f64>() / ms.len().max(1) as f64;
+    let summary = json!({
+        "scenes": cases.len(),
+        "targets": targets,
+        "recall_5deg": share(5.0),
+        "recall_2deg": share(2.0),
+        "false_per_frame": false_detections as f64 / frames,
+        "median_error_deg": median,
+        "failed": failed,
+        "mean_ms": mean_ms,
+        "jobs": jobs,
+        "seed": options.seed,
+    });
+    if args.json {
+        println!("{summary}");
+    } else {
+        let mut out = std::io::stdout().lock();
+        let _ = writeln!(
+            out,
+            "{} scenes, {targets} targets: recall {:.1} % within 5° ({:.1} % within 2°), {:.2} false \
+             detections per frame, median error {}; {failed} failed; {mean_ms:.0} ms a scene (seed {})",
+            cases.len(),
+            100.0 * share(5.0),
+            100.0 * share(2.0),
+            false_detections as f64 / frames,
+            median.map_or("-".into(), |m| format!("{m:.2}°")),
+            options.seed.unwrap_or_default(),
+        );
+    }
+    Ok(())
+}

@@ -1,0 +1,166 @@
+//! Every copy of a reference object in a scene with several objects (`Reference::find`), on the bundled real scene
+//! (CC BY 4.0, samples/README.md) and, when `../shared/data/scenes` is beside the checkout, on its scene list.
+
+mod common;
+
+use common::cases::parse_scenes;
+use common::seeded;
+use ga_orient::geometry::angle_error;
+use ga_orient::{decode, FindOptions, Reference, RgbaImage};
+use std::path::Path;
+
+fn sample(name: &str) -> RgbaImage {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("samples")
+        .join(name);
+    decode(&std::fs::read(path).unwrap()).unwrap()
+}
+
+#[test]
+fn the_copy_among_three_spanners_is_found_turned_and_placed_and_the_other_models_are_not() {
+    let reference = Reference::new(&sample("scene_ref_20231102150215.jpg"), &seeded()).unwrap();
+    let found = reference
+        .find(&sample("scene_20231102150255.jpg"), &FindOptions::default())
+        .unwrap();
+    assert_eq!(found.seed, 0);
+    // The truth (samples/README.md): 315.96° at (502.9, 266.1), 197.8 px long; the other two are other models.
+    assert_eq!(found.detections.len(), 1, "{:?}", found.detections);
+    let d = &found.detections[0];
+    assert!(
+        angle_error(d.estimate.angle_deg, 315.96, 360.0) <= 2.0,
+        "{}",
+        d.estimate.angle_deg
+    );
+    let (x, y) = d.estimate.location.centroid;
+    assert!((x - 502.9).hypot(y - 266.1) <= 197.8 / 4.0, "{x}, {y}");
+    assert!(d.score >= FindOptions::default().min_score && d.score <= 1.0);
+    // The oriented box holds the centroid and is the reference object's size.
+    let b = d.oriented_box;
+    assert!((b.center.0 - x).hypot(b.center.1 - y) < b.size.0.max(b.size.1) / 2.0);
+    assert_eq!(b.angle_deg, d.estimate.angle_deg);
+    // A lower bar admits the other models too, ranked below the copy.
+    let all = reference
+        .find(
+            &sample("scene_20231102150255.jpg"),
+            &FindOptions {
+                min_score: 0.0,
+                ..FindOptions::default()
+            },
+        )
+        .unwrap();
+    assert!(all.detections.len() > 1);
+    assert_eq!(all.detections[0], *d);
+    assert!(all.detections.windows(2).all(|w| w[0].score >= w[1].score));
+}
+
+#[test]
+fn a_region_of_interest_and_max_objects_limit_what_is_found() {
+    let reference = Reference::new(&sample("scene_ref_20231102150215.jpg"), &seeded()).unwrap();
+    let scene = sample("scene_20231102150255.jpg");
+    let loose = |roi, max_objects| FindOptions {
+        min_score: 0.0,
+        max_objects,
+        roi,
+    };
+    assert_eq!(
+        reference
+            .find(&scene, &loose(None, 1))
+            .unwrap()
+            .detections
+            .len(),
+        1
+    );
+    // The left half of the frame holds no copy of the reference: whatever is found there lies in it.
+    let left = ga_orient::Roi {
+        x: 0,
+        y: 0,
+        width: 420,
+        height: 480,
+    };
+    for d in reference
+        .find(&scene, &loose(Some(left), 20))
+        .unwrap()
+        .detections
+    {
+        assert!(d.estimate.location.centroid.0 < 420.0);
+        assert!(d.score < FindOptions::default().min_score, "{d:?}");
+    }
+    let outside = ga_orient::Roi {
+        x: 800,
+        y: 0,
+        width: 100,
+        height: 100,
+    };
+    assert_eq!(
+        reference
+            .find(&scene, &loose(Some(outside), 20))
+            .unwrap_err()
+            .code(),
+        "BAD_OPTION"
+    );
+}
+
+#[test]
+fn an_empty_bench_has_no_copies_and_the_same_seed_finds_the_same_bits() {
+    let reference = Reference::new(&sample("scene_ref_20231102150215.jpg"), &seeded()).unwrap();
+    let empty = RgbaImage::from_rgba(320, 240, [200u8, 198, 190, 255].repeat(320 * 240)).unwrap();
+    assert!(reference
+        .find(&empty, &FindOptions::default())
+        .unwrap()
+        .detections
+        .is_empty());
+    let scene = sample("scene_20231102150255.jpg");
+    let a = reference.find(&scene, &FindOptions::default()).unwrap();
+    let b = Reference::new(&sample("scene_ref_20231102150215.jpg"), &seeded())
+        .unwrap()
+        .find(&scene, &FindOptions::default())
+        .unwrap();
+    assert_eq!(a, b);
+}
+
+/// The shared scene list (every fourth scene), seed 0: the recall and false detections measured when `find` was
+/// built (README, "Every copy in a scene") must hold.
+#[test]
+fn shared_scenes_recall_and_false_detections_hold() {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/data/scenes");
+    let Ok(text) = std::fs::read_to_string(dir.join("scenes.csv")) else {
+        eprintln!("skipped: ../shared/data/scenes is not beside the checkout");
+        return;
+    };
+    let scenes = parse_scenes(&text, &dir).unwrap();
+    let (mut targets, mut found, mut false_detections, mut frames) = (0, 0, 0, 0);
+    let mut references = std::collections::BTreeMap::new();
+    for s in scenes.iter().step_by(4) {
+        let reference = references.entry(s.reference.clone()).or_insert_with(|| {
+            Reference::new(
+                &decode(&std::fs::read(&s.reference).unwrap()).unwrap(),
+                &seeded(),
+            )
+            .unwrap()
+        });
+        let scene = decode(&std::fs::read(&s.scene).unwrap()).unwrap();
+        let detections = reference
+            .find(&scene, &FindOptions::default())
+            .unwrap()
+            .detections;
+        frames += 1;
+        targets += s.targets.len();
+        for d in &detections {
+            let (x, y) = d.estimate.location.centroid;
+            let near = |t: &&common::cases::Target| (x - t.x).hypot(y - t.y) <= t.length / 4.0;
+            match s.targets.iter().find(near) {
+                Some(t) => {
+                    found +=
+                        usize::from(angle_error(d.estimate.angle_deg, t.angle_deg, 360.0) <= 5.0)
+                }
+                None if s.dont_care.iter().any(|t| near(&t)) => {}
+                None => false_detections += 1,
+            }
+        }
+    }
+    let recall = found as f64 / targets as f64;
+    let fpf = false_detections as f64 / frames as f64;
+    eprintln!("{frames} scenes: recall {recall:.3} within 5°, {fpf:.3} false detections per frame");
+    assert!(recall >= 0.15, "recall {recall}");
+    assert!(fpf <= 0.2, "false per frame {fpf}");
+}

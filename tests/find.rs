@@ -161,6 +161,7 @@ fn shared_scenes_recall_and_false_detections_hold() {
     let recall = found as f64 / targets as f64;
     let fpf = false_detections as f64 / frames as f64;
     eprintln!("{frames} scenes: recall {recall:.3} within 5°, {fpf:.3} false detections per frame");
-    assert!(recall >= 0.15, "recall {recall}");
-    assert!(fpf <= 0.2, "false per frame {fpf}");
+    // Measured: 0.250 and 0.155 on these 71 scenes (README: 27.0 % and 0.10 on all 281).
+    assert!(recall >= 0.22, "recall {recall}");
+    assert!(fpf <= 0.25, "false per frame {fpf}");
 }

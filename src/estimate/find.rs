@@ -27,6 +27,10 @@ const SQUARE: f64 = 2.5;
 /// [`MIN_CANDIDATES`].
 const CANDIDATES_PER_OBJECT: usize = 4;
 const MIN_CANDIDATES: usize = 24;
+/// Population of each candidate's robust search unless the options set one: a copy among other tools in its
+/// square has more poses that fit its outline in part (a handle's two ends, a neighbour's edge) than a lone
+/// object, and on the shared scenes 128 individuals find half again as many copies as the estimate's 24.
+const FIND_POPULATION: usize = 128;
 
 /// What to look for in a scene.
 #[derive(Clone, Debug, PartialEq)]
@@ -122,7 +126,7 @@ impl<I: Borrow<RgbaImage>> Reference<I> {
         };
         let (view, offset) = region(scene, find.roi, "roi")?;
         if self.options().mode == Mode::Paper {
-            let e = self.estimator_in(scene, find.roi, seed)?.finish();
+            let e = self.estimator_in(scene, find.roi, seed, None)?.finish();
             let detections = (e.fitness >= find.min_score)
                 .then(|| self.detection(e))
                 .into_iter()
@@ -147,7 +151,8 @@ impl<I: Borrow<RgbaImage>> Reference<I> {
                 height: side as u32,
             };
             // A square where no object segments is not a copy.
-            let Ok(estimator) = self.estimator_in(scene, Some(roi), seed) else {
+            let Ok(estimator) = self.estimator_in(scene, Some(roi), seed, Some(FIND_POPULATION))
+            else {
                 continue;
             };
             let e = estimator.finish();

@@ -94,16 +94,19 @@ impl<I: Borrow<RgbaImage>> Reference<I> {
         self.estimator_with(test, &self.options)
     }
 
-    /// [`Reference::estimator`] looking only at `roi` of the test, with `seed`.
+    /// [`Reference::estimator`] looking only at `roi` of the test, with `seed`, and with `population` (if any) unless
+    /// the options set one.
     pub(crate) fn estimator_in(
         &self,
         test: &RgbaImage,
         roi: Option<Roi>,
         seed: u64,
+        population: Option<usize>,
     ) -> Result<Estimator> {
         let options = Options {
             test_roi: roi,
             seed: Some(seed),
+            population_size: self.options.population_size.or(population),
             ..self.options.clone()
         };
         self.estimator_with(test, &options)

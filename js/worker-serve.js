@@ -7,7 +7,7 @@ const AHEAD = 4;
 /** Serves `ga` (the library, ready once `ready` resolves) to a client: `post(msg, transfer)`, `listen(onMessage)`. */
 export function serve(ga, ready, post, listen) {
   const references = new Map(); // id → Reference
-  const runs = new Map(); // id of a running estimate → { aborted, acked, wake }
+  const runs = new Map(); // id of a running estimate or a pending find → { aborted, acked, wake }
   const tick = nextTask();
   // A library that did not load (the .wasm not found or not compiled) fails every call with one code.
   const loaded = Promise.resolve(ready).catch((e) => {
@@ -65,6 +65,26 @@ export function serve(ga, ready, post, listen) {
     }
   }
 
+  // A find is one wasm call, which nothing interrupts: it waits one task, so that an abort sent behind it is seen
+  // before it starts (one aborted while it runs has its answer dropped by the client).
+  async function find(id, msg) {
+    const state = runs.get(id);
+    try {
+      await loaded;
+      const reference = prepared(msg.ref);
+      await tick();
+      if (state.aborted) return post({ id, aborted: true });
+      const t0 = performance.now();
+      const result = { ...reference.find(msg.scene, msg.options) };
+      result.computeMs = performance.now() - t0;
+      post({ id, result });
+    } catch (e) {
+      fail(id, e);
+    } finally {
+      runs.delete(id);
+    }
+  }
+
   listen(async (msg) => {
     const { id, type } = msg;
     const wake = (change) => {
@@ -79,14 +99,22 @@ export function serve(ga, ready, post, listen) {
         return wake((s) => (s.aborted = true));
       case "ack":
         return wake((s) => s.acked++);
-      case "release":
-        references.get(msg.ref)?.free();
+      case "release": {
+        // Later calls no longer find it; a find sent before it holds it and starts a task later, so it is freed after.
+        await loaded.catch(() => {});
+        const reference = references.get(msg.ref);
         references.delete(msg.ref);
-        return;
+        if (!reference) return;
+        await tick();
+        return reference.free();
+      }
       case "estimate":
       case "pair":
         runs.set(id, { aborted: false, acked: 0, wake: null });
         return run(id, () => (type === "pair" ? new ga.Estimator(msg.reference, msg.test, msg.options) : prepared(msg.ref).estimator(msg.test)), msg);
+      case "find":
+        runs.set(id, { aborted: false, acked: 0, wake: null });
+        return find(id, msg);
       case "prepare":
         try {
           await loaded;

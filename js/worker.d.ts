@@ -3,6 +3,8 @@ import type {
   Defaults,
   EstimateOptions,
   EstimateResult,
+  FindOptions,
+  FindResult,
   GaOrientError,
   GenerationReport,
   ImageLike,
@@ -51,6 +53,12 @@ export interface EstimateCallOptions extends CallOptions {
   overlay?: boolean;
 }
 
+export interface FindCallOptions extends CallOptions {
+  /** Cancels the find: the promise rejects at once with code `ABORTED`. A find is one wasm call: one not yet
+   * started in the worker does not start; one under way runs to its end and its answer is dropped. */
+  signal?: AbortSignalLike;
+}
+
 /** A generation's report, as `Estimator.step()` gives it in the worker, with the run's seed, whether it is the last
  * and its overlay. */
 export interface WorkerReport extends GenerationReport {
@@ -69,6 +77,12 @@ export interface WorkerEstimate extends EstimateResult {
   computeMs: number;
   /** With `overlay: true`: the overlay at the final estimate. */
   overlay?: RgbaImageResult;
+}
+
+/** The copies found, as `Reference.find()` gives them on the main thread, with the worker's time. */
+export interface WorkerFindResult extends FindResult {
+  /** Milliseconds the worker computed the find. */
+  computeMs: number;
 }
 
 /** A browser `Worker` or a Node `worker_threads` Worker running ga-orient's worker-thread.js / worker-thread-node.js. */
@@ -98,6 +112,9 @@ export interface WorkerClient {
   estimate(reference: PreparedReference, test: ImageLike, call?: EstimateCallOptions): Promise<WorkerEstimate>;
   /** `estimate(reference, test, options)` in the worker, stepped generation by generation (same bits). */
   estimatePair(reference: ImageLike, test: ImageLike, options?: EstimateOptions, call?: EstimateCallOptions): Promise<WorkerEstimate>;
+  /** `reference.find(scene, options)` in the worker: every copy of the reference object in the scene, best first
+   * (same bits). The scene's pixel buffer is transferred as the other calls' images are (`transfer`). */
+  find(reference: PreparedReference, scene: ImageLike, options?: FindOptions, call?: FindCallOptions): Promise<WorkerFindResult>;
   /** `threshold(image, options)` in the worker: the silhouette, its edge map, where the object is. */
   threshold(image: ImageLike, options?: ThresholdOptions & { roi?: Roi }, call?: CallOptions): Promise<ThresholdResult>;
   /** `rotateImage(image, angleDeg, fill)` in the worker: the paper's test image, turned CCW. */

@@ -5,13 +5,15 @@
 //   { id, type: "prepare", image, options }              → { id, result: id }        (a Reference kept as `id`)
 //   { id, type: "estimate", ref, test, progress, overlay } → { id, progress: report }*, then { id, result }
 //   { id, type: "pair", reference, test, options, progress, overlay } → same
+//   { id, type: "find", ref, scene, options }            → { id, result }            (that Reference's find())
 //   { id, type: "threshold" | "rotateImage" | "decodeImage" | "defaults" | "angleError", image?, bytes?, args }
 //                                                        → { id, result }   (the library's function of that name,
 //                                                          on the image or bytes first, then `args`)
 //   { id, type: "ack" }                                  → no answer: one progress report handled by onProgress
 //                                                          (the thread runs at most a few reports ahead of them)
 //   { id, type: "abort" } / { type: "release", ref }     → no answer (an aborted run answers { id, aborted: true,
-//                                                          generation }, which the client, already settled, drops)
+//                                                          generation }, a find aborted before it started
+//                                                          { id, aborted: true }: the client, settled, drops them)
 // A failure answers { id, error: { name, message, code } }.
 
 /** Starts a worker (or adopts `options.worker`) and returns its client; see worker.d.ts. */
@@ -83,7 +85,8 @@ export function createWorker(options = {}) {
   /** Posts `msg` with `images` (name → image) and `arrays` (name → bytes) as fields; resolves to its result. */
   function call(msg, { images = {}, arrays = {} }, { signal, onProgress, overlay, transfer = transferByDefault } = {}) {
     if (dead) return Promise.reject(dead);
-    if (signal?.aborted) return Promise.reject(aborted(signal));
+    const what = msg.type === "find" ? "find" : "estimate";
+    if (signal?.aborted) return Promise.reject(aborted(signal, what));
     const id = next++;
     const buffers = transfer ? [] : null;
     for (const [key, image] of Object.entries(images)) msg[key] = plain(image, buffers);
@@ -92,11 +95,12 @@ export function createWorker(options = {}) {
       adopt(bytes instanceof ArrayBuffer ? new Uint8Array(bytes) : bytes, buffers);
     }
     return new Promise((resolve, reject) => {
-      // The promise settles at once; the thread stops at its next generation and frees the run's Estimator.
+      // The promise settles at once; the thread stops at its next generation and frees the run's Estimator (a find
+      // not yet started does not start; one under way runs to its end, and its answer is dropped).
       const abort = () => {
         if (!calls.has(id)) return;
         worker.postMessage({ type: "abort", id });
-        settle(id, (c) => c.reject(aborted(signal)));
+        settle(id, (c) => c.reject(aborted(signal, what)));
       };
       signal?.addEventListener("abort", abort, { once: true });
       const done = () => signal?.removeEventListener("abort", abort);
@@ -117,6 +121,7 @@ export function createWorker(options = {}) {
     prepare: (image, estimateOptions, callOptions) => call({ type: "prepare", options: estimateOptions }, { images: { image } }, { transfer: callOptions?.transfer }).then((id) => Object.freeze({ id })),
     estimate: (reference, test, callOptions) => call({ type: "estimate", ref: reference?.id }, { images: { test } }, callOptions),
     estimatePair: (reference, test, estimateOptions, callOptions) => call({ type: "pair", options: estimateOptions }, { images: { reference, test } }, callOptions),
+    find: (reference, scene, findOptions, callOptions) => call({ type: "find", ref: reference?.id, options: findOptions }, { images: { scene } }, { signal: callOptions?.signal, transfer: callOptions?.transfer }),
     threshold: (image, thresholdOptions, callOptions) => apply("threshold", [thresholdOptions], { images: { image } }, callOptions),
     rotateImage: (image, angleDeg, fill, callOptions) => apply("rotateImage", [angleDeg, fill], { images: { image } }, callOptions),
     decodeImage: (bytes, callOptions) => apply("decodeImage", [], { arrays: { bytes } }, callOptions),
@@ -154,8 +159,8 @@ function failure(message, code, name) {
   return e;
 }
 
-function aborted(signal) {
-  const e = failure("ga-orient worker: estimate aborted", "ABORTED", "AbortError");
+function aborted(signal, what) {
+  const e = failure(`ga-orient worker: ${what} aborted`, "ABORTED", "AbortError");
   if (signal.reason !== undefined) e.cause = signal.reason;
   return e;
 }

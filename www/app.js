@@ -2,7 +2,7 @@
 // into pkg/ by scripts/build-wasm.sh) runs the wasm module in a worker thread, and every number shown here is one
 // the library reported.
 
-import { drawImage, drawImageWithBoxes, canvasPoint, drawDial, drawChart, placeholder } from './draw.js';
+import { drawImage, drawImageWithBoxes, drawOutlines, canvasPoint, drawDial, drawChart, placeholder } from './draw.js';
 
 const $ = (sel) => document.querySelector(sel);
 const MAX_BYTES = 64 * 1024 * 1024; // a file larger than this is refused before decoding
@@ -21,6 +21,8 @@ const REAL = [
   { reference: 'real_20231102150218.jpg', test: 'real_20231102150225.jpg', angle: 299.96, label: 'spanner, camera' },
 ];
 const SAMPLES = [...FIG3, ...REAL];
+// A frame with three adjustable spanners (../shared/data/scenes, CC BY 4.0) and a crop of one of them as the reference.
+const SCENE_SAMPLE = { reference: 'scene_ref_20231102150215.jpg', scene: 'scene_20231102150255.jpg' };
 
 // The module loads once, in the worker; its first answer is the library's defaults (ga-orient's defaults()), which
 // the option fields show and the page's own checks use. The page keeps its images (it redraws them and sends
@@ -57,6 +59,9 @@ const state = {
   evalRows: [],
   camera: null,
   defaults: null, // the library's defaults(), once it is loaded
+  scene: null, // the scene image: { name, image }
+  sceneToken: 0,
+  sceneFind: null, // the AbortController of the scene's find in the worker
 };
 
 // ---------------------------------------------------------------------------------------------------------------
@@ -118,6 +123,20 @@ function truthFromName(name) {
   return m ? Number(m[1]) : null;
 }
 
+/** A file's RGBA pixels, decoded off the main thread: by the browser, else by the worker's library. */
+async function readImage(blob, name, role) {
+  const image = await decodeBlob(blob, name);
+  if (image) return image;
+  const bytes = await blob.arrayBuffer();
+  // The browser could not decode it. The page's wasm module has no decoder of its own (browsers decode), but it
+  // still reads a PNG or BMP header, to say when an image is too large rather than unreadable.
+  return (await worker()).decodeImage(bytes, { transfer: true }).catch((err) => {
+    throw new Error(err.code === 'NO_DECODER'
+      ? `The ${role} image ${name} is not an image this browser can read (PNG, JPEG, BMP, GIF, WebP…), or it is damaged.`
+      : `The ${role} image ${name} could not be read: ${err.message}`);
+  });
+}
+
 /** Loads a file (or fetched blob) as the reference or the test image. */
 async function loadImage(role, blob, name, { truth } = {}) {
   const token = ++state.loadToken[role];
@@ -125,19 +144,8 @@ async function loadImage(role, blob, name, { truth } = {}) {
   setState(document.body.dataset.state === 'running' ? 'running' : 'idle', `Reading ${name}…`);
   try {
     const w = await worker();
-    let image = await decodeBlob(blob, name);
+    const image = await readImage(blob, name, role);
     if (token !== state.loadToken[role]) return false;
-    if (!image) {
-      const bytes = await blob.arrayBuffer();
-      if (token !== state.loadToken[role]) return false;
-      // The browser could not decode it. The page's wasm module has no decoder of its own (browsers decode), but
-      // it still reads a PNG or BMP header, to say when an image is too large rather than unreadable.
-      image = await w.decodeImage(bytes, { transfer: true }).catch((err) => {
-        throw new Error(err.code === 'NO_DECODER'
-          ? `The ${role} image ${name} is not an image this browser can read (PNG, JPEG, BMP, GIF, WebP…), or it is damaged.`
-          : `The ${role} image ${name} could not be read: ${err.message}`);
-      });
-    }
     // Threshold first: an image with no object is refused before it replaces the current one.
     const result = await w.threshold(image);
     if (token !== state.loadToken[role]) return false;
@@ -201,6 +209,10 @@ function showThresholded(role, reply, name) {
   $(`#${role}-drop`).classList.add('loaded');
   document.body.dataset[role] = name;
   $('#camera-reference').disabled = !state.camera;
+  if (role === 'reference') {
+    $('#scene-sample').setAttribute('aria-pressed', 'false');
+    findInScene(); // a scene shown is searched for the new reference
+  }
 }
 
 function renderLevels(el, levels) {
@@ -229,7 +241,7 @@ function renderLevels(el, levels) {
 function afterInputChange() {
   showTruth();
   resetRun();
-  for (const b of document.querySelectorAll('.sample')) b.setAttribute('aria-pressed', 'false');
+  for (const b of document.querySelectorAll('#samples .sample')) b.setAttribute('aria-pressed', 'false');
 }
 
 async function loadSample(sample, button) {
@@ -249,11 +261,12 @@ async function loadSample(sample, button) {
 }
 
 function setupInputs() {
-  for (const role of ['reference', 'test']) {
+  for (const role of ['reference', 'test', 'scene']) {
+    const load = (file) => (role === 'scene' ? loadScene(file, file.name) : loadImage(role, file, file.name));
     const input = $(`#${role}-input`);
     input.addEventListener('change', () => {
       const file = input.files?.[0];
-      if (file) loadImage(role, file, file.name);
+      if (file) load(file);
       input.value = '';
     });
     const zone = $(`#${role}-drop`);
@@ -263,13 +276,14 @@ function setupInputs() {
       e.preventDefault();
       zone.classList.remove('over');
       const file = e.dataTransfer?.files?.[0];
-      if (file) loadImage(role, file, file.name);
+      if (file) load(file);
       else showError('Drop an image file (PNG, JPEG, BMP…).');
     });
-    // The test panel opens the file picker on a click; the reference panel too, unless the pointer drags out a
-    // region of interest on a loaded image.
-    if (role === 'test') zone.querySelector('.frame').addEventListener('click', () => input.click());
+    // The test and scene panels open the file picker on a click; the reference panel too, unless the pointer drags
+    // out a region of interest on a loaded image.
+    if (role !== 'reference') zone.querySelector('.frame').addEventListener('click', () => input.click());
   }
+  $('#scene-sample').addEventListener('click', (e) => loadSceneSample(e.currentTarget));
   setupRoi();
   // Dropping outside a zone must not navigate away from the page.
   window.addEventListener('dragover', (e) => e.preventDefault());
@@ -715,19 +729,21 @@ function stopCamera() {
   document.body.dataset.camera = 'off';
 }
 
-// The reference prepared in the worker for the live camera: made once for the current reference image and
-// options, so each frame only segments the frame (the same bits as estimating the pair).
-let live = null; // { image, key, handle }
+// The reference prepared in the worker for the live camera and the scene: made once for the current reference
+// image and options, so each frame only segments the frame (the same bits as estimating the pair).
+let prepared = null; // { image, key, handle: a promise of the PreparedReference }
 
-async function liveReference(w, options) {
+function preparedReference(w, options) {
   const image = state.pixels.reference;
   const key = JSON.stringify(options);
-  if (!live || live.image !== image || live.key !== key) {
-    if (live) w.release(live.handle);
-    live = null;
-    live = { image, key, handle: await w.prepare(image, options) };
+  if (!prepared || prepared.image !== image || prepared.key !== key) {
+    // The worker runs the calls already sent on the old one before it releases it.
+    prepared?.handle.then((h) => w.release(h), () => {});
+    const mine = { image, key, handle: w.prepare(image, options) };
+    mine.handle.catch(() => { if (prepared === mine) prepared = null; }); // a failed prepare is not kept
+    prepared = mine;
   }
-  return live.handle;
+  return prepared.handle;
 }
 
 async function liveLoop(cam) {
@@ -738,7 +754,7 @@ async function liveLoop(cam) {
     } else if (video.videoWidth) {
       try {
         const w = await worker();
-        const reference = await liveReference(w, readOptions());
+        const reference = await preparedReference(w, readOptions());
         // The frame is fresh: its buffer is handed over, not copied.
         const e = await w.estimate(reference, grabFrame(video, LIVE_SIDE), { transfer: true });
         if (state.camera !== cam) return;
@@ -777,6 +793,96 @@ async function frameToReference() {
     showThresholded('reference', { image, result }, 'camera frame');
     state.truth = null;
     afterInputChange();
+  } catch (err) {
+    showError(err);
+  }
+}
+
+// ---------------------------------------------------------------------------------------------------------------
+// Scene: every copy of the reference's object in a frame with many tools (the prepared reference's find(), in the
+// worker), each outlined by its oriented box and labelled with its angle and score, best first.
+
+/** Loads a file (or fetched blob) as the scene, then finds the reference's object in it. */
+async function loadScene(blob, name) {
+  const token = ++state.sceneToken;
+  clearError();
+  $('#scene-sample').setAttribute('aria-pressed', 'false');
+  try {
+    const image = await readImage(blob, name, 'scene');
+    if (token !== state.sceneToken) return false;
+    state.scene = { name, image };
+    $('#scene-name').textContent = `${name} · ${image.width} × ${image.height}`;
+    $('#scene-drop').classList.add('loaded');
+    await findInScene();
+    return true;
+  } catch (err) {
+    if (token === state.sceneToken) showError(err);
+    return false;
+  }
+}
+
+/** Finds every copy of the current reference in the scene shown (a newer call or scene aborts this one). */
+async function findInScene() {
+  const scene = state.scene;
+  if (!scene) return;
+  state.sceneFind?.abort();
+  const controller = new AbortController();
+  state.sceneFind = controller;
+  drawOutlines($('#scene-canvas'), scene.image, []);
+  $('#scene-list').replaceChildren();
+  const body = document.body.dataset;
+  if (!state.images.reference) {
+    $('#scene-count').textContent = 'no reference yet';
+    $('#scene-status').textContent = 'Choose a reference image: its object is looked for in the scene.';
+    return;
+  }
+  body.sceneState = 'finding';
+  const reference = state.images.reference.name;
+  $('#scene-count').textContent = 'finding…';
+  $('#scene-status').textContent = `Looking for every copy of ${reference}…`;
+  try {
+    const w = await worker();
+    const handle = await preparedReference(w, readOptions());
+    const found = await w.find(handle, scene.image, undefined, { signal: controller.signal });
+    if (state.sceneFind !== controller) return;
+    const copies = found.detections;
+    drawOutlines($('#scene-canvas'), scene.image, copies.map((d, i) => ({
+      corners: d.orientedBox.corners,
+      label: `${i + 1} · ${fmt(d.angleDeg, 1)}° · ${fmt(d.score, 2)}`,
+    })));
+    $('#scene-list').replaceChildren(...copies.map((d) => {
+      const li = document.createElement('li');
+      li.textContent = `${fmt(d.angleDeg, 2)}° CCW · score ${fmt(d.score, 3)} · at x ${fmt(d.location.centroidX, 0)}, y ${fmt(d.location.centroidY, 0)}`;
+      return li;
+    }));
+    const n = copies.length;
+    $('#scene-count').textContent = n === 1 ? '1 copy' : `${n} copies`;
+    const what = n === 0 ? `No copy of ${reference} found` : n === 1 ? `One copy of ${reference} found` : `${n} copies of ${reference} found, best first`;
+    $('#scene-status').textContent = `${what} (${fmt(found.computeMs, 0)} ms in the worker, seed ${found.seed}).`;
+    body.sceneCount = String(n);
+    body.sceneAngles = copies.map((d) => d.angleDeg).join(',');
+    body.sceneCorners = copies.map((d) => d.orientedBox.corners.map((c) => c.map(Math.round).join(',')).join(' ')).join(';');
+    body.sceneMs = String(found.computeMs);
+    body.sceneState = 'done';
+  } catch (err) {
+    if (state.sceneFind !== controller || err.code === 'ABORTED') return;
+    $('#scene-count').textContent = 'not searched';
+    $('#scene-status').textContent = `No search: ${err.message}`;
+    body.sceneState = 'error';
+    showError(err);
+  }
+}
+
+async function loadSceneSample(button) {
+  try {
+    const [reference, scene] = await Promise.all([SCENE_SAMPLE.reference, SCENE_SAMPLE.scene].map(async (file) => {
+      const res = await fetch(`samples/${file}`);
+      if (!res.ok) throw new Error(`could not load samples/${file} (HTTP ${res.status})`);
+      return res.blob();
+    }));
+    state.scene = null; // not searched for the new reference before it is replaced
+    if (!(await loadImage('reference', reference, SCENE_SAMPLE.reference))) return;
+    if (await loadScene(scene, SCENE_SAMPLE.scene)) button.setAttribute('aria-pressed', 'true');
   } catch (err) {
     showError(err);
   }
@@ -904,7 +1010,7 @@ async function main() {
   document.body.dataset.wasm = 'ready';
   setState('idle', 'Library ready');
   // Something to look at straight away, unless the user already chose images.
-  if (!state.loadToken.reference && !state.loadToken.test) loadSample(SAMPLES[0], document.querySelector('.sample'));
+  if (!state.loadToken.reference && !state.loadToken.test) loadSample(SAMPLES[0], document.querySelector('#samples .sample'));
 }
 
 main();

@@ -9,6 +9,7 @@ const COLORS = {
   best: '#f59e0b',
   truth: '#7c3aed',
   mean: '#94a3b8',
+  found: '#14b8a6',
 };
 const FONT = '600 30px system-ui, -apple-system, "Segoe UI", Roboto, sans-serif';
 const SMALL = '500 27px system-ui, -apple-system, "Segoe UI", Roboto, sans-serif';
@@ -210,6 +211,38 @@ export function drawImageWithBoxes(canvas, image, boxes) {
     if (b.dashed) g.setLineDash([4 * line, 3 * line]);
     g.strokeRect(b.x, b.y, b.width, b.height);
     g.restore();
+  }
+}
+
+/**
+ * An RGBA image with outlines on it (in the image's pixels): `outlines` = [{ corners: [[x, y], …], label }], each a
+ * closed polygon with its label in a dark tag above its highest corner. The copies found in a scene are drawn so.
+ */
+export function drawOutlines(canvas, image, outlines) {
+  drawImage(canvas, image);
+  if (!image?.width) return;
+  const g = canvas.getContext('2d');
+  const unit = Math.max(1, Math.max(image.width, image.height) / 500);
+  const pad = 4 * unit;
+  const tall = 18 * unit;
+  g.lineWidth = 2 * unit;
+  g.lineJoin = 'round';
+  g.font = `600 ${Math.round(12 * unit)}px system-ui, -apple-system, "Segoe UI", Roboto, sans-serif`;
+  g.textBaseline = 'middle';
+  for (const { corners, label } of outlines) {
+    g.strokeStyle = COLORS.found;
+    g.beginPath();
+    corners.forEach(([x, y], i) => (i ? g.lineTo(x, y) : g.moveTo(x, y)));
+    g.closePath();
+    g.stroke();
+    const [tx, ty] = corners.reduce((a, b) => (b[1] < a[1] ? b : a));
+    const wide = g.measureText(label).width + 2 * pad;
+    const x = Math.min(Math.max(0, tx - wide / 2), image.width - wide);
+    const y = Math.min(Math.max(0, ty - tall - pad), image.height - tall);
+    g.fillStyle = 'rgba(17, 24, 39, 0.85)';
+    g.fillRect(x, y, wide, tall);
+    g.fillStyle = '#fff';
+    g.fillText(label, x + pad, y + tall / 2);
   }
 }
 

@@ -178,7 +178,7 @@ try {
     logLevel: "warning",
   });
   copyFileSync(join(installed, "ga_orient_bg.wasm"), join(workerSite, "bundled/ga_orient_bg.wasm"));
-  for (const f of ["sil_key_a.png", "sil_key_a_rot320.png"]) copyFileSync(join(repo, "samples", f), join(workerSite, "samples", f));
+  for (const f of ["sil_key_a.png", "sil_key_a_rot320.png", "scene_ref_20231102150215.jpg", "scene_20231102150255.jpg"]) copyFileSync(join(repo, "samples", f), join(workerSite, "samples", f));
   const importMap = JSON.stringify({ imports: { "ga-orient": "/node_modules/ga-orient/ga_orient.js", "ga-orient/worker": "/node_modules/ga-orient/worker.js" } });
   const workerServer = await serveStatic(workerSite, {
     mounts: { "/node_modules/ga-orient/": installed, "/bundled/samples/": join(workerSite, "samples"), "/unbundled/samples/": join(workerSite, "samples") },

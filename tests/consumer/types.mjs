@@ -102,7 +102,7 @@ export async function checkTypes({ repo, project, installed, check }) {
     ...clientMembers.filter((n) => !new RegExp(`\\.${n}\\b`).test(code)).map((n) => `client.${n}`),
     ...members.filter((n) => !new RegExp(`\\.${n}\\b`).test(code)).map((n) => `.${n}`),
   ];
-  check(exported.length > 5 && clientMembers.length === 10 && unused.length === 0, `types: the consumers use all ${exported.length} exports and ${members.length} class members, and ga-orient/worker's ${workerExports.length} exports and ${clientMembers.length} client methods${unused.length ? `; unused: ${unused.join(", ")}` : ""}`);
+  check(exported.length > 5 && clientMembers.length === 11 && unused.length === 0, `types: the consumers use all ${exported.length} exports and ${members.length} class members, and ga-orient/worker's ${workerExports.length} exports and ${clientMembers.length} client methods${unused.length ? `; unused: ${unused.join(", ")}` : ""}`);
   // Every class is Disposable (wasm-bindgen's [Symbol.dispose], = free), and `using` it compiles (using.ts).
   for (const [, name, body] of dts.matchAll(/^export class (\w+) \{([\s\S]*?)^\}/gm)) {
     const ok = /\[Symbol\.dispose\]\(\): void/.test(body) && new RegExp(`^\\s*using \\w+ = new ${name}\\b`, "m").test(code);

@@ -133,6 +133,62 @@ export async function scenario({ ga, createWorker, load, bytes, makeWorker }) {
   const badThreshold = await outcome(client.threshold(copy(blank)));
   check(badThreshold.error?.code === "NO_OBJECT" && badThreshold.error.message === blankThresholdError?.message, `threshold(blank) rejects with NO_OBJECT and the library's message (${badThreshold.error?.message})`);
 
+  // find: every copy of a prepared reference in a scene with several tools (the bundled scene: three spanners, one
+  // of them the reference's), as Reference.find on the main thread; the scene's pixel buffer is transferred.
+  const sceneOptions = { seed: 0 };
+  const spanner = await load("scene_ref_20231102150215.jpg");
+  const scene = await load("scene_20231102150255.jpg");
+  const mainSpanner = new ga.Reference(spanner, sceneOptions);
+  const foundExpected = mainSpanner.find(scene);
+  const fewOptions = { maxObjects: 2, minScore: 0.5, roi: { x: 300, y: 100, width: 400, height: 300 } };
+  const fewExpected = mainSpanner.find(scene, fewOptions);
+  mainSpanner.free();
+  const spannerHandle = await client.prepare(copy(spanner), sceneOptions);
+  const sentScene = copy(scene);
+  const found = await client.find(spannerHandle, sentScene);
+  const copyFound = found.detections[0];
+  check(same(library(found), foundExpected) && found.detections.length === 1 && copyFound.orientedBox.corners.length === 4 && found.computeMs >= 0,
+    `find(handle, scene) equals Reference.find on the main thread: ${found.detections.length} copy, ${copyFound?.angleDeg.toFixed(2)}° at x ${copyFound?.location.centroidX.toFixed(0)}, y ${copyFound?.location.centroidY.toFixed(0)}, score ${copyFound?.score.toFixed(3)} (computeMs ${found.computeMs?.toFixed(0)})`);
+  check(detached(sentScene), "find(): the scene's pixel buffer was transferred");
+  const keptScene = copy(scene);
+  const few = await client.find(spannerHandle, keptScene, fewOptions, { transfer: false });
+  check(same(library(few), fewExpected) && keptScene.data.byteLength === scene.data.byteLength, `find(…, { maxObjects, minScore, roi }, { transfer: false }) equals the main thread's (${few.detections.length} of at most 2) and copies the scene`);
+  const badFind = await outcome(client.find(spannerHandle, copy(scene), { maxObjects: 0 }));
+  check(badFind.error?.code === "BAD_OPTION", `find(…, { maxObjects: 0 }) rejects with BAD_OPTION (${badFind.error?.message})`);
+  const findStopper = new AbortController();
+  findStopper.abort();
+  const findBefore = await outcome(client.find(spannerHandle, copy(scene), undefined, { signal: findStopper.signal }));
+  check(findBefore.error?.code === "ABORTED" && findBefore.error.name === "AbortError", `a find with an already aborted signal rejects with code ABORTED (${findBefore.error?.message})`);
+  // Aborts seen from the thread (a worker of our own): a find aborted while another one runs never starts; one
+  // aborted while it runs rejects at once, and the answer the thread sends when it ends is dropped.
+  const findThread = makeWorker();
+  const answers = [];
+  const heard = (m) => m?.id !== undefined && answers.push(m);
+  if (typeof findThread.on === "function") findThread.on("message", heard);
+  else findThread.addEventListener("message", (e) => heard(e.data));
+  const finder = createWorker({ worker: findThread, transfer: false });
+  const finderHandle = await finder.prepare(spanner, sceneOptions);
+  const running = new AbortController();
+  const queued = new AbortController();
+  const first = outcome(finder.find(finderHandle, scene, undefined, { signal: running.signal }));
+  await new Promise((resolve) => setTimeout(resolve, 20)); // the first find is under way in the thread
+  const second = outcome(finder.find(finderHandle, scene, undefined, { signal: queued.signal }));
+  queued.abort();
+  running.abort();
+  const [firstOut, secondOut] = await Promise.all([first, second]);
+  const afterAborts = await finder.find(finderHandle, scene);
+  const [firstId, secondId] = [2, 3]; // the ids the client gave them (prepare was 1)
+  const answerOf = (id) => answers.find((m) => m.id === id);
+  check(firstOut.error?.code === "ABORTED" && secondOut.error?.code === "ABORTED" && /find aborted/.test(secondOut.error.message), `finds aborted while running and while queued reject with code ABORTED (${secondOut.error?.message})`);
+  check(answerOf(secondId)?.aborted === true && !("result" in answerOf(secondId)), `the queued find never started: the thread answered ${JSON.stringify(answerOf(secondId))}`);
+  check(same(library(afterAborts), foundExpected), `the next find gives the same bits (the running one's answer was ${answerOf(firstId) ? ("result" in answerOf(firstId) ? "its result, dropped" : JSON.stringify(answerOf(firstId))) : "not heard"})`);
+  // A find sent before release() runs on the reference; one sent after it rejects.
+  const lastFind = outcome(finder.find(finderHandle, scene));
+  finder.release(finderHandle);
+  const releasedFind = await outcome(finder.find(finderHandle, scene));
+  check(same(library((await lastFind).value ?? {}), foundExpected) && releasedFind.error?.code === "BAD_ARGUMENT", `find() then release(): the find runs, a find after it rejects with BAD_ARGUMENT (${releasedFind.error?.message})`);
+  finder.terminate();
+
   // Abort: mid-run (from the first report) and before the call; the worker stays usable.
   const controller = new AbortController();
   const mid = await outcome(client.estimate(handle, copy(tests["sil_key_a_rot320.png"]), { signal: controller.signal, onProgress: () => controller.abort() }));
@@ -168,6 +224,7 @@ export async function scenario({ ga, createWorker, load, bytes, makeWorker }) {
   const badOption = await outcome(client.prepare(copy(reference), { populationSize: -1 }));
   check(badOption.error?.code === "BAD_OPTION", `prepare() with a bad option rejects with BAD_OPTION (${badOption.error?.message})`);
   client.release(handle);
+  client.release(spannerHandle);
   const released = await outcome(client.estimate(handle, copy(reference)));
   check(released.error?.code === "BAD_ARGUMENT", `estimate() on a released reference rejects with BAD_ARGUMENT (${released.error?.message})`);
   const stillOk = await client.estimatePair(copy(reference), copy(tests["sil_key_a_rot320.png"]), options);

@@ -10,6 +10,8 @@ import { launchChromium, serveStatic } from '../support/chromium.mjs';
 
 export const ROOT = resolve(dirname(fileURLToPath(import.meta.url)), '../..');
 export const ARTIFACTS = join(ROOT, 'artifacts');
+/** The shared data beside the checkout (CC BY 4.0 frames); tests that read it skip when it is absent. */
+export const SHARED = resolve(ROOT, '../shared/data');
 
 /** Serves the repository (the page is its index.html) on 127.0.0.1 at a free port → `{ url, stop }`. */
 export async function startServer() {
@@ -67,6 +69,51 @@ export async function launchBrowser(video = null) {
   ]);
   const context = await browser.newContext({ viewport: { width: 1280, height: 800 }, acceptDownloads: true, permissions: ['camera'] });
   return { context, close: () => browser.close() };
+}
+
+/**
+ * Starts watching how freely the page's main thread runs; the returned `stop()` resolves to the figures since:
+ * - `tick`: the longest gap between the ticks of a setTimeout(0) chain. Chromium clamps nested timeouts to 4 ms,
+ *   so ticks come every ~4 ms on a free thread (cheap: no busy loop to compete with the worker for the CPU) and a
+ *   task that holds the thread for B ms makes a gap of B to B + 4 ms;
+ * - `frame`: the longest gap between animation frames (16.7 ms apart; a frame skipped makes a gap of ≥ 33 ms);
+ * - `longTasks`: the durations of the long tasks (≥ 50 ms by definition) a PerformanceObserver({ type: 'longtask',
+ *   buffered: true }) saw start in that time.
+ */
+export async function watchMainThread(page) {
+  await page.evaluate(() => {
+    const w = { t0: performance.now(), on: true, tick: 0, frame: 0, ticks: 0, frames: 0, long: [] };
+    w.lastTick = w.t0;
+    const tick = () => {
+      const t = performance.now();
+      w.tick = Math.max(w.tick, t - w.lastTick);
+      w.lastTick = t;
+      w.ticks++;
+      if (w.on) setTimeout(tick, 0);
+    };
+    let lastFrame = null;
+    const frame = () => {
+      const t = performance.now();
+      if (lastFrame !== null) w.frame = Math.max(w.frame, t - lastFrame);
+      lastFrame = t;
+      w.frames++;
+      if (w.on) requestAnimationFrame(frame);
+    };
+    setTimeout(tick, 0);
+    requestAnimationFrame(frame);
+    w.seen = (entries) => { for (const e of entries) if (e.startTime >= w.t0) w.long.push(e.duration); };
+    w.observer = new PerformanceObserver((list) => w.seen(list.getEntries()));
+    w.observer.observe({ type: 'longtask', buffered: true });
+    window.__mainThread = w;
+  });
+  return () => page.evaluate(() => {
+    const w = window.__mainThread;
+    const now = performance.now();
+    w.on = false;
+    w.seen(w.observer.takeRecords());
+    w.observer.disconnect();
+    return { ms: now - w.t0, tick: Math.max(w.tick, now - w.lastTick), frame: w.frame, ticks: w.ticks, frames: w.frames, longTasks: w.long };
+  });
 }
 
 /** Smallest turn between two angles, in degrees. */

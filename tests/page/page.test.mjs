@@ -5,7 +5,7 @@ import { after, before, describe, test } from 'node:test';
 import assert from 'node:assert/strict';
 import { existsSync, readFileSync } from 'node:fs';
 import { basename, join } from 'node:path';
-import { ARTIFACTS, ROOT, ensureArtifacts, launchBrowser, makeBadFiles, realCameraVideo, startServer, turn } from './harness.mjs';
+import { ARTIFACTS, ROOT, SHARED, ensureArtifacts, launchBrowser, makeBadFiles, realCameraVideo, startServer, turn, watchMainThread } from './harness.mjs';
 
 const RUN_TIMEOUT = 120_000;
 
@@ -407,6 +407,97 @@ describe('demo page', () => {
     await page.click('#step');
     await page.waitForFunction(() => document.querySelector('#generation').textContent === '1');
     assert.match(await page.textContent('#result-seed'), /^\d+$/);
+    await page.close();
+  });
+
+  test('scene view: the sample scene\'s copy of the reference is found, outlined and labelled', { timeout: RUN_TIMEOUT }, async () => {
+    // Seed 0, as tests/find.rs: the copy's score is then well above the default minScore.
+    const page = await openPage(undefined, { seed: '0' });
+    await page.click('#scene-sample');
+    await page.waitForFunction(() => ['done', 'error'].includes(document.body.dataset.sceneState), null, { timeout: RUN_TIMEOUT });
+    assert.equal(await page.textContent('#error'), '');
+    assert.equal(await page.evaluate(() => document.body.dataset.reference), 'scene_ref_20231102150215.jpg', 'the sample\'s reference is the page\'s');
+    assert.equal(await page.getAttribute('#scene-sample', 'aria-pressed'), 'true');
+    // Exactly one copy (the two other spanners are other models), at the truth of ../shared/data/scenes/scenes.csv.
+    const { count, angles, corners } = await page.evaluate(() => {
+      const d = document.body.dataset;
+      return { count: Number(d.sceneCount), angles: d.sceneAngles.split(',').map(Number), corners: d.sceneCorners };
+    });
+    assert.equal(count, 1, `copies found: ${angles}`);
+    assert.ok(turn(angles[0], 315.96) <= 2, `the copy is turned ${angles[0]}° (truth 315.96°)`);
+    assert.equal(await page.textContent('#scene-count'), '1 copy');
+    const items = await page.$$eval('#scene-list li', (lis) => lis.map((li) => li.textContent));
+    assert.equal(items.length, 1);
+    assert.match(items[0], new RegExp(`^${angles[0].toFixed(2)}° CCW · score 0\\.\\d{3} · at x \\d+, y \\d+$`));
+    // The outline is drawn: the middle of each side of the oriented box is in the outline's colour on the canvas.
+    const box = corners.split(' ').map((c) => c.split(',').map(Number));
+    assert.equal(box.length, 4);
+    const sides = await page.$eval('#scene-canvas', (c, box) => {
+      const g = c.getContext('2d');
+      return box.map(([x0, y0], i) => {
+        const [x1, y1] = box[(i + 1) % 4];
+        const d = g.getImageData(Math.round((x0 + x1) / 2) - 2, Math.round((y0 + y1) / 2) - 2, 5, 5).data;
+        for (let k = 0; k < d.length; k += 4) if (Math.abs(d[k] - 20) < 40 && Math.abs(d[k + 1] - 184) < 40 && Math.abs(d[k + 2] - 166) < 40) return true;
+        return false;
+      });
+    }, box);
+    assert.deepEqual(sides, [true, true, true, true], `outline drawn along the box ${corners}`);
+    await page.locator('#scene-drop').scrollIntoViewIfNeeded();
+    await page.evaluate(() => document.querySelector('#scene-title').scrollIntoView());
+    await page.screenshot({ path: join(ARTIFACTS, 'page-scene.png') });
+    await page.close();
+  });
+
+  test('scene view: a find on a 40-tool frame leaves the main thread free (figures printed)', { timeout: RUN_TIMEOUT }, async (t) => {
+    const scenes = join(SHARED, 'scenes');
+    const frame = join(scenes, 'scenes/20231102151012.jpg');
+    if (!existsSync(frame)) return t.skip(`${frame} is absent (../shared/data beside the checkout)`);
+    const page = await openPage();
+    await upload(page, 'reference', join(scenes, 'refs/20231102150218.jpg'));
+    // Three drops of the frame, each decoded (createImageBitmap) and searched in the worker while the main thread
+    // is watched from the drop to the outlines drawn.
+    const runs = [];
+    for (let i = 0; i < 3; i++) {
+      // When the outlines are drawn (the page then says `done`), from the drop.
+      await page.evaluate(() => {
+        document.body.dataset.sceneState = '';
+        const t0 = performance.now();
+        const seen = new MutationObserver(() => {
+          if (!['done', 'error'].includes(document.body.dataset.sceneState)) return;
+          window.__sceneMs = performance.now() - t0;
+          seen.disconnect();
+        });
+        seen.observe(document.body, { attributes: true, attributeFilter: ['data-scene-state'] });
+      });
+      const stop = await watchMainThread(page);
+      await page.setInputFiles('#scene-input', frame);
+      // Polled by a timer: Playwright's default polling runs in every animation frame, on the thread watched.
+      await page.waitForFunction(() => ['done', 'error'].includes(document.body.dataset.sceneState), null, { polling: 100, timeout: 60_000 });
+      const watched = await stop();
+      assert.equal(await page.textContent('#error'), '');
+      const { sceneMs, sceneCount, wallMs } = await page.evaluate(() => ({ ...document.body.dataset, wallMs: window.__sceneMs }));
+      runs.push({ ...watched, findMs: Number(sceneMs), wallMs, copies: Number(sceneCount) });
+    }
+    for (const r of runs) {
+      console.log(`# scene find, 853 × 480 frame with 40 tools (${r.copies} ${r.copies === 1 ? 'copy' : 'copies'} found): find ${r.findMs.toFixed(0)} ms in the worker, ${r.wallMs.toFixed(0)} ms from the drop to the outlines; main thread: longest gap ${r.tick.toFixed(1)} ms between 4-ms timer ticks (${r.ticks}), ${r.frame.toFixed(1)} ms between frames (${r.frames}); long tasks: ${r.longTasks.length ? r.longTasks.map((d) => `${d.toFixed(0)} ms`).join(', ') : 'none'}`);
+    }
+    // The page's own blocking (decoding, drawing) comes back in every run; a pause of the OS scheduler (the VM's 2
+    // cores are shared by the worker's find, the browser's other processes and other jobs) does not: the best of
+    // the three runs is the page's figure, and every run is checked for a find on the main thread.
+    const least = (f) => Math.min(...runs.map(f));
+    const most = (f) => Math.max(...runs.map(f));
+    const block = least((r) => r.tick);
+    const frameGap = least((r) => r.frame);
+    console.log(`# scene find: longest main-thread block ${block.toFixed(1)} ms, frames at most ${frameGap.toFixed(1)} ms apart (best of 3 runs); find ${least((r) => r.findMs).toFixed(0)}–${most((r) => r.findMs).toFixed(0)} ms in the worker, ${least((r) => r.wallMs).toFixed(0)}–${most((r) => r.wallMs).toFixed(0)} ms from the drop to the outlines`);
+    for (const r of runs) assert.ok(r.findMs > 50 && r.tick < r.findMs / 2, `the find (${r.findMs.toFixed(0)} ms) ran off the main thread (longest gap ${r.tick.toFixed(1)} ms)`);
+    // Long tasks are ≥ 50 ms by definition: "none over 16 ms" is none at all.
+    assert.equal(least((r) => r.longTasks.filter((d) => d > 16).length), 0, 'no long task on the main thread');
+    // 16 ms, a frame's budget, plus 4 ms of the timer's own period (a tick may come up to 4 ms after a block ends)
+    // and 8 ms for the scheduler: with the page idle and the worker finding, the longest gap is 7–11 ms here.
+    assert.ok(block <= 16 + 4 + 8, `longest main-thread block ${block.toFixed(1)} ms`);
+    // No frame skipped: frames come 16.7 ms apart (up to ~26 ms when nothing blocks, the VM busy); a skipped one
+    // makes a gap of two frames.
+    assert.ok(frameGap < 2 * 16.7, `longest gap between frames ${frameGap.toFixed(1)} ms`);
     await page.close();
   });
 

@@ -183,7 +183,7 @@ export async function everything(reference: ImageLike, test: ImageLike, wasm: Ui
 
 // ga-orient/worker: the same estimates from a worker thread, behind promises.
 import { createWorker } from "ga-orient/worker";
-import type { AbortSignalLike, CallOptions, CreateWorkerOptions, EstimateCallOptions, PreparedReference, WorkerClient, WorkerError, WorkerEstimate, WorkerLike, WorkerReport } from "ga-orient/worker";
+import type { AbortSignalLike, CallOptions, CreateWorkerOptions, EstimateCallOptions, FindCallOptions, PreparedReference, WorkerClient, WorkerError, WorkerEstimate, WorkerFindResult, WorkerLike, WorkerReport } from "ga-orient/worker";
 
 export async function inWorker(reference: ImageLike, test: ImageLike, signal: AbortSignalLike, worker?: WorkerLike): Promise<number> {
   const options: CreateWorkerOptions = { transfer: true, worker };
@@ -214,7 +214,15 @@ export async function inWorker(reference: ImageLike, test: ImageLike, signal: Ab
     const fromFile: RgbaImageResult = await client.decodeImage(new ArrayBuffer(8));
     const error: number = await client.angleError(e.angleDeg, 320, 360 / Math.max(1, e.symmetryOrder));
     const period: number = await client.angleError(e.angleDeg, pair.angleDeg);
-    return e.angleDeg + pair.angleDeg + reports.length + handle.id + ms + t.levels[0] + again.width + decoded.height + fromFile.width + error + period;
+    // Every copy of the prepared reference in a scene, best first; the scene's buffer is transferred by default.
+    const look: FindCallOptions = { signal, transfer: false };
+    const found: WorkerFindResult = await client.find(handle, test, { maxObjects: 10, minScore: 0.7 }, look);
+    const all: FindResult = await client.find(handle, again);
+    same<WorkerFindResult["detections"], Detection[]>(true);
+    const outlines: [number, number][][] = found.detections.map((d: Detection) => d.orientedBox.corners);
+    const labels: string[] = all.detections.map((d) => `${d.angleDeg.toFixed(1)}° ${d.score.toFixed(2)}`);
+    const findMs: number = found.computeMs + found.seed + outlines.length + labels.length;
+    return e.angleDeg + pair.angleDeg + reports.length + handle.id + ms + t.levels[0] + again.width + decoded.height + fromFile.width + error + period + findMs;
   } catch (err) {
     const code: WorkerError["code"] = (err as WorkerError).code;
     if (code === "ABORTED" || code === "TERMINATED" || code === "WORKER_ERROR" || code === "NO_OBJECT") return -1;

@@ -38,13 +38,20 @@ fn the_copy_among_three_spanners_is_found_turned_and_placed_and_the_other_models
     let b = d.oriented_box;
     assert!((b.center.0 - x).hypot(b.center.1 - y) < b.size.0.max(b.size.1) / 2.0);
     assert_eq!(b.angle_deg, d.estimate.angle_deg);
-    // A lower bar admits the other models too, ranked below the copy.
+    // The other models are another size: no bar admits them at the reference's scale; a looser scale and no bar
+    // do, ranked below the copy.
+    let no_bar = FindOptions {
+        min_score: 0.0,
+        ..FindOptions::default()
+    };
+    let scene = sample("scene_20231102150255.jpg");
+    assert_eq!(reference.find(&scene, &no_bar).unwrap().detections.len(), 1);
     let all = reference
         .find(
-            &sample("scene_20231102150255.jpg"),
+            &scene,
             &FindOptions {
-                min_score: 0.0,
-                ..FindOptions::default()
+                scale_tolerance: 2.0,
+                ..no_bar
             },
         )
         .unwrap();
@@ -61,6 +68,7 @@ fn a_region_of_interest_and_max_objects_limit_what_is_found() {
         min_score: 0.0,
         max_objects,
         roi,
+        ..FindOptions::default()
     };
     assert_eq!(
         reference
@@ -161,7 +169,7 @@ fn shared_scenes_recall_and_false_detections_hold() {
     let recall = found as f64 / targets as f64;
     let fpf = false_detections as f64 / frames as f64;
     eprintln!("{frames} scenes: recall {recall:.3} within 5°, {fpf:.3} false detections per frame");
-    // Measured: 0.250 and 0.155 on these 71 scenes (README: 27.0 % and 0.10 on all 281).
-    assert!(recall >= 0.22, "recall {recall}");
-    assert!(fpf <= 0.25, "false per frame {fpf}");
+    // Measured: 0.293 and 0.070 on these 71 scenes (README: 30.2 % and 0.10 on all 281).
+    assert!(recall >= 0.26, "recall {recall}");
+    assert!(fpf <= 0.15, "false per frame {fpf}");
 }

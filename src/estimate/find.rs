@@ -3,8 +3,9 @@
 //! Candidate regions, each searched: the scene's uneven light is flattened and its channels thresholded as for one
 //! object ([`crate::segment::locate::regions`]); every region about the reference object's size becomes a square
 //! region of interest about it, in which the usual estimate finds and turns the object (its silhouette search and
-//! edge-direction polish). The estimate's fitness scores the match: another tool, a different model, or two tools
-//! touching fit the reference's outline and edges worse than a copy does. Detections closer than a quarter of the
+//! edge-direction polish). A copy is the reference's size (within [`FindOptions::scale_tolerance`]), and its score is
+//! the mean of the estimate's fitness and confidence: another tool, a different model, or two tools touching fit
+//! the reference's outline and edges worse than a copy does, and fit several turns about as well. Detections closer than a quarter of the
 //! object's length to a better one are the same object found twice. The paper's mode searches one object, so
 //! there it is one estimate of the whole scene.
 
@@ -18,8 +19,9 @@ use std::borrow::Borrow;
 /// Longest side of the copy of the scene its candidate regions are found in: a tool a quarter of an 853-px frame
 /// long stays about 120 px long, and tools a few pixels apart stay apart.
 const SCENE_SIZE: usize = 512;
-/// A candidate's radius (centre to farthest pixel) may be this many times smaller or larger than the reference's.
-const RADIUS_RATIO: f64 = 1.6;
+/// A candidate's radius (centre to farthest pixel) may be this many times the scale tolerance smaller or larger
+/// than the reference's: a region's radius follows its silhouette, which a chrome end or a shadow changes.
+const RADIUS_SLACK: f64 = 1.4;
 /// The square searched about a candidate spans this many of its radii, so that the whole object and a margin of
 /// bench are in it.
 const SQUARE: f64 = 2.5;
@@ -37,8 +39,12 @@ const FIND_POPULATION: usize = 128;
 pub struct FindOptions {
     /// At most this many detections, best first.
     pub max_objects: usize,
-    /// A detection's score (its fitness, in [0, 1]) must reach this.
+    /// A detection's score (in [0, 1]: [`Detection::score`]) must reach this.
     pub min_score: f64,
+    /// A copy's scale may differ from the reference's by at most this factor (≥ 1; 1.12 accepts 0.89–1.12): one
+    /// camera at one height, as at an inspection station, sees every copy at the reference's size, and another
+    /// size is another model.
+    pub scale_tolerance: f64,
     /// Only this part of the scene is looked at.
     pub roi: Option<Roi>,
 }
@@ -47,7 +53,8 @@ impl Default for FindOptions {
     fn default() -> Self {
         FindOptions {
             max_objects: 20,
-            min_score: 0.72,
+            min_score: 0.63,
+            scale_tolerance: 1.12,
             roi: None,
         }
     }
@@ -66,6 +73,12 @@ impl FindOptions {
             return Err(Error::option(
                 "minScore",
                 format!("must be in [0, 1], got {}", self.min_score),
+            ));
+        }
+        if !(1.0..=100.0).contains(&self.scale_tolerance) {
+            return Err(Error::option(
+                "scaleTolerance",
+                format!("must be in [1, 100], got {}", self.scale_tolerance),
             ));
         }
         Ok(())
@@ -97,7 +110,9 @@ impl OrientedBox {
 /// One copy of the reference object found in a scene.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Detection {
-    /// How well it matches the reference, in [0, 1] (the estimate's fitness): detections are ranked by it.
+    /// How well and how distinctly it matches the reference, in [0, 1]: the mean of the estimate's fitness and
+    /// confidence (a part of another tool fits some turns about as well as its best, a copy one). Detections are
+    /// ranked by it.
     pub score: f64,
     /// Its turn from the reference and the rest of its estimate; `location` is where it is in the scene.
     pub estimate: Estimate,
@@ -127,8 +142,9 @@ impl<I: Borrow<RgbaImage>> Reference<I> {
         let (view, offset) = region(scene, find.roi, "roi")?;
         if self.options().mode == Mode::Paper {
             let e = self.estimator_in(scene, find.roi, seed, None)?.finish();
-            let detections = (e.fitness >= find.min_score)
-                .then(|| self.detection(e))
+            let d = self.detection(e);
+            let detections = (d.score >= find.min_score)
+                .then_some(d)
                 .into_iter()
                 .collect();
             return Ok(Findings { detections, seed });
@@ -136,7 +152,10 @@ impl<I: Borrow<RgbaImage>> Reference<I> {
         let own = self.located().radius;
         let candidates = regions(&view, SCENE_SIZE)
             .into_iter()
-            .filter(|(at, _)| (own / RADIUS_RATIO..=own * RADIUS_RATIO).contains(&at.radius))
+            .filter(|(at, _)| {
+                let ratio = RADIUS_SLACK * find.scale_tolerance;
+                (own / ratio..=own * ratio).contains(&at.radius)
+            })
             .take((CANDIDATES_PER_OBJECT * find.max_objects).max(MIN_CANDIDATES));
         let (w, h) = (view.width() as f64, view.height() as f64);
         let mut detections: Vec<Detection> = Vec::new();
@@ -156,8 +175,10 @@ impl<I: Borrow<RgbaImage>> Reference<I> {
                 continue;
             };
             let e = estimator.finish();
-            if e.fitness >= find.min_score {
-                detections.push(self.detection(e));
+            let scale = (1.0 / find.scale_tolerance..=find.scale_tolerance).contains(&e.scale);
+            let d = self.detection(e);
+            if scale && d.score >= find.min_score {
+                detections.push(d);
             }
         }
         detections.sort_by(|a, b| b.score.total_cmp(&a.score));
@@ -193,7 +214,7 @@ impl<I: Borrow<RgbaImage>> Reference<I> {
         let (s, c) = estimate.angle_deg.to_radians().sin_cos();
         let t = estimate.location.centroid;
         Detection {
-            score: estimate.fitness,
+            score: 0.5 * (estimate.fitness + estimate.confidence),
             oriented_box: OrientedBox {
                 center: (t.0 + u * c + v * s, t.1 - u * s + v * c),
                 size: (bw * estimate.scale, bh * estimate.scale),
@@ -233,6 +254,10 @@ mod tests {
             },
             FindOptions {
                 min_score: 1.5,
+                ..Default::default()
+            },
+            FindOptions {
+                scale_tolerance: 0.9,
                 ..Default::default()
             },
         ] {

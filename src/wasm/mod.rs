@@ -202,8 +202,10 @@ export interface EstimateResult {
 export interface FindOptions {
   /** At most this many copies, best first (1..=1000, default 20). */
   maxObjects?: number;
-  /** Lowest score (fitness) of a copy, in [0, 1] (default 0.72). */
+  /** Lowest score of a copy, in [0, 1]: the mean of its fitness and confidence (default 0.63). */
   minScore?: number;
+  /** Largest factor between a copy's size and the reference's, ≥ 1 (default 1.12: one camera at one height). */
+  scaleTolerance?: number;
   /** Only this region of the scene is looked at (input pixels). */
   roi?: Roi;
 }
@@ -223,7 +225,8 @@ export interface OrientedBox {
 /** One copy of the reference object in a scene: its estimate (`location` is where it is in the scene), its score
  * and box. */
 export interface Detection extends EstimateResult {
-  /** How well it matches the reference, in [0, 1]: copies are ranked by it. */
+  /** How well and how distinctly it matches the reference, in [0, 1] (the mean of `fitness` and `confidence`):
+   * copies are ranked by it. */
   score: number;
   orientedBox: OrientedBox;
 }
@@ -556,7 +559,7 @@ fn find_options_from_js(v: Option<&JsValue>) -> Result<FindOptions, Fault> {
             format!("options must be an object, got {}", type_name(v)),
         ));
     }
-    const KEYS: [&str; 3] = ["maxObjects", "minScore", "roi"];
+    const KEYS: [&str; 4] = ["maxObjects", "minScore", "scaleTolerance", "roi"];
     for key in Object::keys(v.unchecked_ref::<Object>()).iter() {
         let key = key.as_string().unwrap_or_default();
         let Some(&field) = KEYS.iter().find(|&&k| k == key) else {
@@ -574,16 +577,21 @@ fn find_options_from_js(v: Option<&JsValue>) -> Result<FindOptions, Fault> {
         }
         match field {
             "maxObjects" => f.max_objects = option_integer(&value, field, 1000.0)? as usize,
-            "minScore" => {
-                f.min_score = value.as_f64().filter(|x| x.is_finite()).ok_or_else(|| {
+            "minScore" | "scaleTolerance" => {
+                let x = value.as_f64().filter(|x| x.is_finite()).ok_or_else(|| {
                     Fault::new(
                         "BAD_OPTION",
                         format!(
-                            "invalid option `minScore`: must be a number in [0, 1], got {}",
+                            "invalid option `{field}`: must be a finite number, got {}",
                             type_name(&value)
                         ),
                     )
-                })?
+                })?;
+                if field == "minScore" {
+                    f.min_score = x;
+                } else {
+                    f.scale_tolerance = x;
+                }
             }
             _ => f.roi = Some(roi_from_js(&value, field)?),
         }

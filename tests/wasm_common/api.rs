@@ -976,9 +976,13 @@ fn find_gives_every_copy_in_a_scene_with_the_native_bits() {
     let corners = get(&get(&d, "orientedBox"), "corners").dyn_into::<Array>().unwrap();
     assert_eq!(corners.length(), 4);
     // Options: a lower bar finds more; bad ones are refused with their code.
-    let loose = ok(prepared.find(scene.clone(), Some(obj(&[("minScore", 0.0.into()), ("maxObjects", 5.into())]))));
+    let loose = ok(prepared.find(scene.clone(), Some(obj(&[("minScore", 0.0.into()), ("maxObjects", 5.into()), ("scaleTolerance", 2.0.into())]))));
     assert!(get(&loose, "detections").dyn_into::<Array>().unwrap().length() > 1);
     fails_with(prepared.find(scene.clone(), Some(obj(&[("minScore", 2.0.into())]))), "BAD_OPTION");
     fails_with(prepared.find(scene.clone(), Some(obj(&[("maxObject", 2.into())]))), "BAD_OPTION");
+    fails_with(
+        prepared.find(scene.clone(), Some(obj(&[("scaleTolerance", 0.5.into())]))),
+        "BAD_OPTION",
+    );
     fails_with(prepared.find(JsValue::from_f64(1.0), None), "BAD_PIXELS");
 }

@@ -236,9 +236,12 @@ pub struct Finding {
     #[arg(long, value_name = "N", default_value_t = FindOptions::default().max_objects, allow_negative_numbers = true,
           value_parser = whole::<usize>)]
     pub max_objects: usize,
-    /// Lowest score (fitness, 0..=1) of a copy
+    /// Lowest score of a copy (0..=1: the mean of its fitness and confidence)
     #[arg(long, value_name = "S", default_value_t = FindOptions::default().min_score, allow_negative_numbers = true)]
     pub min_score: f64,
+    /// Largest factor between a copy's size and the reference's (one camera at one height: about 1)
+    #[arg(long, value_name = "F", default_value_t = FindOptions::default().scale_tolerance, allow_negative_numbers = true)]
+    pub scale_tolerance: f64,
     /// Look only at this region (pixels) of the scene
     #[arg(long, value_name = "X,Y,W,H", value_parser = parse_roi)]
     pub roi: Option<Roi>,
@@ -262,6 +265,7 @@ impl Finding {
         let f = FindOptions {
             max_objects: self.max_objects,
             min_score: self.min_score,
+            scale_tolerance: self.scale_tolerance,
             roi: self.roi,
         };
         f.validate().map_err(|e| match &e {
@@ -270,6 +274,9 @@ impl Finding {
             }
             Error::InvalidOption { field, .. } if *field == "minScore" => {
                 format!("--min-score: {e}")
+            }
+            Error::InvalidOption { field, .. } if *field == "scaleTolerance" => {
+                format!("--scale-tolerance: {e}")
             }
             _ => e.to_string(),
         })?;

@@ -154,7 +154,7 @@ export async function everything(reference: ImageLike, test: ImageLike, wasm: Ui
   numbers.push(againstIt.angleDeg, stepper.step()?.bestAngleDeg ?? 0);
   stepper.free();
   // Every copy of the reference in a scene, best first.
-  const look: FindOptions = { maxObjects: 5, minScore: 0.7, roi };
+  const look: FindOptions = { maxObjects: 5, minScore: 0.7, scaleTolerance: 1.2, roi };
   const found: FindResult = prepared.find(test, look);
   for (const d of found.detections as Detection[]) {
     const box: OrientedBox = d.orientedBox;

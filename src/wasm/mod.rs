@@ -471,11 +471,16 @@ const ESTIMATE_KEYS: [&str; 11] = [
 const THRESHOLD_KEYS: [&str; 3] = ["roi", "workingSize", "thresholds"];
 const BINARIZE_KEYS: [&str; 1] = ["thresholds"];
 
-/// Reads an options object (or `undefined` / `null` for the defaults); keys outside `allowed` are an error.
-fn options_from_js(v: Option<&JsValue>, allowed: &[&'static str]) -> Result<Options, Fault> {
-    let mut o = Options::default();
+/// Calls `set(field, value)` for each key of an options object whose value is not `undefined` (`{ seed: undefined }`
+/// means the default, as with JS default parameters); `undefined` / `null` for the whole object means every default.
+/// Keys outside `allowed` are an error.
+fn each_option(
+    v: Option<&JsValue>,
+    allowed: &[&'static str],
+    mut set: impl FnMut(&'static str, JsValue) -> Result<(), Fault>,
+) -> Result<(), Fault> {
     let Some(v) = v.filter(|v| !v.is_undefined() && !v.is_null()) else {
-        return Ok(o);
+        return Ok(());
     };
     if !v.is_object() || v.is_array() {
         return Err(Fault::new(
@@ -495,9 +500,17 @@ fn options_from_js(v: Option<&JsValue>, allowed: &[&'static str]) -> Result<Opti
             ));
         };
         let value = get(v, field)?;
-        if value.is_undefined() {
-            continue; // `{ seed: undefined }` means the default, as with JS default parameters
+        if !value.is_undefined() {
+            set(field, value)?;
         }
+    }
+    Ok(())
+}
+
+/// Reads an options object (or `undefined` / `null` for the defaults); keys outside `allowed` are an error.
+fn options_from_js(v: Option<&JsValue>, allowed: &[&'static str]) -> Result<Options, Fault> {
+    let mut o = Options::default();
+    each_option(v, allowed, |field, value| {
         let usize_max = (1u64 << 53) as f64;
         match field {
             "mode" => {
@@ -542,60 +555,42 @@ fn options_from_js(v: Option<&JsValue>, allowed: &[&'static str]) -> Result<Opti
                 ))
             }
         }
-    }
+        Ok(())
+    })?;
     o.validate().map_err(js_err)?;
     Ok(o)
 }
 
-/// `Reference.find()`'s options: `maxObjects`, `minScore`, `roi`.
+/// `Reference.find()`'s options: `maxObjects`, `minScore`, `scaleTolerance`, `roi`.
 fn find_options_from_js(v: Option<&JsValue>) -> Result<FindOptions, Fault> {
     let mut f = FindOptions::default();
-    let Some(v) = v.filter(|v| !v.is_undefined() && !v.is_null()) else {
-        return Ok(f);
-    };
-    if !v.is_object() || v.is_array() {
-        return Err(Fault::new(
-            "BAD_OPTION",
-            format!("options must be an object, got {}", type_name(v)),
-        ));
-    }
-    const KEYS: [&str; 4] = ["maxObjects", "minScore", "scaleTolerance", "roi"];
-    for key in Object::keys(v.unchecked_ref::<Object>()).iter() {
-        let key = key.as_string().unwrap_or_default();
-        let Some(&field) = KEYS.iter().find(|&&k| k == key) else {
-            return Err(Fault::new(
-                "BAD_OPTION",
-                format!(
-                    "unknown option `{key}` (expected one of: {})",
-                    KEYS.join(", ")
-                ),
-            ));
-        };
-        let value = get(v, field)?;
-        if value.is_undefined() {
-            continue;
-        }
-        match field {
-            "maxObjects" => f.max_objects = option_integer(&value, field, 1000.0)? as usize,
-            "minScore" | "scaleTolerance" => {
-                let x = value.as_f64().filter(|x| x.is_finite()).ok_or_else(|| {
-                    Fault::new(
-                        "BAD_OPTION",
-                        format!(
-                            "invalid option `{field}`: must be a finite number, got {}",
-                            type_name(&value)
-                        ),
-                    )
-                })?;
-                if field == "minScore" {
-                    f.min_score = x;
-                } else {
-                    f.scale_tolerance = x;
+    each_option(
+        v,
+        &["maxObjects", "minScore", "scaleTolerance", "roi"],
+        |field, value| {
+            match field {
+                "maxObjects" => f.max_objects = option_integer(&value, field, 1000.0)? as usize,
+                "minScore" | "scaleTolerance" => {
+                    let x = value.as_f64().filter(|x| x.is_finite()).ok_or_else(|| {
+                        Fault::new(
+                            "BAD_OPTION",
+                            format!(
+                                "invalid option `{field}`: must be a finite number, got {}",
+                                type_name(&value)
+                            ),
+                        )
+                    })?;
+                    if field == "minScore" {
+                        f.min_score = x;
+                    } else {
+                        f.scale_tolerance = x;
+                    }
                 }
+                _ => f.roi = Some(roi_from_js(&value, field)?),
             }
-            _ => f.roi = Some(roi_from_js(&value, field)?),
-        }
-    }
+            Ok(())
+        },
+    )?;
     f.validate().map_err(js_err)?;
     Ok(f)
 }

@@ -120,6 +120,9 @@ fn invalid_option(e: Error) -> String {
             "populationSize" => Some("--population"),
             "generations" => Some("--generations"),
             "seed" => Some("--seed"),
+            "maxObjects" => Some("--max-objects"),
+            "minScore" => Some("--min-score"),
+            "scaleTolerance" => Some("--scale-tolerance"),
             _ => None,
         },
         _ => None,
@@ -268,18 +271,7 @@ impl Finding {
             scale_tolerance: self.scale_tolerance,
             roi: self.roi,
         };
-        f.validate().map_err(|e| match &e {
-            Error::InvalidOption { field, .. } if *field == "maxObjects" => {
-                format!("--max-objects: {e}")
-            }
-            Error::InvalidOption { field, .. } if *field == "minScore" => {
-                format!("--min-score: {e}")
-            }
-            Error::InvalidOption { field, .. } if *field == "scaleTolerance" => {
-                format!("--scale-tolerance: {e}")
-            }
-            _ => e.to_string(),
-        })?;
+        f.validate().map_err(invalid_option)?;
         Ok((o, f))
     }
 }
@@ -296,12 +288,6 @@ pub struct FindArgs {
     /// Print every copy (angle, score, confidence, scale, location, oriented box) and the seed as one JSON object
     #[arg(long)]
     pub json: bool,
-}
-
-impl FindArgs {
-    pub fn options(&self) -> Result<(Options, FindOptions), String> {
-        self.finding.options()
-    }
 }
 
 /// `ga-orient eval-scenes`.
@@ -325,12 +311,6 @@ pub struct EvalScenesArgs {
     /// Scenes searched at once, each on its own thread [default: the number of cores]
     #[arg(long, value_name = "N", allow_negative_numbers = true, value_parser = parse_jobs)]
     pub jobs: Option<NonZeroUsize>,
-}
-
-impl EvalScenesArgs {
-    pub fn options(&self) -> Result<(Options, FindOptions), String> {
-        self.finding.options()
-    }
 }
 
 /// The modes by name, listed in `--help`.

@@ -35,7 +35,7 @@ fn detection_json(d: &Detection) -> Value {
 }
 
 pub fn cmd_find(args: &FindArgs) -> Result<(), Fail> {
-    let (options, find) = args.options().map_err(Fail)?;
+    let (options, find) = args.finding.options().map_err(Fail)?;
     let reference = read_image(&args.reference)?;
     let scene = read_image(&args.scene)?;
     let start = Instant::now();
@@ -92,15 +92,13 @@ fn score_scene(case: &SceneCase, detections: &[Detection]) -> Scored {
         let nearest = instances
             .iter()
             .enumerate()
-            .filter(|&(i, (_, t))| !taken[i] && (x - t.x).hypot(y - t.y) <= t.length / 4.0)
-            .min_by(|a, b| {
-                let da = (x - a.1 .1.x).hypot(y - a.1 .1.y);
-                let db = (x - b.1 .1.x).hypot(y - b.1 .1.y);
-                da.total_cmp(&db)
-            });
+            .filter(|&(i, _)| !taken[i])
+            .map(|(i, &(is_target, t))| (i, is_target, t, (x - t.x).hypot(y - t.y)))
+            .filter(|&(.., t, d)| d <= t.length / 4.0)
+            .min_by(|a, b| a.3.total_cmp(&b.3));
         match nearest {
             None => out.false_detections += 1,
-            Some((i, &(is_target, t))) => {
+            Some((i, is_target, t, _)) => {
                 taken[i] = true;
                 if is_target {
                     out.errors
@@ -113,7 +111,7 @@ fn score_scene(case: &SceneCase, detections: &[Detection]) -> Scored {
 }
 
 pub fn cmd_eval_scenes(args: &EvalScenesArgs) -> Result<(), Fail> {
-    let (options, find) = args.options().map_err(Fail)?;
+    let (options, find) = args.finding.options().map_err(Fail)?;
     let options = one_seed(options)?;
     let text = std::fs::read_to_string(&args.scenes)
         .map_err(|e| Fail(format!("cannot read {}: {e}", args.scenes.display())))?;

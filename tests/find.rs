@@ -38,26 +38,38 @@ fn the_copy_among_three_spanners_is_found_turned_and_placed_and_the_other_models
     let b = d.oriented_box;
     assert!((b.center.0 - x).hypot(b.center.1 - y) < b.size.0.max(b.size.1) / 2.0);
     assert_eq!(b.angle_deg, d.estimate.angle_deg);
-    // The other models are another size: no bar admits them at the reference's scale; a looser scale and no bar
-    // do, ranked below the copy.
+    assert_eq!(
+        d.estimate.scale, 1.0,
+        "the default keeps the reference's size"
+    );
+    // Without the bar, other tools' parts come too, every one ranked below the copy; a looser scale finds the same
+    // copy with a scale within the bound.
+    let scene = sample("scene_20231102150255.jpg");
     let no_bar = FindOptions {
         min_score: 0.0,
         ..FindOptions::default()
     };
-    let scene = sample("scene_20231102150255.jpg");
-    assert_eq!(reference.find(&scene, &no_bar).unwrap().detections.len(), 1);
-    let all = reference
-        .find(
-            &scene,
-            &FindOptions {
-                scale_tolerance: 2.0,
-                ..no_bar
-            },
-        )
-        .unwrap();
+    let all = reference.find(&scene, &no_bar).unwrap();
     assert!(all.detections.len() > 1);
     assert_eq!(all.detections[0], *d);
     assert!(all.detections.windows(2).all(|w| w[0].score >= w[1].score));
+    assert!(all.detections[1].score < FindOptions::default().min_score);
+    let loose = reference
+        .find(
+            &scene,
+            &FindOptions {
+                scale_tolerance: 1.12,
+                ..FindOptions::default()
+            },
+        )
+        .unwrap();
+    let l = &loose.detections[0];
+    assert!(angle_error(l.estimate.angle_deg, 315.96, 360.0) <= 2.0);
+    assert!(
+        (1.0 / 1.12..=1.12).contains(&l.estimate.scale),
+        "{}",
+        l.estimate.scale
+    );
 }
 
 #[test]
@@ -169,7 +181,7 @@ fn shared_scenes_recall_and_false_detections_hold() {
     let recall = found as f64 / targets as f64;
     let fpf = false_detections as f64 / frames as f64;
     eprintln!("{frames} scenes: recall {recall:.3} within 5°, {fpf:.3} false detections per frame");
-    // Measured: 0.293 and 0.070 on these 71 scenes (README: 30.2 % and 0.10 on all 281).
-    assert!(recall >= 0.26, "recall {recall}");
-    assert!(fpf <= 0.15, "false per frame {fpf}");
+    // Measured: 0.815 and 0.099 on these 71 scenes (README: 78.3 % and 0.09 on all 281).
+    assert!(recall >= 0.78, "recall {recall}");
+    assert!(fpf <= 0.13, "false per frame {fpf}");
 }

@@ -1,38 +1,33 @@
 //! Every copy of the reference object in a scene with several objects ([`Reference::find`]).
 //!
-//! Candidate regions, each searched: the scene's uneven light is flattened and its channels thresholded as for one
-//! object ([`crate::segment::locate::regions`]); every region about the reference object's size becomes a square
-//! region of interest about it, in which the usual estimate finds and turns the object (its silhouette search and
-//! edge-direction polish). A copy is the reference's size (within [`FindOptions::scale_tolerance`]), and its score is
-//! the mean of the estimate's fitness and confidence: another tool, a different model, or two tools touching fit
-//! the reference's outline and edges worse than a copy does, and fit several turns about as well. Detections closer than a quarter of the
-//! object's length to a better one are the same object found twice. The paper's mode searches one object, so
-//! there it is one estimate of the whole scene.
+//! Scanned, then verified ([`crate::search::scan`]):
+//! 1. **Scan.** The outline of the reference object, as a model of edge points and directions, is slid over a
+//!    300-px copy of the scene at every 3° turn, scored by the mean absolute cosine between its directions and the
+//!    scene's gradient directions (Steger's similarity). No silhouette of the scene is needed, so a copy touching
+//!    another tool, lying in a shadow or broken up by chrome still gives a peak, at about its turn.
+//! 2. **Verify.** About each of the best peaks, the square of the scene the reference's square would cover is
+//!    cut at up to the refinement size; the pose is polished on the two-way edge-direction similarity of the two
+//!    squares (the estimate's last step for camera frames; the copy's silhouette there is the reference's, turned
+//!    onto it), the scale free within [`FindOptions::scale_tolerance`].
+//! 3. **Score.** The model's points are split into thirds along the reference's long axis (head, middle, end);
+//!    a detection's score is the mean cosine of its weakest third. A straight handle or a bench edge fits one or
+//!    two thirds of a tool, a copy all three. Inner edges are left out of the models, since another unit of the
+//!    same model may have another grip.
+//! 4. **Keep.** Detections closer than half the reference's radius to a better one are the same object.
+//!
+//! The paper's mode searches one object, so there it is one estimate of the whole scene.
 
 use super::{draw_seed, Estimate, Mode, Reference};
 use crate::error::{Error, Result};
-use crate::image::{check_dimensions, RgbaImage};
-use crate::segment::locate::{regions, Location, Roi};
+use crate::geometry::wrap_deg;
+use crate::image::{check_dimensions, ColorPlanes, ImageView, RgbaImage};
+use crate::search::edges::{EdgeImage, EdgePair, Model};
+use crate::search::scan::{scan, ScanModel};
+use crate::search::symmetry::detect_symmetry;
+use crate::segment::locate::{Location, Roi};
 use crate::segment::object::region;
+use crate::segment::Silhouette;
 use std::borrow::Borrow;
-
-/// Longest side of the copy of the scene its candidate regions are found in: a tool a quarter of an 853-px frame
-/// long stays about 120 px long, and tools a few pixels apart stay apart.
-const SCENE_SIZE: usize = 512;
-/// A candidate's radius (centre to farthest pixel) may be this many times the scale tolerance smaller or larger
-/// than the reference's: a region's radius follows its silhouette, which a chrome end or a shadow changes.
-const RADIUS_SLACK: f64 = 1.4;
-/// The square searched about a candidate spans this many of its radii, so that the whole object and a margin of
-/// bench are in it.
-const SQUARE: f64 = 2.5;
-/// At most this many candidates a wanted object are searched (best regions first), and never fewer than
-/// [`MIN_CANDIDATES`].
-const CANDIDATES_PER_OBJECT: usize = 4;
-const MIN_CANDIDATES: usize = 24;
-/// Population of each candidate's robust search unless the options set one: a copy among other tools in its
-/// square has more poses that fit its outline in part (a handle's two ends, a neighbour's edge) than a lone
-/// object, and on the shared scenes 128 individuals find half again as many copies as the estimate's 24.
-const FIND_POPULATION: usize = 128;
 
 /// What to look for in a scene.
 #[derive(Clone, Debug, PartialEq)]
@@ -41,9 +36,12 @@ pub struct FindOptions {
     pub max_objects: usize,
     /// A detection's score (in [0, 1]: [`Detection::score`]) must reach this.
     pub min_score: f64,
-    /// A copy's scale may differ from the reference's by at most this factor (≥ 1; 1.12 accepts 0.89–1.12): one
-    /// camera at one height, as at an inspection station, sees every copy at the reference's size, and another
-    /// size is another model.
+    /// A copy's scale may differ from the reference's by at most this factor (≥ 1; 1.12 accepts 0.89–1.12). The
+    /// default, 1, is the reference's own size: one camera at one height, as at an inspection station, sees every
+    /// copy at it (the edge match absorbs a few per cent), and another size is another model. The scan looks at
+    /// the reference's size; the verification moves the scale within this bound (on the shared scenes a free
+    /// scale lets other tools' parts stretch onto the outline: 1.12 gives as many copies at twice the false
+    /// detections).
     pub scale_tolerance: f64,
     /// Only this part of the scene is looked at.
     pub roi: Option<Roi>,
@@ -53,8 +51,8 @@ impl Default for FindOptions {
     fn default() -> Self {
         FindOptions {
             max_objects: 20,
-            min_score: 0.63,
-            scale_tolerance: 1.12,
+            min_score: 0.70,
+            scale_tolerance: 1.0,
             roi: None,
         }
     }
@@ -110,9 +108,9 @@ impl OrientedBox {
 /// One copy of the reference object found in a scene.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Detection {
-    /// How well and how distinctly it matches the reference, in [0, 1]: the mean of the estimate's fitness and
-    /// confidence (a part of another tool fits some turns about as well as its best, a copy one). Detections are
-    /// ranked by it.
+    /// How well every part of the reference matches it, in [0, 1]: the mean edge-direction cosine of the worst
+    /// fitting third of the reference's outline (module documentation); in paper mode, the mean of the estimate's
+    /// fitness and confidence. Detections are ranked by it.
     pub score: f64,
     /// Its turn from the reference and the rest of its estimate; `location` is where it is in the scene.
     pub estimate: Estimate,
@@ -141,7 +139,7 @@ impl<I: Borrow<RgbaImage>> Reference<I> {
         };
         let (view, offset) = region(scene, find.roi, "roi")?;
         if self.options().mode == Mode::Paper {
-            let e = self.estimator_in(scene, find.roi, seed, None)?.finish();
+            let e = self.estimator_in(scene, find.roi, seed)?.finish();
             let d = self.detection(e);
             let detections = (d.score >= find.min_score)
                 .then_some(d)
@@ -149,40 +147,9 @@ impl<I: Borrow<RgbaImage>> Reference<I> {
                 .collect();
             return Ok(Findings { detections, seed });
         }
-        let own = self.located().radius;
-        let candidates = regions(&view, SCENE_SIZE)
-            .into_iter()
-            .filter(|(at, _)| {
-                let ratio = RADIUS_SLACK * find.scale_tolerance;
-                (own / ratio..=own * ratio).contains(&at.radius)
-            })
-            .take((CANDIDATES_PER_OBJECT * find.max_objects).max(MIN_CANDIDATES));
-        let (w, h) = (view.width() as f64, view.height() as f64);
-        let mut detections: Vec<Detection> = Vec::new();
-        for (at, _) in candidates {
-            let side = (SQUARE * at.radius).min(w).min(h).round();
-            let x = (at.centroid.0 - side / 2.0).clamp(0.0, w - side);
-            let y = (at.centroid.1 - side / 2.0).clamp(0.0, h - side);
-            let roi = Roi {
-                x: (x + offset.0) as u32,
-                y: (y + offset.1) as u32,
-                width: side as u32,
-                height: side as u32,
-            };
-            // A square where no object segments is not a copy.
-            let Ok(estimator) = self.estimator_in(scene, Some(roi), seed, Some(FIND_POPULATION))
-            else {
-                continue;
-            };
-            let e = estimator.finish();
-            let scale = (1.0 / find.scale_tolerance..=find.scale_tolerance).contains(&e.scale);
-            let d = self.detection(e);
-            if scale && d.score >= find.min_score {
-                detections.push(d);
-            }
-        }
+        let mut detections = self.scanned(&view, offset, find, seed)?;
         detections.sort_by(|a, b| b.score.total_cmp(&a.score));
-        let apart = own / 2.0;
+        let apart = self.located().radius / 2.0;
         let mut kept: Vec<Detection> = Vec::new();
         for d in detections {
             let c = d.estimate.location.centroid;
@@ -203,6 +170,142 @@ impl<I: Borrow<RgbaImage>> Reference<I> {
         })
     }
 
+    /// Steps 1–3 of the module documentation: every verified peak scoring at least the minimum, in scan order.
+    fn scanned(
+        &self,
+        view: &ImageView,
+        offset: (f64, f64),
+        find: &FindOptions,
+        seed: u64,
+    ) -> Result<Vec<Detection>> {
+        // 1. The scan, at a scale of the scene's input pixels that the reference's square shares.
+        let fr = self.framed();
+        let fc = (SCAN_SIZE as f64 / view.width().max(view.height()) as f64).min(1.0);
+        let side_c = ((fr.side() as f64 * fc).round() as usize).max(MIN_SIDE);
+        let rs = self.cut_silhouette(side_c)?;
+        let model = ScanModel::new(
+            &fr.planes.resized(side_c, side_c),
+            &rs,
+            rs.centroid(),
+            SCAN_POINTS,
+        );
+        let (sw, sh) = (
+            ((view.width() as f64 * fc).round() as usize).max(1),
+            ((view.height() as f64 * fc).round() as usize).max(1),
+        );
+        let step = (
+            view.width() as f64 / sw as f64,
+            view.height() as f64 / sh as f64,
+        );
+        let peaks = scan(
+            &model,
+            &view.resized(sw, sh),
+            SCAN_STEP_DEG,
+            SCAN_FLOOR,
+            APART * self.located().radius * fc,
+        );
+        // 2. The verification level: the reference's square at up to the refinement size, made once.
+        let side = fr.side();
+        let m = self.options().refine_size.min(side).max(MIN_SIDE);
+        let k = m as f64 / side as f64;
+        let rf = self.cut_silhouette(m)?;
+        let reference = EdgeImage::new(&fr.planes.resized(m, m));
+        let pr = rf.centroid();
+        let axis = long_axis(&rf);
+        let reference_location = fr.framing(m).locate(&rf);
+        let symmetry =
+            detect_symmetry(&self.cut_silhouette(self.options().working_size.max(MIN_SIDE))?);
+        let ln_scale = crate::math::ln(find.scale_tolerance);
+        let fill = view.border_medians();
+        let mut detections = Vec::new();
+        for peak in peaks
+            .into_iter()
+            .take((PEAKS_PER_OBJECT * find.max_objects).max(MIN_PEAKS))
+        {
+            // The scene's square where the reference's square would lie: the peak is where its pivot falls.
+            let c = (peak.position.0 * step.0, peak.position.1 * step.1);
+            let o = ((c.0 - pr.0 / k).round(), (c.1 - pr.1 / k).round());
+            let shift = ((c.0 - o.0) * k - pr.0, (c.1 - o.1) * k - pr.1);
+            let Ok(copy) = turned(&rf, pr, peak.angle_deg, shift) else {
+                continue;
+            };
+            let test = EdgeImage::new(&cut(view, o, side, fill).resized(m, m));
+            let pair = EdgePair::of(
+                (&reference, &test),
+                (&rf, &copy),
+                (pr, copy.centroid()),
+                1.0,
+                Model::Outline,
+            );
+            if pair.is_empty() {
+                continue;
+            }
+            let (g, fitness, n) =
+                pair.refine_within(&[peak.angle_deg, 0.0, shift.0, shift.1], ln_scale);
+            // 3. The weakest third, and how much better this turn fits than the most different one.
+            let score = weakest_part(&pair.forward().point_scores(&g), axis);
+            if score < find.min_score {
+                continue;
+            }
+            let rival_turn = match symmetry.order {
+                1 => Some(180.0),
+                0 => None,
+                k => Some(180.0 / k as f64),
+            };
+            let (rival, n_rival) = match rival_turn {
+                Some(t) => {
+                    let (_, r, n) = pair.refine(&[g[0] + t, g[1], g[2], g[3]]);
+                    (r, n)
+                }
+                None => (fitness, 0),
+            };
+            let confidence = (fitness.clamp(0.0, 1.0) * ((fitness - rival) / 0.1).clamp(0.0, 1.0))
+                .clamp(0.0, 1.0);
+            let scale = crate::math::exp(g[1]);
+            let mut angle = wrap_deg(g[0]);
+            if self.options().fold_symmetry && symmetry.order >= 2 {
+                angle = angle.rem_euclid(360.0 / symmetry.order as f64);
+            }
+            let centre = (
+                offset.0 + o.0 + (pr.0 + g[2]) / k,
+                offset.1 + o.1 + (pr.1 + g[3]) / k,
+            );
+            let (bx, by, bw, bh) = reference_location.bbox;
+            let rc = reference_location.centroid;
+            let estimate = Estimate {
+                angle_deg: angle,
+                fitness,
+                confidence,
+                symmetry_order: symmetry.order,
+                equivalent_angles_deg: symmetry.equivalents(wrap_deg(g[0])),
+                ambiguous: symmetry.order != 1 || fitness - rival < 0.02,
+                scale,
+                shift: (g[2], g[3]),
+                generations: 0,
+                evaluations: n + n_rival,
+                mode: self.options().mode,
+                seed,
+                history: Vec::new(),
+                location: Location {
+                    centroid: centre,
+                    // The reference's box about its centroid, at the copy's scale (unturned: the oriented box turns).
+                    bbox: (
+                        centre.0 - (rc.0 - bx) * scale,
+                        centre.1 - (rc.1 - by) * scale,
+                        bw * scale,
+                        bh * scale,
+                    ),
+                },
+                reference_location,
+            };
+            detections.push(Detection {
+                score,
+                ..self.detection(estimate)
+            });
+        }
+        Ok(detections)
+    }
+
     fn detection(&self, estimate: Estimate) -> Detection {
         let r: Location = estimate.reference_location;
         let (bx, by, bw, bh) = r.bbox;
@@ -211,7 +314,7 @@ impl<I: Borrow<RgbaImage>> Reference<I> {
             (bx + bw / 2.0 - r.centroid.0) * estimate.scale,
             (by + bh / 2.0 - r.centroid.1) * estimate.scale,
         );
-        let (s, c) = estimate.angle_deg.to_radians().sin_cos();
+        let (s, c) = crate::math::sin_cos(estimate.angle_deg.to_radians());
         let t = estimate.location.centroid;
         Detection {
             score: 0.5 * (estimate.fitness + estimate.confidence),
@@ -223,6 +326,105 @@ impl<I: Borrow<RgbaImage>> Reference<I> {
             estimate,
         }
     }
+}
+
+/// Longest side of the copy of the scene the reference's outline is slid over: a tool a quarter of an 853-px
+/// frame long stays about 70 px long, enough for 3° turns to move its ends by a pixel or more.
+const SCAN_SIZE: usize = 300;
+/// Points of the scan's model.
+const SCAN_POINTS: usize = 60;
+/// Turns the scan tries, degrees apart.
+const SCAN_STEP_DEG: f64 = 3.0;
+/// A peak of the scan must score this to be verified: bench texture scores about 0.2–0.3.
+const SCAN_FLOOR: f64 = 0.35;
+/// Peaks closer than this many reference radii are one.
+const APART: f64 = 0.7;
+/// Peaks verified a wanted object, and never fewer than [`MIN_PEAKS`]: the scan ranks a copy among other tools'
+/// parts, and verification sorts them.
+const PEAKS_PER_OBJECT: usize = 3;
+const MIN_PEAKS: usize = 60;
+/// Parts of the reference's outline, along its long axis, that must each fit.
+const PARTS: usize = 3;
+/// Smallest side of a square.
+const MIN_SIDE: usize = 16;
+
+/// The direction (unit x, y) of the silhouette's long axis, from its second moments.
+fn long_axis(s: &Silhouette) -> (f32, f32) {
+    let (mu, _) = s.central_moments();
+    let theta = 0.5 * crate::math::atan2(2.0 * mu[1], mu[0] - mu[2]);
+    let (s, c) = crate::math::sin_cos(theta);
+    (c as f32, s as f32)
+}
+
+/// The mean score of the worst-fitting of [`PARTS`] equal parts of the points (offset x, y and score), split
+/// along `axis`.
+fn weakest_part(points: &[(f32, f32, f32)], axis: (f32, f32)) -> f64 {
+    let mut along: Vec<(f32, f32)> = points
+        .iter()
+        .map(|p| (p.0 * axis.0 + p.1 * axis.1, p.2))
+        .collect();
+    along.sort_by(|a, b| a.0.total_cmp(&b.0));
+    let n = along.len();
+    if n < PARTS {
+        return 0.0;
+    }
+    (0..PARTS)
+        .map(|p| {
+            let part = &along[p * n / PARTS..(p + 1) * n / PARTS];
+            part.iter().map(|q| q.1 as f64).sum::<f64>() / part.len() as f64
+        })
+        .fold(f64::INFINITY, f64::min)
+}
+
+/// The `side` × `side` square of `view` from `origin` (input pixels), filled with `fill` beyond the view.
+fn cut(view: &ImageView, origin: (f64, f64), side: usize, fill: [f32; 3]) -> ColorPlanes {
+    let (w, h) = (view.width() as i64, view.height() as i64);
+    let (x0, y0) = (origin.0 as i64, origin.1 as i64);
+    let channels = [0, 1, 2].map(|c| {
+        let mut out = vec![fill[c]; side * side];
+        for j in 0..side {
+            let y = y0 + j as i64;
+            if y < 0 || y >= h {
+                continue;
+            }
+            for i in 0..side {
+                let x = x0 + i as i64;
+                if x >= 0 && x < w {
+                    out[j * side + i] = view.value(c, x as usize, y as usize);
+                }
+            }
+        }
+        out
+    });
+    ColorPlanes {
+        width: side,
+        height: side,
+        channels,
+    }
+}
+
+/// `s` turned by `angle_deg` (counter-clockwise on screen) about `pivot` and shifted by `shift`, in its own frame.
+fn turned(
+    s: &Silhouette,
+    pivot: (f64, f64),
+    angle_deg: f64,
+    shift: (f64, f64),
+) -> Result<Silhouette> {
+    let (w, h) = (s.width(), s.height());
+    let (sn, cs) = crate::math::sin_cos(angle_deg.to_radians());
+    let mut mask = vec![false; w * h];
+    for y in 0..h {
+        for x in 0..w {
+            // Back from the turned frame: q = pivot + shift + R(θ)(p − pivot), so p = pivot + R(−θ)(q − pivot − shift).
+            let (dx, dy) = (
+                x as f64 + 0.5 - pivot.0 - shift.0,
+                y as f64 + 0.5 - pivot.1 - shift.1,
+            );
+            let (u, v) = (cs * dx - sn * dy, sn * dx + cs * dy);
+            mask[y * w + x] = s.get((pivot.0 + u).floor() as i64, (pivot.1 + v).floor() as i64);
+        }
+    }
+    Silhouette::from_mask(w, h, mask)
 }
 
 #[cfg(test)]

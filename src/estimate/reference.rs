@@ -94,19 +94,16 @@ impl<I: Borrow<RgbaImage>> Reference<I> {
         self.estimator_with(test, &self.options)
     }
 
-    /// [`Reference::estimator`] looking only at `roi` of the test, with `seed`, and with `population` (if any) unless
-    /// the options set one.
+    /// [`Reference::estimator`] looking only at `roi` of the test, with `seed`.
     pub(crate) fn estimator_in(
         &self,
         test: &RgbaImage,
         roi: Option<Roi>,
         seed: u64,
-        population: Option<usize>,
     ) -> Result<Estimator> {
         let options = Options {
             test_roi: roi,
             seed: Some(seed),
-            population_size: self.options.population_size.or(population),
             ..self.options.clone()
         };
         self.estimator_with(test, &options)
@@ -228,12 +225,12 @@ impl<I: Borrow<RgbaImage>> Reference<I> {
         })
     }
 
-    fn framed(&self) -> &Framed {
+    pub(super) fn framed(&self) -> &Framed {
         self.framed
             .get_or_init(|| Framed::around(&self.view(), &self.located, self.offset))
     }
 
-    fn cut_silhouette(&self, side: usize) -> Result<Silhouette> {
+    pub(super) fn cut_silhouette(&self, side: usize) -> Result<Silhouette> {
         if let Some(s) = locked(&self.cuts).get(&side) {
             return s.clone();
         }

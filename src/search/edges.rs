@@ -34,82 +34,20 @@ pub struct EdgeLevel {
 }
 
 impl EdgeLevel {
-    /// Builds the model from the reference's gradient and silhouette (same resolution) and the test's gradient
-    /// directions (gradients from [`gradient`], with their planes' width and height); `pivot` is the reference
-    /// pivot in working pixels, `factor` this level's pixels per working pixel.
+    /// The level of `model` (offsets from the reference pivot in this level's pixels, from [`model_points`]) laid
+    /// on the test's `directions`; `pivot` is the reference pivot in working pixels, `factor` this level's pixels
+    /// per working pixel.
     fn new(
-        reference: &Gradient,
-        silhouette: &Silhouette,
-        test: &Gradient,
+        model: Vec<[f32; 4]>,
+        directions: &(Field, Field),
         pivot: (f64, f64),
         factor: f64,
     ) -> Self {
-        let pivot = (pivot.0 * factor, pivot.1 * factor);
-        let (rgx, rgy) = (&reference.x, &reference.y);
-        let (w, h) = (reference.width, reference.height);
-        // Candidates: pixels near the silhouette, strongest gradients first. (Magnitudes by sqrt, which is
-        // IEEE-exact, not hypot, which is the platform's libm: see `crate::math`.)
-        let near = near_mask(silhouette, MODEL_REACH);
-        let mut candidates: Vec<(f32, usize)> = (0..w * h)
-            .filter(|&i| near[i])
-            .map(|i| ((rgx[i] * rgx[i] + rgy[i] * rgy[i]).sqrt(), i))
-            .filter(|&(m, _)| m > 1.0)
-            .collect();
-        // The strongest 2N (a strict order: ties go to the earlier pixel, so the set is unique), thinned to N in
-        // raster order so that the points spread along the outline.
-        let order = |a: &(f32, usize), b: &(f32, usize)| b.0.total_cmp(&a.0).then(a.1.cmp(&b.1));
-        if candidates.len() > 2 * EDGE_POINTS {
-            candidates.select_nth_unstable_by(2 * EDGE_POINTS, order);
-        }
-        candidates.truncate(2 * EDGE_POINTS);
-        candidates.sort_by_key(|c| c.1);
-        let stride = candidates.len().div_ceil(EDGE_POINTS).max(1);
-        let points = candidates
-            .iter()
-            .step_by(stride)
-            .map(|&(m, i)| {
-                let (x, y) = ((i % w) as f64 + 0.5, (i / w) as f64 + 0.5);
-                [
-                    (x - pivot.0) as f32,
-                    (y - pivot.1) as f32,
-                    rgx[i] / m,
-                    rgy[i] / m,
-                ]
-            })
-            .collect();
-        let (tgx, tgy) = (&test.x, &test.y);
-        // τ: the test's typical gradient, so that noise and soft shadows count for little.
-        let mut mags: Vec<f32> = tgx
-            .iter()
-            .zip(tgy)
-            .map(|(x, y)| (x * x + y * y).sqrt())
-            .collect();
-        let mid = mags.len() / 2;
-        let tau = mags.select_nth_unstable_by(mid, f32::total_cmp).1.max(1.0) * 2.0;
-        let t2 = tau * tau;
-        let norm = |gx: &[f32], gy: &[f32], first: bool| -> Vec<f32> {
-            gx.iter()
-                .zip(gy)
-                .map(|(&x, &y)| (if first { x } else { y }) / (x * x + y * y + t2).sqrt())
-                .collect()
-        };
-        let (tw, th) = (test.width, test.height);
         EdgeLevel {
             factor,
-            pivot,
-            test: (
-                Field {
-                    width: tw,
-                    height: th,
-                    data: norm(tgx, tgy, true),
-                },
-                Field {
-                    width: tw,
-                    height: th,
-                    data: norm(tgx, tgy, false),
-                },
-            ),
-            points,
+            pivot: (pivot.0 * factor, pivot.1 * factor),
+            test: directions.clone(),
+            points: model,
         }
     }
 
@@ -121,6 +59,32 @@ impl EdgeLevel {
     /// True when the reference gave no edge points.
     pub fn is_empty(&self) -> bool {
         self.points.is_empty()
+    }
+
+    /// Each point's absolute cosine under the pose `g`, in the model's order, with its offset from the pivot.
+    pub fn point_scores(&self, g: &Genes) -> Vec<(f32, f32, f32)> {
+        let (s, c) = math::sin_cos(g[0].to_radians());
+        let k = math::exp(g[1]);
+        let (a, b) = ((c * k) as f32, (s * k) as f32);
+        let (cs, sn) = (c as f32, s as f32);
+        let tx = (self.pivot.0 + self.factor * g[2]) as f32;
+        let ty = (self.pivot.1 + self.factor * g[3]) as f32;
+        self.points
+            .iter()
+            .map(|&[u, v, dx, dy]| {
+                let (x, y) = (tx + a * u + b * v, ty - b * u + a * v);
+                let (idx, ax, ay) = self.test.0.cell(x, y);
+                let (ex, ey) = (
+                    self.test.0.bilinear(idx, ax, ay),
+                    self.test.1.bilinear(idx, ax, ay),
+                );
+                (
+                    u,
+                    v,
+                    ((cs * dx + sn * dy) * ex + (-sn * dx + cs * dy) * ey).abs(),
+                )
+            })
+            .collect()
     }
 
     /// Mean absolute cosine in [0, 1) between the model's directions, turned by the pose, and the test's.
@@ -149,6 +113,73 @@ impl EdgeLevel {
     }
 }
 
+/// Where an object's model points may lie.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Model {
+    /// Anywhere on the object or within [`MODEL_REACH`] of it: its outline and its inner edges (a grip's
+    /// border, a colour boundary), which tell one object's two ends apart.
+    Object,
+    /// Within [`MODEL_REACH`] of its outline only: what another unit of the same model shares with it, whatever
+    /// the colour of its grip (the copies [`crate::Reference::find`] looks for).
+    Outline,
+}
+
+/// The model of an image's object: up to `n` of its strongest gradients where `model` allows near `silhouette`
+/// (same resolution), spread along the outline, each an offset from `pivot` (x, y) and a unit gradient
+/// direction (x, y).
+pub(crate) fn model_points(
+    reference: &Gradient,
+    silhouette: &Silhouette,
+    pivot: (f64, f64),
+    n: usize,
+    model: Model,
+) -> Vec<[f32; 4]> {
+    let (rgx, rgy) = (&reference.x, &reference.y);
+    let (w, h) = (reference.width, reference.height);
+    // Candidates: pixels near the silhouette, strongest gradients first. (Magnitudes by sqrt, which is
+    // IEEE-exact, not hypot, which is the platform's libm: see `crate::math`.)
+    let mut near = near_mask(silhouette, MODEL_REACH);
+    if model == Model::Outline {
+        // The object's pixels farther than the reach from the background are inner: the background's own
+        // neighbourhood, intersected with the object's, is the band about the outline.
+        let outside = near_mask_of(
+            silhouette.mask(),
+            silhouette.width(),
+            silhouette.height(),
+            MODEL_REACH,
+            false,
+        );
+        near.iter_mut().zip(&outside).for_each(|(n, &o)| *n &= o);
+    }
+    let mut candidates: Vec<(f32, usize)> = (0..w * h)
+        .filter(|&i| near[i])
+        .map(|i| ((rgx[i] * rgx[i] + rgy[i] * rgy[i]).sqrt(), i))
+        .filter(|&(m, _)| m > 1.0)
+        .collect();
+    // The strongest 2n (a strict order: ties go to the earlier pixel, so the set is unique), thinned to n in
+    // raster order so that the points spread along the outline.
+    let order = |a: &(f32, usize), b: &(f32, usize)| b.0.total_cmp(&a.0).then(a.1.cmp(&b.1));
+    if candidates.len() > 2 * n {
+        candidates.select_nth_unstable_by(2 * n, order);
+    }
+    candidates.truncate(2 * n);
+    candidates.sort_by_key(|c| c.1);
+    let stride = candidates.len().div_ceil(n).max(1);
+    candidates
+        .iter()
+        .step_by(stride)
+        .map(|&(m, i)| {
+            let (x, y) = ((i % w) as f64 + 0.5, (i / w) as f64 + 0.5);
+            [
+                (x - pivot.0) as f32,
+                (y - pivot.1) as f32,
+                rgx[i] / m,
+                rgy[i] / m,
+            ]
+        })
+        .collect()
+}
+
 /// The forward level (reference model onto the test) and the reverse one (test model onto the reference), so that
 /// edges only one image has (a highlight, a shadow) weigh the same whichever image is the reference.
 #[derive(Clone, Debug)]
@@ -167,10 +198,32 @@ impl EdgePair {
         pivots: ((f64, f64), (f64, f64)),
         factor: f64,
     ) -> Self {
-        let (r, t) = (gradient(planes.0), gradient(planes.1));
+        let images = (EdgeImage::new(planes.0), EdgeImage::new(planes.1));
+        EdgePair::of(
+            (&images.0, &images.1),
+            silhouettes,
+            pivots,
+            factor,
+            Model::Object,
+        )
+    }
+
+    /// Both levels from the two images' gradients and their silhouettes (same resolution, `factor` × working
+    /// pixels), each model's points where `model` allows.
+    pub fn of(
+        images: (&EdgeImage, &EdgeImage),
+        silhouettes: (&Silhouette, &Silhouette),
+        pivots: ((f64, f64), (f64, f64)),
+        factor: f64,
+        model: Model,
+    ) -> Self {
+        let (r, t) = images;
+        let at = |p: (f64, f64)| (p.0 * factor, p.1 * factor);
+        let forward = model_points(&r.gradient, silhouettes.0, at(pivots.0), EDGE_POINTS, model);
+        let reverse = model_points(&t.gradient, silhouettes.1, at(pivots.1), EDGE_POINTS, model);
         EdgePair {
-            forward: EdgeLevel::new(&r, silhouettes.0, &t, pivots.0, factor),
-            reverse: EdgeLevel::new(&t, silhouettes.1, &r, pivots.1, factor),
+            forward: EdgeLevel::new(forward, &t.directions, pivots.0, factor),
+            reverse: EdgeLevel::new(reverse, &r.directions, pivots.1, factor),
             pivots,
         }
     }
@@ -178,6 +231,11 @@ impl EdgePair {
     /// True when either image gave no edge points.
     pub fn is_empty(&self) -> bool {
         self.forward.is_empty() || self.reverse.is_empty()
+    }
+
+    /// The forward level.
+    pub fn forward(&self) -> &EdgeLevel {
+        &self.forward
     }
 
     /// Mean of the forward score and the reverse score under the inverse pose.
@@ -193,25 +251,39 @@ impl EdgePair {
     /// Pattern search from `g` on [`EdgePair::score`]: each gene stepped both ways, steps halved when nothing
     /// improves. Returns the genes, their score and the evaluations spent.
     pub fn refine(&self, g: &Genes) -> (Genes, f64, usize) {
-        pattern_search(g, |g| self.score(g))
+        pattern_search(g, 0.0, |g| self.score(g))
+    }
+
+    /// [`EdgePair::refine`] with the log scale free within ±`ln_scale` too.
+    pub fn refine_within(&self, g: &Genes, ln_scale: f64) -> (Genes, f64, usize) {
+        pattern_search(g, ln_scale, |g| self.score(g))
     }
 }
 
 /// Pattern search on `score` from `g` over the angle and the shift: each stepped both ways, steps halved when
-/// nothing improves. The scale stays where the silhouettes put it: both frames come from one camera, and a free
-/// scale lets a stray edge pull the pose. Returns the genes, their score and the evaluations spent.
-fn pattern_search(g: &Genes, score: impl Fn(&Genes) -> f64) -> (Genes, f64, usize) {
+/// nothing improves. The scale stays where the silhouettes put it, unless `ln_scale` > 0 frees it within that
+/// bound: both frames come from one camera, and a free scale lets a stray edge pull the pose. Returns the genes,
+/// their score and the evaluations spent.
+fn pattern_search(g: &Genes, ln_scale: f64, score: impl Fn(&Genes) -> f64) -> (Genes, f64, usize) {
     let mut best = *g;
     let mut value = score(g);
-    // Steps in degrees and working pixels.
-    let mut step: Genes = [1.0, 0.0, 0.5, 0.5];
+    // Steps in degrees, log scale and working pixels.
+    let mut step: Genes = [1.0, 0.02, 0.5, 0.5];
+    let genes: &[usize] = if ln_scale > 0.0 {
+        &[0, 1, 2, 3]
+    } else {
+        &[0, 2, 3]
+    };
     let mut evaluations = 1;
     while step[0] >= 0.02 && evaluations < MAX_EVALUATIONS {
         let mut moved = false;
-        for d in [0, 2, 3] {
+        for &d in genes {
             for sign in [1.0, -1.0] {
                 let mut trial = best;
                 trial[d] += sign * step[d];
+                if d == 1 && trial[1].abs() > ln_scale {
+                    continue;
+                }
                 let s = score(&trial);
                 evaluations += 1;
                 if s > value {
@@ -230,16 +302,59 @@ fn pattern_search(g: &Genes, score: impl Fn(&Genes) -> f64) -> (Genes, f64, usiz
 /// Bound on one pattern search.
 const MAX_EVALUATIONS: usize = 400;
 
+/// One image's side of an [`EdgePair`]: its gradient (for its model) and its gradient directions (for the other
+/// image's model), made once for every pair it is in.
+#[derive(Clone, Debug)]
+pub struct EdgeImage {
+    gradient: Gradient,
+    /// The gradient, x and y, divided by √(|∇|² + τ²): about unit length on edges, small on flat or soft parts.
+    directions: (Field, Field),
+}
+
+impl EdgeImage {
+    /// The gradient of `planes` and its directions.
+    pub fn new(planes: &ColorPlanes) -> Self {
+        let gradient = gradient(planes);
+        let (gx, gy) = (&gradient.x, &gradient.y);
+        // τ: the image's typical gradient, so that noise and soft shadows count for little.
+        let mut mags: Vec<f32> = gx
+            .iter()
+            .zip(gy)
+            .map(|(x, y)| (x * x + y * y).sqrt())
+            .collect();
+        let mid = mags.len() / 2;
+        let tau = mags.select_nth_unstable_by(mid, f32::total_cmp).1.max(1.0) * 2.0;
+        let t2 = tau * tau;
+        let norm = |first: bool| -> Field {
+            Field {
+                width: gradient.width,
+                height: gradient.height,
+                data: gx
+                    .iter()
+                    .zip(gy)
+                    .map(|(&x, &y)| (if first { x } else { y }) / (x * x + y * y + t2).sqrt())
+                    .collect(),
+            }
+        };
+        let directions = (norm(true), norm(false));
+        EdgeImage {
+            gradient,
+            directions,
+        }
+    }
+}
+
 /// An image's gradient, x and y, row-major.
-struct Gradient {
-    width: usize,
-    height: usize,
-    x: Vec<f32>,
-    y: Vec<f32>,
+#[derive(Clone, Debug)]
+pub(crate) struct Gradient {
+    pub width: usize,
+    pub height: usize,
+    pub x: Vec<f32>,
+    pub y: Vec<f32>,
 }
 
 /// Gray-level (mean of the channels) gradient by Sobel, after one 3 × 3 box blur against JPEG noise.
-fn gradient(p: &ColorPlanes) -> Gradient {
+pub(crate) fn gradient(p: &ColorPlanes) -> Gradient {
     let (w, h) = (p.width, p.height);
     let gray: Vec<f32> = (0..w * h)
         .map(|i| (p.channels[0][i] + p.channels[1][i] + p.channels[2][i]) / 3.0)
@@ -279,13 +394,16 @@ fn gradient(p: &ColorPlanes) -> Gradient {
 
 /// Pixels within `reach` of the silhouette (a square neighbourhood, by two passes of running maxima).
 fn near_mask(s: &Silhouette, reach: f64) -> Vec<bool> {
-    let (w, h) = (s.width(), s.height());
+    near_mask_of(s.mask(), s.width(), s.height(), reach, true)
+}
+
+/// Pixels within `reach` of a pixel of `mask` (`w` × `h`) that equals `value`.
+fn near_mask_of(mask: &[bool], w: usize, h: usize, reach: f64, value: bool) -> Vec<bool> {
     let r = reach.ceil() as usize;
-    let m = s.mask();
     let mut rows = vec![false; w * h];
     for y in 0..h {
         for x in 0..w {
-            if m[y * w + x] {
+            if mask[y * w + x] == value {
                 rows[y * w + x.saturating_sub(r)..=y * w + (x + r).min(w - 1)].fill(true);
             }
         }

@@ -10,6 +10,7 @@ pub mod paper;
 mod refine;
 mod rng;
 pub mod robust;
+pub mod scan;
 pub mod symmetry;
 
 pub use exhaustive::Exhaustive;

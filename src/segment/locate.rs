@@ -269,26 +269,6 @@ fn locate_in(
     }
 }
 
-/// Every candidate object of a scene with several objects, best first: the regions of its flattened binary
-/// image (module documentation, steps 1–2) at `size` (longest side), scored as [`locate`] scores them (step 3),
-/// with their score. Frame-spanning bands and specks are left out; so is everything when no channel separates.
-pub fn regions(view: &ImageView, size: usize) -> Vec<(Located, f64)> {
-    let coarse = view.resized_to_fit(size);
-    let step = (
-        view.width() as f64 / coarse.width as f64,
-        view.height() as f64 / coarse.height as f64,
-    );
-    let background = Background::estimate(&coarse, (view.width(), view.height()));
-    let flat = background.flatten(&coarse, (0.0, 0.0), step);
-    let edges = gradient_magnitude(&coarse);
-    let mut found = scored_regions(&flat, &edges);
-    found.sort_by(|a, b| b.score.total_cmp(&a.score));
-    found
-        .into_iter()
-        .map(|r| (from_pixels(&r.pixels, coarse.width, step, None), r.score))
-        .collect()
-}
-
 /// The best-scoring region of the flattened binary image (module documentation, step 3); `edges` is the
 /// image's gradient magnitude.
 fn best_region(flat: &ColorPlanes, edges: &[f32]) -> Option<Region> {

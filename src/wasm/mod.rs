@@ -202,9 +202,9 @@ export interface EstimateResult {
 export interface FindOptions {
   /** At most this many copies, best first (1..=1000, default 20). */
   maxObjects?: number;
-  /** Lowest score of a copy, in [0, 1]: the mean of its fitness and confidence (default 0.63). */
+  /** Lowest score of a copy, in [0, 1]: the edge fit of the worst-fitting third of the reference's outline (default 0.7). */
   minScore?: number;
-  /** Largest factor between a copy's size and the reference's, ≥ 1 (default 1.12: one camera at one height). */
+  /** Largest factor between a copy's size and the reference's, ≥ 1 (default 1: the reference's size, one camera at one height). */
   scaleTolerance?: number;
   /** Only this region of the scene is looked at (input pixels). */
   roi?: Roi;
@@ -225,8 +225,8 @@ export interface OrientedBox {
 /** One copy of the reference object in a scene: its estimate (`location` is where it is in the scene), its score
  * and box. */
 export interface Detection extends EstimateResult {
-  /** How well and how distinctly it matches the reference, in [0, 1] (the mean of `fitness` and `confidence`):
-   * copies are ranked by it. */
+  /** How well every part of the reference matches it, in [0, 1]: the edge-direction fit of the worst-fitting third
+   * of the reference's outline (in paper mode, the mean of `fitness` and `confidence`); copies are ranked by it. */
   score: number;
   orientedBox: OrientedBox;
 }

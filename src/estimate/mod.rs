@@ -16,12 +16,14 @@ use crate::geometry::wrap_deg;
 use crate::image::{check_dimensions, RgbaImage};
 use crate::search::edges::EdgePair;
 use crate::search::{
-    Candidate, Exhaustive, Moments, OverlapFitness, PaperGa, Problem, RobustGa, Search, Symmetry,
+    Candidate, Exhaustive, Moments, OverlapFitness, PaperGa, Problem, ReferenceFit, RobustGa,
+    Search, Symmetry,
 };
 use crate::segment::locate::{Framed, Framing, Location};
 use crate::segment::Silhouette;
 use rand::SeedableRng;
 use rand_pcg::Pcg64Mcg;
+use std::sync::Arc;
 
 /// The edge-direction levels for a pair cut from camera frames (either found on flattened channels), at the
 /// resolution of `silhouettes` (the refinement level's when it has one, else the working level's).
@@ -146,7 +148,9 @@ impl Estimator {
 
     /// The search over working silhouettes `reference` and `test`; `fine` gives the pair at the refinement size
     /// (robust and exhaustive modes), `cut` the squares they were cut from when they come from camera frames, and
-    /// `symmetry` the reference's symmetry as a search sees it (a prepared reference keeps it).
+    /// `symmetry` the reference's symmetry as a search sees it and `fit` the reference's part of the robust
+    /// fitness given its refinement silhouette (a prepared reference keeps both).
+    #[allow(clippy::too_many_arguments)]
     fn prepare(
         reference: Silhouette,
         test: Silhouette,
@@ -155,6 +159,7 @@ impl Estimator {
         framings: (Framing, Framing),
         options: &Options,
         symmetry: impl FnOnce(&dyn Search, bool) -> Symmetry,
+        fit: impl FnOnce(Option<&Silhouette>) -> Arc<ReferenceFit>,
     ) -> Result<Self> {
         let seed = match options.seed {
             Some(s) => s,
@@ -164,10 +169,12 @@ impl Estimator {
         let limit = options.generation_limit();
         let problem = || -> Box<Problem> {
             let fine = fine();
-            let mut p = Box::new(Problem::new(
+            let fit = fit(fine.as_ref().map(|f| &f.0));
+            let mut p = Box::new(Problem::with(
+                &fit,
                 &reference,
                 &test,
-                fine.as_ref().map(|(a, b)| (a, b)),
+                fine.as_ref().map(|f| &f.1),
             ));
             let silhouettes = match &fine {
                 Some((a, b)) => (a, b),

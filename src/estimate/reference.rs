@@ -6,13 +6,13 @@
 use super::{Estimate, Estimator, Options};
 use crate::error::Result;
 use crate::image::{check_dimensions, ColorPlanes, ImageView, RgbaImage};
-use crate::search::{Search, Symmetry};
+use crate::search::{ReferenceFit, Search, Symmetry};
 use crate::segment::locate::{locate, Framed, Located, Roi};
 use crate::segment::object::{needs_cut, region, whole, whole_frame_silhouette};
 use crate::segment::Silhouette;
 use std::borrow::Borrow;
 use std::collections::BTreeMap;
-use std::sync::{Mutex, MutexGuard, OnceLock};
+use std::sync::{Arc, Mutex, MutexGuard, OnceLock};
 
 /// A reference image, its object found and its segmentations kept for every test estimated against it. It owns a
 /// copy of the image; a one-shot estimate borrows it instead (`I = &RgbaImage`).
@@ -39,7 +39,12 @@ pub struct Reference<I: Borrow<RgbaImage> = RgbaImage> {
     cuts: Mutex<BTreeMap<usize, Result<Silhouette>>>,
     /// Symmetry by (cut side or None for the whole frame, seen through the robust fitness).
     symmetries: Mutex<BTreeMap<(Option<usize>, bool), Symmetry>>,
+    /// The robust fitness's reference part by (cut side or None for the whole frame, refinement side).
+    fits: Mutex<BTreeMap<FitKey, Arc<ReferenceFit>>>,
 }
+
+/// (Cut side or None for the whole frame, refinement side or None.)
+type FitKey = (Option<usize>, Option<usize>);
 
 /// The guarded value, even if a thread panicked while holding it (the maps only ever gain whole entries).
 fn locked<T>(m: &Mutex<T>) -> MutexGuard<'_, T> {
@@ -81,6 +86,7 @@ impl<I: Borrow<RgbaImage>> Reference<I> {
             framed: OnceLock::new(),
             cuts: Mutex::new(BTreeMap::new()),
             symmetries: Mutex::new(BTreeMap::new()),
+            fits: Mutex::new(BTreeMap::new()),
         })
     }
 
@@ -143,7 +149,17 @@ impl<I: Borrow<RgbaImage>> Reference<I> {
                     ))
                 };
                 let symmetry = |s: &dyn Search, robust| self.symmetry((None, robust), s, r);
-                return Estimator::prepare(r.clone(), t, fine, None, framings, options, symmetry);
+                let fit = |f: Option<&Silhouette>| self.fit(None, r, f);
+                return Estimator::prepare(
+                    r.clone(),
+                    t,
+                    fine,
+                    None,
+                    framings,
+                    options,
+                    symmetry,
+                    fit,
+                );
             }
         }
         // Resolution follows the object: each image is cut to a square about its object, and both squares are
@@ -171,6 +187,7 @@ impl<I: Borrow<RgbaImage>> Reference<I> {
             Some((rf, ft.silhouette(m, options.thresholds).ok()?))
         };
         let symmetry = |s: &dyn Search, robust| self.symmetry((Some(n), robust), s, &r);
+        let fit = |f: Option<&Silhouette>| self.fit(Some(n), &r, f);
         Estimator::prepare(
             r.clone(),
             t,
@@ -179,6 +196,7 @@ impl<I: Borrow<RgbaImage>> Reference<I> {
             framings,
             options,
             symmetry,
+            fit,
         )
     }
 
@@ -251,5 +269,22 @@ impl<I: Borrow<RgbaImage>> Reference<I> {
         let s = search.symmetry(reference);
         locked(&self.symmetries).insert(key, s);
         s
+    }
+
+    /// The robust fitness's part made of the reference alone, for the working silhouette of cut side `side` (None:
+    /// the whole frame) and the refinement silhouette `fine`, which that key determines.
+    fn fit(
+        &self,
+        side: Option<usize>,
+        reference: &Silhouette,
+        fine: Option<&Silhouette>,
+    ) -> Arc<ReferenceFit> {
+        let key = (side, fine.map(|f| f.width()));
+        if let Some(f) = locked(&self.fits).get(&key) {
+            return f.clone();
+        }
+        let f = Arc::new(ReferenceFit::new(reference, fine));
+        locked(&self.fits).insert(key, f.clone());
+        f
     }
 }

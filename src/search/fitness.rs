@@ -66,11 +66,27 @@ impl Level {
         max_points: usize,
         tau: f32,
     ) -> Self {
+        let points = Level::model(ref_sdf, pivot, factor, band, max_points);
+        Level::of(points, test_sdf, pivot, factor, tau)
+    }
+
+    /// The reference's band points of a level (what [`Level::new`] takes from `ref_sdf`).
+    fn model(
+        ref_sdf: &Field,
+        pivot: (f64, f64),
+        factor: f64,
+        band: f32,
+        max_points: usize,
+    ) -> Quads {
         let pivot = ((pivot.0 * factor) as f32, (pivot.1 * factor) as f32);
-        let points = band_points(ref_sdf, pivot, max_points, |d| d.abs() <= band);
+        band_points(ref_sdf, pivot, max_points, |d| d.abs() <= band)
+    }
+
+    /// A level from the reference's band points ([`Level::model`]) and the test's signed distance.
+    fn of(points: Quads, test_sdf: Field, pivot: (f64, f64), factor: f64, tau: f32) -> Self {
         Level {
             factor,
-            pivot,
+            pivot: ((pivot.0 * factor) as f32, (pivot.1 * factor) as f32),
             test_sdf,
             points,
             tau,
@@ -339,14 +355,28 @@ pub struct SoftLevel {
 impl SoftLevel {
     /// Builds the level from the two soft masks at the refinement resolution.
     pub fn new(ref_soft: &Field, test_soft: &Field, pivot: (f64, f64), factor: f64) -> Self {
+        SoftLevel::of(
+            SoftLevel::model(ref_soft, pivot, factor),
+            test_soft,
+            pivot,
+            factor,
+        )
+    }
+
+    /// The reference's band points of the level (what [`SoftLevel::new`] takes from `ref_soft`).
+    fn model(ref_soft: &Field, pivot: (f64, f64), factor: f64) -> Quads {
         let pivot = ((pivot.0 * factor) as f32, (pivot.1 * factor) as f32);
-        let r = ref_soft.blurred(1);
-        let test = test_soft.blurred(1);
-        let points = band_points(&r, pivot, SOFT_POINTS, |v| v > 0.01 && v < 0.99);
+        band_points(&ref_soft.blurred(1), pivot, SOFT_POINTS, |v| {
+            v > 0.01 && v < 0.99
+        })
+    }
+
+    /// The level from the reference's band points ([`SoftLevel::model`]) and the test's soft mask.
+    fn of(points: Quads, test_soft: &Field, pivot: (f64, f64), factor: f64) -> Self {
         SoftLevel {
             factor,
-            pivot,
-            test,
+            pivot: ((pivot.0 * factor) as f32, (pivot.1 * factor) as f32),
+            test: test_soft.blurred(1),
             points,
         }
     }
@@ -410,6 +440,71 @@ pub struct Problem {
     pub edges: Option<EdgePair>,
 }
 
+/// What the pyramid needs of the reference alone: its signed distance fields and each level's band points. A
+/// prepared reference ([`crate::Reference`]) keeps it for every test of one working and refinement size.
+#[derive(Clone, Debug)]
+pub struct ReferenceFit {
+    /// Signed distance at the working level.
+    sdf: Field,
+    /// At the GA level: halved when the working frame is 64 px or more.
+    coarse_sdf: Field,
+    coarse_factor: f64,
+    coarse_points: Quads,
+    work_points: Quads,
+    /// Band points of the soft level, and its pixels per working pixel.
+    fine_points: Quads,
+    fine_factor: f64,
+}
+
+impl ReferenceFit {
+    /// From the working silhouette and the (optional, larger) refinement one.
+    pub fn new(reference: &Silhouette, fine: Option<&Silhouette>) -> Self {
+        let pivot = reference.centroid();
+        let frame = reference.width().max(reference.height()) as f64;
+        let sdf = sdf_of(reference);
+        let (coarse_sdf, coarse_factor, coarse_band) = if frame >= 64.0 {
+            let rc = halved_sdf(&sdf);
+            let factor = rc.width as f64 / sdf.width as f64;
+            (rc, factor, 2.0)
+        } else {
+            (sdf.clone(), 1.0, 2.5)
+        };
+        let coarse_points = Level::model(
+            &coarse_sdf,
+            pivot,
+            coarse_factor,
+            coarse_band,
+            COARSE_POINTS,
+        );
+        let work_points = Level::model(&sdf, pivot, 1.0, 2.5, WORK_POINTS);
+        let (fine_points, fine_factor) = match fine {
+            Some(r) => {
+                let f = r.width() as f64 / reference.width() as f64;
+                (SoftLevel::model(&soft_field(r), pivot, f), f)
+            }
+            None => (SoftLevel::model(&soft_field(reference), pivot, 1.0), 1.0),
+        };
+        ReferenceFit {
+            sdf,
+            coarse_sdf,
+            coarse_factor,
+            coarse_points,
+            work_points,
+            fine_points,
+            fine_factor,
+        }
+    }
+}
+
+/// A silhouette's soft mask as a field.
+fn soft_field(s: &Silhouette) -> Field {
+    Field {
+        width: s.width(),
+        height: s.height(),
+        data: s.soft().to_vec(),
+    }
+}
+
 impl Problem {
     /// Precomputes the pyramid from the working silhouettes and the (optional, larger) refinement silhouettes.
     pub fn new(
@@ -417,42 +512,44 @@ impl Problem {
         test: &Silhouette,
         fine: Option<(&Silhouette, &Silhouette)>,
     ) -> Self {
-        let soft = |s: &Silhouette| Field {
-            width: s.width(),
-            height: s.height(),
-            data: s.soft().to_vec(),
-        };
-        let (rw, tw) = (soft(reference), soft(test));
+        let fit = ReferenceFit::new(reference, fine.map(|f| f.0));
+        Problem::with(&fit, reference, test, fine.map(|f| f.1))
+    }
+
+    /// [`Problem::new`] with the reference's part made already (`fit`, from the same `reference` and refinement
+    /// silhouette); `fine` is the test's refinement silhouette.
+    pub fn with(
+        fit: &ReferenceFit,
+        reference: &Silhouette,
+        test: &Silhouette,
+        fine: Option<&Silhouette>,
+    ) -> Self {
         let pivot = reference.centroid();
         let frame = reference.width().max(reference.height()) as f64;
-        let (rs, ts) = (sdf_of(reference), sdf_of(test));
-        let (coarse, reference_sdf) = if frame >= 64.0 {
-            let (rc, tc) = (halved_sdf(&rs), halved_sdf(&ts));
-            let factor = rc.width as f64 / rs.width as f64;
-            (
-                Level::new(&rc, tc, pivot, factor, 2.0, COARSE_POINTS, 2.0),
-                rc,
-            )
+        let ts = sdf_of(test);
+        let coarse_test = if frame >= 64.0 {
+            halved_sdf(&ts)
         } else {
-            (
-                Level::new(&rs, ts.clone(), pivot, 1.0, 2.5, COARSE_POINTS, 3.0),
-                rs.clone(),
-            )
+            ts.clone()
         };
+        let coarse_tau = if frame >= 64.0 { 2.0 } else { 3.0 };
+        let coarse = Level::of(
+            fit.coarse_points.clone(),
+            coarse_test,
+            pivot,
+            fit.coarse_factor,
+            coarse_tau,
+        );
         // The reverse direction — test boundary onto the reference — scores what the forward one cannot see,
         // such as a test boundary that the pose leaves unexplained; it arbitrates between niche leaders.
         let test_pivot = test.centroid();
-        let reverse = Level::new(&ts, rs.clone(), test_pivot, 1.0, 2.5, WORK_POINTS, 3.0);
-        let work = Level::new(&rs, ts, pivot, 1.0, 2.5, WORK_POINTS, 3.0);
-        let fine = match fine {
-            Some((r, t)) => SoftLevel::new(
-                &soft(r),
-                &soft(t),
-                pivot,
-                r.width() as f64 / reference.width() as f64,
-            ),
-            None => SoftLevel::new(&rw, &tw, pivot, 1.0),
+        let reverse = Level::new(&ts, fit.sdf.clone(), test_pivot, 1.0, 2.5, WORK_POINTS, 3.0);
+        let work = Level::of(fit.work_points.clone(), ts, pivot, 1.0, 3.0);
+        let fine_test = match fine {
+            Some(t) => soft_field(t),
+            None => soft_field(test),
         };
+        let fine = SoftLevel::of(fit.fine_points.clone(), &fine_test, pivot, fit.fine_factor);
         let (rc, tc) = (reference.centroid(), test.centroid());
         let ln_s = (0.5 * math::ln(test.area() as f64 / reference.area() as f64)).clamp(-0.2, 0.2);
         Problem {
@@ -463,7 +560,7 @@ impl Problem {
             fine,
             init: [0.0, ln_s, tc.0 - rc.0, tc.1 - rc.1],
             frame,
-            reference_sdf,
+            reference_sdf: fit.coarse_sdf.clone(),
             edges: None,
         }
     }

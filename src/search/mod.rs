@@ -14,7 +14,7 @@ pub mod scan;
 pub mod symmetry;
 
 pub use exhaustive::Exhaustive;
-pub use fitness::{Genes, Problem};
+pub use fitness::{Genes, Problem, ReferenceFit};
 pub use moments::Moments;
 pub use paper::{Chromosome, OverlapFitness, PaperGa};
 pub use robust::RobustGa;

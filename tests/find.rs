@@ -181,7 +181,7 @@ fn shared_scenes_recall_and_false_detections_hold() {
     let recall = found as f64 / targets as f64;
     let fpf = false_detections as f64 / frames as f64;
     eprintln!("{frames} scenes: recall {recall:.3} within 5°, {fpf:.3} false detections per frame");
-    // Measured: 0.815 and 0.099 on these 71 scenes (README: 78.3 % and 0.09 on all 281).
-    assert!(recall >= 0.78, "recall {recall}");
-    assert!(fpf <= 0.13, "false per frame {fpf}");
+    // Measured: 0.924 and 0.014 on these 71 scenes (README: 91.2 % and 0.04 on all 281).
+    assert!(recall >= 0.90, "recall {recall}");
+    assert!(fpf <= 0.06, "false per frame {fpf}");
 }

@@ -6,6 +6,7 @@ mod find;
 mod options;
 mod reference;
 pub mod render;
+mod shade;
 
 pub use find::{Detection, FindOptions, Findings, OrientedBox};
 pub use options::{draw_seed, Mode, Options};

@@ -1,0 +1,205 @@
+//! A found copy's shade, part by part, against the reference's: find's check that what fits the outline is the
+//! same object, not another tool's edge that happens to lie along it.
+//!
+//! Each third of the reference's object along its long axis (head, middle, end) has a colour relative to the
+//! bench just outside its outline. A copy of the same tool under the same camera has the same relative colour in
+//! each third; a handle of another tool lying along the outline, or bench inside it, does not. Dividing by the
+//! local background makes the check indifferent to the light's level (a copy in a shadow band or under a lamp).
+
+use crate::image::ColorPlanes;
+use crate::search::Genes;
+use crate::segment::Silhouette;
+
+/// The reference's sampled pixels (inside its object, and in a thin ring outside it) and each third's colour
+/// relative to the ring.
+#[derive(Clone, Debug)]
+pub(crate) struct Shade {
+    pivot: (f64, f64),
+    /// Inner samples: offset from the pivot and the third they belong to.
+    inner: Vec<(f64, f64, usize)>,
+    /// Ring samples: offset from the pivot.
+    ring: Vec<(f64, f64)>,
+    /// Each third's mean colour over the ring's, per channel.
+    relative: [[f64; 3]; PARTS],
+}
+
+/// Parts along the long axis (as find's edge score splits its outline).
+const PARTS: usize = 3;
+/// Samples are this many pixels apart.
+const STRIDE: usize = 2;
+/// Inner samples are at least this far (pixels, along rows and columns) inside the outline, so that a pose a
+/// pixel off does not sample the bench.
+const INSET: i64 = 2;
+/// Ring samples are at most this far outside it.
+const RING: i64 = 4;
+
+impl Shade {
+    /// Samples the reference's object `silhouette` in `planes` (the same size), about `pivot`; `axis` is its long
+    /// axis (unit x, y). `None` when the object is too thin to sample inside, or has no ring.
+    pub fn new(
+        planes: &ColorPlanes,
+        silhouette: &Silhouette,
+        pivot: (f64, f64),
+        axis: (f32, f32),
+    ) -> Option<Self> {
+        let (w, h) = (silhouette.width() as i64, silhouette.height() as i64);
+        let on = |x: i64, y: i64| silhouette.get(x, y);
+        let mut inner = Vec::new();
+        let mut ring = Vec::new();
+        for y in (0..h).step_by(STRIDE) {
+            for x in (0..w).step_by(STRIDE) {
+                let (dx, dy) = (x as f64 + 0.5 - pivot.0, y as f64 + 0.5 - pivot.1);
+                if (-INSET..=INSET).all(|d| on(x + d, y) && on(x, y + d)) {
+                    inner.push((dx, dy, 0));
+                } else if !on(x, y) && (-RING..=RING).any(|d| on(x + d, y) || on(x, y + d)) {
+                    ring.push((dx, dy));
+                }
+            }
+        }
+        if inner.len() < PARTS || ring.is_empty() {
+            return None;
+        }
+        // Thirds by rank along the axis, so that each holds as many samples.
+        let along = |p: &(f64, f64, usize)| p.0 * axis.0 as f64 + p.1 * axis.1 as f64;
+        inner.sort_by(|a, b| along(a).total_cmp(&along(b)));
+        let n = inner.len();
+        for (i, p) in inner.iter_mut().enumerate() {
+            p.2 = i * PARTS / n;
+        }
+        let mut shade = Shade {
+            pivot,
+            inner,
+            ring,
+            relative: [[0.0; 3]; PARTS],
+        };
+        let identity = [0.0, 0.0, 0.0, 0.0];
+        shade.relative = shade.relative_colours(planes, &identity)?;
+        Some(shade)
+    }
+
+    /// The largest difference, over the thirds, between the copy's relative colour in `planes` at pose `g` and
+    /// the reference's (Euclidean over the three channels' ratios: 0 for the same shade; a copy in a real frame
+    /// differs by about 0.3, a dark grip where the reference is bright by 1 or more). `None` when the pose puts
+    /// the samples outside `planes`.
+    pub fn mismatch(&self, planes: &ColorPlanes, g: &Genes) -> Option<f64> {
+        let copy = self.relative_colours(planes, g)?;
+        Some(
+            (0..PARTS)
+                .map(|p| {
+                    (0..3)
+                        .map(|c| (copy[p][c] - self.relative[p][c]).powi(2))
+                        .sum::<f64>()
+                        .sqrt()
+                })
+                .fold(0.0, f64::max),
+        )
+    }
+
+    /// Each third's mean colour over the ring's, the samples mapped by pose `g` (turn CCW on screen, ln scale,
+    /// shift) into `planes`.
+    fn relative_colours(&self, planes: &ColorPlanes, g: &Genes) -> Option<[[f64; 3]; PARTS]> {
+        let (s, c) = crate::math::sin_cos(g[0].to_radians());
+        let k = crate::math::exp(g[1]);
+        let (a, b) = (c * k, s * k);
+        let (tx, ty) = (self.pivot.0 + g[2], self.pivot.1 + g[3]);
+        // The pixel a reference offset lands on (nearest), as the fitness maps points.
+        let at = |dx: f64, dy: f64| -> Option<usize> {
+            let (x, y) = (
+                (tx + a * dx + b * dy).floor(),
+                (ty - b * dx + a * dy).floor(),
+            );
+            (x >= 0.0 && y >= 0.0 && (x as usize) < planes.width && (y as usize) < planes.height)
+                .then(|| y as usize * planes.width + x as usize)
+        };
+        let mut sums = [[0.0f64; 3]; PARTS];
+        let mut counts = [0usize; PARTS];
+        for &(dx, dy, part) in &self.inner {
+            if let Some(i) = at(dx, dy) {
+                for (ch, sum) in sums[part].iter_mut().enumerate() {
+                    *sum += planes.channels[ch][i] as f64;
+                }
+                counts[part] += 1;
+            }
+        }
+        let mut ring = [0.0f64; 3];
+        let mut ring_count = 0usize;
+        for &(dx, dy) in &self.ring {
+            if let Some(i) = at(dx, dy) {
+                for (ch, sum) in ring.iter_mut().enumerate() {
+                    *sum += planes.channels[ch][i] as f64;
+                }
+                ring_count += 1;
+            }
+        }
+        if ring_count == 0 || counts.contains(&0) {
+            return None;
+        }
+        let mut out = [[0.0; 3]; PARTS];
+        for p in 0..PARTS {
+            for ch in 0..3 {
+                let background = (ring[ch] / ring_count as f64).max(1.0);
+                out[p][ch] = sums[p][ch] / counts[p] as f64 / background;
+            }
+        }
+        Some(out)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A `side`-px square image of background `bench` with a bar from x0 to x1 (rows 12..20) whose left half is
+    /// `left` and right half `right`.
+    fn bar(side: usize, bench: f32, left: f32, right: f32) -> (ColorPlanes, Silhouette) {
+        let mut mask = vec![false; side * side];
+        let mut plane = vec![bench; side * side];
+        for y in 12..20 {
+            for x in 4..side - 4 {
+                mask[y * side + x] = true;
+                plane[y * side + x] = if x < side / 2 { left } else { right };
+            }
+        }
+        let planes = ColorPlanes {
+            width: side,
+            height: side,
+            channels: [plane.clone(), plane.clone(), plane],
+        };
+        (planes, Silhouette::from_mask(side, side, mask).unwrap())
+    }
+
+    #[test]
+    fn the_same_tool_under_dimmer_light_matches_and_another_grip_does_not() {
+        let (planes, s) = bar(40, 200.0, 60.0, 150.0);
+        let shade = Shade::new(&planes, &s, s.centroid(), (1.0, 0.0)).expect("a bar samples");
+        let here = [0.0; 4];
+        assert!(shade.mismatch(&planes, &here).unwrap() < 1e-9);
+        // Half the light everywhere: the same relative colours.
+        let (dim, _) = bar(40, 100.0, 30.0, 75.0);
+        assert!(shade.mismatch(&dim, &here).unwrap() < 1e-9);
+        // The same outline, but one end dark: its third's shade differs.
+        let (other, _) = bar(40, 200.0, 60.0, 60.0);
+        assert!(shade.mismatch(&other, &here).unwrap() > 0.5);
+    }
+
+    #[test]
+    fn a_copy_turned_half_a_turn_matches_at_its_pose_and_not_at_the_unturned_one() {
+        let (planes, s) = bar(40, 200.0, 60.0, 150.0);
+        let shade = Shade::new(&planes, &s, s.centroid(), (1.0, 0.0)).unwrap();
+        // The bar turned by 180° about the centroid is the bar with its halves swapped.
+        let (swapped, _) = bar(40, 200.0, 150.0, 60.0);
+        assert!(shade.mismatch(&swapped, &[180.0, 0.0, 0.0, 0.0]).unwrap() < 0.05);
+        assert!(shade.mismatch(&swapped, &[0.0; 4]).unwrap() > 0.5);
+    }
+
+    #[test]
+    fn a_pose_off_the_image_or_a_hairline_is_refused() {
+        let (planes, s) = bar(40, 200.0, 60.0, 150.0);
+        let shade = Shade::new(&planes, &s, s.centroid(), (1.0, 0.0)).unwrap();
+        assert!(shade.mismatch(&planes, &[0.0, 0.0, 500.0, 0.0]).is_none());
+        let mut mask = vec![false; 40 * 40];
+        (4..36).for_each(|x| mask[20 * 40 + x] = true);
+        let line = Silhouette::from_mask(40, 40, mask).unwrap();
+        assert!(Shade::new(&planes, &line, line.centroid(), (1.0, 0.0)).is_none());
+    }
+}

@@ -86,8 +86,12 @@ impl Shade {
         Some(
             (0..PARTS)
                 .map(|p| {
+                    // Products, not powi: the same bits in wasm.
                     (0..3)
-                        .map(|c| (copy[p][c] - self.relative[p][c]).powi(2))
+                        .map(|c| {
+                            let d = copy[p][c] - self.relative[p][c];
+                            d * d
+                        })
                         .sum::<f64>()
                         .sqrt()
                 })

@@ -185,3 +185,36 @@ fn shared_scenes_recall_and_false_detections_hold() {
     assert!(recall >= 0.90, "recall {recall}");
     assert!(fpf <= 0.06, "false per frame {fpf}");
 }
+
+/// An L of 3-px strokes on `w` × `h` bench, its corner at (cx, cy), its 60-px and 30-px arms turned `deg` CCW.
+fn thin_l(w: u32, h: u32, cx: f64, cy: f64, deg: f64) -> RgbaImage {
+    let (s, c) = deg.to_radians().sin_cos();
+    let mut data = [205u8, 200, 190, 255].repeat((w * h) as usize);
+    for y in 0..h {
+        for x in 0..w {
+            // Back into the L's frame (y up on screen: CCW on screen turns x towards −y).
+            let (dx, dy) = (x as f64 + 0.5 - cx, y as f64 + 0.5 - cy);
+            let (u, v) = (c * dx - s * dy, s * dx + c * dy);
+            let on = ((0.0..60.0).contains(&u) && v.abs() <= 1.5)
+                || ((0.0..30.0).contains(&-v) && u.abs() <= 1.5);
+            if on {
+                let i = ((y * w + x) * 4) as usize;
+                data[i..i + 3].copy_from_slice(&[40, 40, 45]);
+            }
+        }
+    }
+    RgbaImage::from_rgba(w, h, data).unwrap()
+}
+
+#[test]
+fn a_reference_too_thin_to_sample_inside_is_found_on_its_edges() {
+    // 3-px strokes leave no sample 2 px inside the outline: the shade check has nothing to compare.
+    let reference = Reference::new(&thin_l(120, 120, 40.0, 70.0, 0.0), &seeded()).unwrap();
+    let scene = thin_l(320, 240, 150.0, 130.0, 40.0);
+    let found = reference.find(&scene, &FindOptions::default()).unwrap();
+    let d = found.detections.first().expect("the L is found");
+    assert!(
+        angle_error(d.estimate.angle_deg, 40.0, 360.0) <= 3.0,
+        "{d:?}"
+    );
+}

@@ -217,13 +217,8 @@ impl<I: Borrow<RgbaImage>> Reference<I> {
         let reference = EdgeImage::new(&ref_planes);
         let pr = rf.centroid();
         let axis = long_axis(&rf);
-        let Some(shade) = Shade::new(&ref_planes, &rf, pr, axis) else {
-            return Err(Error::NoObject(
-                "the reference's object is too thin to compare its shade with a copy's; find needs an object \
-                 at least 5 px thick at the refinement size"
-                    .into(),
-            ));
-        };
+        // An object too thin to sample inside (a wire at this size) is scored on its edges alone.
+        let shade = Shade::new(&ref_planes, &rf, pr, axis);
         let reference_location = fr.framing(m).locate(&rf);
         let symmetry =
             detect_symmetry(&self.cut_silhouette(self.options().working_size.max(MIN_SIDE))?);
@@ -257,8 +252,12 @@ impl<I: Borrow<RgbaImage>> Reference<I> {
                 pair.refine_within(&[peak.angle_deg, 0.0, shift.0, shift.1], ln_scale);
             // 3. The weakest third of the outline and of the shade, and how much better this turn fits than the
             // most different one.
-            let Some(mismatch) = shade.mismatch(&test_planes, &g) else {
-                continue;
+            let mismatch = match &shade {
+                Some(shade) => match shade.mismatch(&test_planes, &g) {
+                    Some(m) => m,
+                    None => continue,
+                },
+                None => 0.0,
             };
             let score = (weakest_part(&pair.forward().point_scores(&g), axis)
                 - SHADE_WEIGHT * mismatch)

@@ -20,7 +20,7 @@ impl ColorPlanes {
     /// the visible content is light on average, so that a light cut-out on a transparent canvas stays visible.
     pub fn from_rgba(img: &RgbaImage) -> Self {
         let (w, h) = (img.width as usize, img.height as usize);
-        if img.data.chunks_exact(4).all(|px| px[3] == 255) {
+        if is_opaque(img) {
             // Opaque (the common case): the composite below reduces to the channel value itself.
             let channels = [0, 1, 2].map(|c| {
                 img.data
@@ -111,6 +111,17 @@ impl ColorPlanes {
     }
 }
 
+/// True when every pixel's alpha is 255: the AND of every pixel's four bytes, whose alpha byte is 255 only then.
+/// Without `all`'s early exit the scan vectorises (an opaque frame, the common case, is read whole anyway).
+fn is_opaque(img: &RgbaImage) -> bool {
+    let and = img
+        .data
+        .chunks_exact(4)
+        .map(|px| u32::from_le_bytes([px[0], px[1], px[2], px[3]]))
+        .fold(u32::MAX, |a, v| a & v);
+    and >> 24 == 0xFF
+}
+
 /// The value transparent pixels are composited over: white, unless the visible (alpha-weighted) content is light.
 fn transparency_matte(rgba: &[u8]) -> f32 {
     let (mut sum, mut weight, mut transparent) = (0f64, 0f64, false);
@@ -149,7 +160,7 @@ impl<'a> ImageView<'a> {
     /// The image, or its rectangle `rect` (x, y, width, height; the caller has checked it lies inside).
     pub fn new(image: &'a RgbaImage, rect: Option<(usize, usize, usize, usize)>) -> Self {
         let whole = (0, 0, image.width as usize, image.height as usize);
-        if image.data.chunks_exact(4).all(|px| px[3] == 255) {
+        if is_opaque(image) {
             return ImageView::Opaque {
                 image,
                 rect: rect.unwrap_or(whole),

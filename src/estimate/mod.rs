@@ -15,7 +15,7 @@ pub use reference::Reference;
 use crate::error::Result;
 use crate::geometry::wrap_deg;
 use crate::image::{check_dimensions, RgbaImage};
-use crate::search::edges::EdgePair;
+use crate::search::edges::{EdgeImage, EdgeModel, EdgePair};
 use crate::search::{
     Candidate, Exhaustive, Moments, OverlapFitness, PaperGa, Problem, ReferenceFit, RobustGa,
     Search, Symmetry,
@@ -26,15 +26,28 @@ use rand::SeedableRng;
 use rand_pcg::Pcg64Mcg;
 use std::sync::Arc;
 
-/// The edge-direction levels for a pair cut from camera frames (either found on flattened channels), at the
-/// resolution of `silhouettes` (the refinement level's when it has one, else the working level's).
+/// The squares of camera frames an estimate's silhouettes were cut from: the test's, and the reference's side
+/// of the edge-direction level (made once by a prepared reference).
+pub(crate) struct Cut<'a> {
+    pub test: &'a Framed,
+    /// Whether the reference's silhouette came from flattened channels.
+    pub reference_flattened: bool,
+    /// The reference's [`EdgeModel`] for its refinement silhouette (given) and its working centroid.
+    pub reference_edges: &'a ReferenceEdges<'a>,
+}
+
+/// (The reference's silhouette at the level, its working centroid, the level's pixels per working pixel.)
+pub(crate) type ReferenceEdges<'a> = dyn Fn(&Silhouette, (f64, f64), f64) -> Arc<EdgeModel> + 'a;
+
+/// The edge-direction level of a pair cut from camera frames, at the size of the (refinement) silhouettes, when
+/// either silhouette came from flattened channels.
 fn edge_level(
-    (fr, ft): (&Framed, &Framed),
+    cut: &Cut,
     (reference, test): (&Silhouette, &Silhouette),
     pivots: ((f64, f64), (f64, f64)),
     options: &Options,
 ) -> Option<EdgePair> {
-    if !(fr.flattened() || ft.flattened()) {
+    if !(cut.reference_flattened || cut.test.flattened()) {
         return None;
     }
     let n = reference.width();
@@ -44,12 +57,9 @@ fn edge_level(
     } else {
         n as f64 / work as f64
     };
-    let pair = EdgePair::new(
-        (&fr.planes.resized(n, n), &ft.planes.resized(n, n)),
-        (reference, test),
-        pivots,
-        factor,
-    );
+    let model = (cut.reference_edges)(reference, pivots.0, factor);
+    let test_image = EdgeImage::new(&cut.test.planes.resized(n, n));
+    let pair = model.pair((&test_image, test), pivots, factor);
     (!pair.is_empty()).then_some(pair)
 }
 
@@ -156,7 +166,7 @@ impl Estimator {
         reference: Silhouette,
         test: Silhouette,
         fine: impl FnOnce() -> Option<(Silhouette, Silhouette)>,
-        cut: Option<(&Framed, &Framed)>,
+        cut: Option<Cut>,
         framings: (Framing, Framing),
         options: &Options,
         symmetry: impl FnOnce(&dyn Search, bool) -> Symmetry,
@@ -181,7 +191,9 @@ impl Estimator {
                 Some((a, b)) => (a, b),
                 None => (&reference, &test),
             };
-            p.edges = cut.and_then(|c| edge_level(c, silhouettes, p.pivots, options));
+            p.edges = cut
+                .as_ref()
+                .and_then(|c| edge_level(c, silhouettes, p.pivots, options));
             p
         };
         let overlap = || OverlapFitness::new(reference.clone(), test.clone());

@@ -3,9 +3,10 @@
 //! estimate segments only the test. [`Estimator::new`] goes through a `Reference` too: a prepared reference
 //! gives the same bits as the one-shot call.
 
-use super::{Estimate, Estimator, Options};
+use super::{Cut, Estimate, Estimator, Options};
 use crate::error::Result;
 use crate::image::{check_dimensions, ColorPlanes, ImageView, RgbaImage};
+use crate::search::edges::EdgeModel;
 use crate::search::{ReferenceFit, Search, Symmetry};
 use crate::segment::locate::{locate, Framed, Located, Roi};
 use crate::segment::object::{needs_cut, region, whole, whole_frame_silhouette};
@@ -41,6 +42,8 @@ pub struct Reference<I: Borrow<RgbaImage> = RgbaImage> {
     symmetries: Mutex<BTreeMap<(Option<usize>, bool), Symmetry>>,
     /// The robust fitness's reference part by (cut side or None for the whole frame, refinement side).
     fits: Mutex<BTreeMap<FitKey, Arc<ReferenceFit>>>,
+    /// The edge-direction level's reference side by (working cut side, its level's side).
+    edges: Mutex<BTreeMap<(usize, usize), Arc<EdgeModel>>>,
 }
 
 /// (Cut side or None for the whole frame, refinement side or None.)
@@ -87,6 +90,7 @@ impl<I: Borrow<RgbaImage>> Reference<I> {
             cuts: Mutex::new(BTreeMap::new()),
             symmetries: Mutex::new(BTreeMap::new()),
             fits: Mutex::new(BTreeMap::new()),
+            edges: Mutex::new(BTreeMap::new()),
         })
     }
 
@@ -188,11 +192,17 @@ impl<I: Borrow<RgbaImage>> Reference<I> {
         };
         let symmetry = |s: &dyn Search, robust| self.symmetry((Some(n), robust), s, &r);
         let fit = |f: Option<&Silhouette>| self.fit(Some(n), &r, f);
+        let edges = |f: &Silhouette, pivot, factor| self.edge_model(n, fr, f, pivot, factor);
+        let cut = Cut {
+            test: &ft,
+            reference_flattened: fr.flattened(),
+            reference_edges: &edges,
+        };
         Estimator::prepare(
             r.clone(),
             t,
             fine,
-            Some((fr, &ft)),
+            Some(cut),
             framings,
             options,
             symmetry,
@@ -286,5 +296,30 @@ impl<I: Borrow<RgbaImage>> Reference<I> {
         let f = Arc::new(ReferenceFit::new(reference, fine));
         locked(&self.fits).insert(key, f.clone());
         f
+    }
+
+    /// The edge-direction level's reference side for the square cut `framed` about the object, working cut side
+    /// `side`, at the level of the reference's silhouette `at_level` (`factor` × working pixels); `pivot` is the
+    /// working centroid, which `side` determines, as the level's side determines `at_level`.
+    fn edge_model(
+        &self,
+        side: usize,
+        framed: &Framed,
+        at_level: &Silhouette,
+        pivot: (f64, f64),
+        factor: f64,
+    ) -> Arc<EdgeModel> {
+        let n = at_level.width();
+        if let Some(m) = locked(&self.edges).get(&(side, n)) {
+            return m.clone();
+        }
+        let m = Arc::new(EdgeModel::new(
+            &framed.planes.resized(n, n),
+            at_level,
+            pivot,
+            factor,
+        ));
+        locked(&self.edges).insert((side, n), m.clone());
+        m
     }
 }

@@ -191,23 +191,6 @@ pub struct EdgePair {
 }
 
 impl EdgePair {
-    /// Both levels from the two images' planes and silhouettes at one resolution (`factor` × working pixels).
-    pub fn new(
-        planes: (&ColorPlanes, &ColorPlanes),
-        silhouettes: (&Silhouette, &Silhouette),
-        pivots: ((f64, f64), (f64, f64)),
-        factor: f64,
-    ) -> Self {
-        let images = (EdgeImage::new(planes.0), EdgeImage::new(planes.1));
-        EdgePair::of(
-            (&images.0, &images.1),
-            silhouettes,
-            pivots,
-            factor,
-            Model::Object,
-        )
-    }
-
     /// Both levels from the two images' gradients and their silhouettes (same resolution, `factor` × working
     /// pixels), each model's points where `model` allows.
     pub fn of(
@@ -217,12 +200,40 @@ impl EdgePair {
         factor: f64,
         model: Model,
     ) -> Self {
-        let (r, t) = images;
-        let at = |p: (f64, f64)| (p.0 * factor, p.1 * factor);
-        let forward = model_points(&r.gradient, silhouettes.0, at(pivots.0), EDGE_POINTS, model);
-        let reverse = model_points(&t.gradient, silhouettes.1, at(pivots.1), EDGE_POINTS, model);
+        let forward = model_points(
+            &images.0.gradient,
+            silhouettes.0,
+            scaled(pivots.0, factor),
+            EDGE_POINTS,
+            model,
+        );
+        EdgePair::with(
+            (images.0, &forward),
+            (images.1, silhouettes.1),
+            pivots,
+            factor,
+            model,
+        )
+    }
+
+    /// [`EdgePair::of`] with the reference's side made already (its image and forward model points, as an
+    /// [`EdgeModel`] holds them).
+    pub fn with(
+        (r, forward): (&EdgeImage, &[[f32; 4]]),
+        (t, test): (&EdgeImage, &Silhouette),
+        pivots: ((f64, f64), (f64, f64)),
+        factor: f64,
+        model: Model,
+    ) -> Self {
+        let reverse = model_points(
+            &t.gradient,
+            test,
+            scaled(pivots.1, factor),
+            EDGE_POINTS,
+            model,
+        );
         EdgePair {
-            forward: EdgeLevel::new(forward, &t.directions, pivots.0, factor),
+            forward: EdgeLevel::new(forward.to_vec(), &t.directions, pivots.0, factor),
             reverse: EdgeLevel::new(reverse, &r.directions, pivots.1, factor),
             pivots,
         }
@@ -297,6 +308,56 @@ fn pattern_search(g: &Genes, ln_scale: f64, score: impl Fn(&Genes) -> f64) -> (G
         }
     }
     (best, value, evaluations)
+}
+
+/// A point in working pixels at a level `factor` × finer.
+fn scaled(p: (f64, f64), factor: f64) -> (f64, f64) {
+    (p.0 * factor, p.1 * factor)
+}
+
+/// The reference's side of an [`EdgePair`] with [`Model::Object`] points: its image at the level and its model,
+/// which a prepared reference keeps for every test.
+#[derive(Clone, Debug)]
+pub struct EdgeModel {
+    image: EdgeImage,
+    points: Vec<[f32; 4]>,
+}
+
+impl EdgeModel {
+    /// From the reference's planes and silhouette at the level (`factor` × working pixels) and its pivot in
+    /// working pixels.
+    pub fn new(
+        planes: &ColorPlanes,
+        silhouette: &Silhouette,
+        pivot: (f64, f64),
+        factor: f64,
+    ) -> Self {
+        let image = EdgeImage::new(planes);
+        let points = model_points(
+            &image.gradient,
+            silhouette,
+            scaled(pivot, factor),
+            EDGE_POINTS,
+            Model::Object,
+        );
+        EdgeModel { image, points }
+    }
+
+    /// The pair against the test's image and silhouette at the same level.
+    pub fn pair(
+        &self,
+        test: (&EdgeImage, &Silhouette),
+        pivots: ((f64, f64), (f64, f64)),
+        factor: f64,
+    ) -> EdgePair {
+        EdgePair::with(
+            (&self.image, &self.points),
+            test,
+            pivots,
+            factor,
+            Model::Object,
+        )
+    }
 }
 
 /// Bound on one pattern search.

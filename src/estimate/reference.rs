@@ -54,6 +54,17 @@ fn locked<T>(m: &Mutex<T>) -> MutexGuard<'_, T> {
     m.lock().unwrap_or_else(|poisoned| poisoned.into_inner())
 }
 
+/// The value `map` holds for `key`, made by `make` and kept the first time. The lock is not held while making
+/// it: two threads may both make it once, and they make the same value.
+fn cached<K: Ord, V: Clone>(map: &Mutex<BTreeMap<K, V>>, key: K, make: impl FnOnce() -> V) -> V {
+    if let Some(v) = locked(map).get(&key) {
+        return v.clone();
+    }
+    let v = make();
+    locked(map).insert(key, v.clone());
+    v
+}
+
 impl Reference {
     /// Checks the options, finds the reference's object (in its region of interest, if the options give one).
     pub fn new(image: &RgbaImage, options: &Options) -> Result<Self> {
@@ -259,12 +270,9 @@ impl<I: Borrow<RgbaImage>> Reference<I> {
     }
 
     pub(super) fn cut_silhouette(&self, side: usize) -> Result<Silhouette> {
-        if let Some(s) = locked(&self.cuts).get(&side) {
-            return s.clone();
-        }
-        let s = self.framed().silhouette(side, self.options.thresholds);
-        locked(&self.cuts).insert(side, s.clone());
-        s
+        cached(&self.cuts, side, || {
+            self.framed().silhouette(side, self.options.thresholds)
+        })
     }
 
     fn symmetry(
@@ -273,12 +281,7 @@ impl<I: Borrow<RgbaImage>> Reference<I> {
         search: &dyn Search,
         reference: &Silhouette,
     ) -> Symmetry {
-        if let Some(s) = locked(&self.symmetries).get(&key) {
-            return *s;
-        }
-        let s = search.symmetry(reference);
-        locked(&self.symmetries).insert(key, s);
-        s
+        cached(&self.symmetries, key, || search.symmetry(reference))
     }
 
     /// The robust fitness's part made of the reference alone, for the working silhouette of cut side `side` (None:
@@ -289,13 +292,9 @@ impl<I: Borrow<RgbaImage>> Reference<I> {
         reference: &Silhouette,
         fine: Option<&Silhouette>,
     ) -> Arc<ReferenceFit> {
-        let key = (side, fine.map(|f| f.width()));
-        if let Some(f) = locked(&self.fits).get(&key) {
-            return f.clone();
-        }
-        let f = Arc::new(ReferenceFit::new(reference, fine));
-        locked(&self.fits).insert(key, f.clone());
-        f
+        cached(&self.fits, (side, fine.map(|f| f.width())), || {
+            Arc::new(ReferenceFit::new(reference, fine))
+        })
     }
 
     /// The edge-direction level's reference side for the square cut `framed` about the object, working cut side
@@ -310,16 +309,13 @@ impl<I: Borrow<RgbaImage>> Reference<I> {
         factor: f64,
     ) -> Arc<EdgeModel> {
         let n = at_level.width();
-        if let Some(m) = locked(&self.edges).get(&(side, n)) {
-            return m.clone();
-        }
-        let m = Arc::new(EdgeModel::new(
-            &framed.planes.resized(n, n),
-            at_level,
-            pivot,
-            factor,
-        ));
-        locked(&self.edges).insert((side, n), m.clone());
-        m
+        cached(&self.edges, (side, n), || {
+            Arc::new(EdgeModel::new(
+                &framed.planes.resized(n, n),
+                at_level,
+                pivot,
+                factor,
+            ))
+        })
     }
 }

@@ -115,13 +115,16 @@ impl Shade {
             (x >= 0.0 && y >= 0.0 && (x as usize) < planes.width && (y as usize) < planes.height)
                 .then(|| y as usize * planes.width + x as usize)
         };
+        let add = |sum: &mut [f64; 3], i: usize| {
+            for (ch, s) in sum.iter_mut().enumerate() {
+                *s += planes.channels[ch][i] as f64;
+            }
+        };
         let mut sums = [[0.0f64; 3]; PARTS];
         let mut counts = [0usize; PARTS];
         for &(dx, dy, part) in &self.inner {
             if let Some(i) = at(dx, dy) {
-                for (ch, sum) in sums[part].iter_mut().enumerate() {
-                    *sum += planes.channels[ch][i] as f64;
-                }
+                add(&mut sums[part], i);
                 counts[part] += 1;
             }
         }
@@ -129,9 +132,7 @@ impl Shade {
         let mut ring_count = 0usize;
         for &(dx, dy) in &self.ring {
             if let Some(i) = at(dx, dy) {
-                for (ch, sum) in ring.iter_mut().enumerate() {
-                    *sum += planes.channels[ch][i] as f64;
-                }
+                add(&mut ring, i);
                 ring_count += 1;
             }
         }

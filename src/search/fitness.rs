@@ -353,17 +353,7 @@ pub struct SoftLevel {
 }
 
 impl SoftLevel {
-    /// Builds the level from the two soft masks at the refinement resolution.
-    pub fn new(ref_soft: &Field, test_soft: &Field, pivot: (f64, f64), factor: f64) -> Self {
-        SoftLevel::of(
-            SoftLevel::model(ref_soft, pivot, factor),
-            test_soft,
-            pivot,
-            factor,
-        )
-    }
-
-    /// The reference's band points of the level (what [`SoftLevel::new`] takes from `ref_soft`).
+    /// The reference's band points of the level, from its soft mask at the refinement resolution.
     fn model(ref_soft: &Field, pivot: (f64, f64), factor: f64) -> Quads {
         let pivot = ((pivot.0 * factor) as f32, (pivot.1 * factor) as f32);
         band_points(&ref_soft.blurred(1), pivot, SOFT_POINTS, |v| {
@@ -446,8 +436,11 @@ pub struct Problem {
 pub struct ReferenceFit {
     /// Signed distance at the working level.
     sdf: Field,
-    /// At the GA level: halved when the working frame is 64 px or more.
+    /// At the GA level: halved when the working frame is 64 px or more (`halved`; the test's is halved too, and
+    /// its residuals are truncated at `coarse_tau`).
     coarse_sdf: Field,
+    halved: bool,
+    coarse_tau: f32,
     coarse_factor: f64,
     coarse_points: Quads,
     work_points: Quads,
@@ -462,12 +455,13 @@ impl ReferenceFit {
         let pivot = reference.centroid();
         let frame = reference.width().max(reference.height()) as f64;
         let sdf = sdf_of(reference);
-        let (coarse_sdf, coarse_factor, coarse_band) = if frame >= 64.0 {
+        let halved = frame >= 64.0;
+        let (coarse_sdf, coarse_factor, coarse_band, coarse_tau) = if halved {
             let rc = halved_sdf(&sdf);
             let factor = rc.width as f64 / sdf.width as f64;
-            (rc, factor, 2.0)
+            (rc, factor, 2.0, 2.0)
         } else {
-            (sdf.clone(), 1.0, 2.5)
+            (sdf.clone(), 1.0, 2.5, 3.0)
         };
         let coarse_points = Level::model(
             &coarse_sdf,
@@ -487,6 +481,8 @@ impl ReferenceFit {
         ReferenceFit {
             sdf,
             coarse_sdf,
+            halved,
+            coarse_tau,
             coarse_factor,
             coarse_points,
             work_points,
@@ -527,18 +523,17 @@ impl Problem {
         let pivot = reference.centroid();
         let frame = reference.width().max(reference.height()) as f64;
         let ts = sdf_of(test);
-        let coarse_test = if frame >= 64.0 {
+        let coarse_test = if fit.halved {
             halved_sdf(&ts)
         } else {
             ts.clone()
         };
-        let coarse_tau = if frame >= 64.0 { 2.0 } else { 3.0 };
         let coarse = Level::of(
             fit.coarse_points.clone(),
             coarse_test,
             pivot,
             fit.coarse_factor,
-            coarse_tau,
+            fit.coarse_tau,
         );
         // The reverse direction — test boundary onto the reference — scores what the forward one cannot see,
         // such as a test boundary that the pose leaves unexplained; it arbitrates between niche leaders.

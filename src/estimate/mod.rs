@@ -58,7 +58,7 @@ fn edge_level(
         n as f64 / work as f64
     };
     let model = (cut.reference_edges)(reference, pivots.0, factor);
-    let test_image = EdgeImage::new(&cut.test.planes.resized(n, n));
+    let test_image = EdgeImage::new(&cut.test.resized(n));
     let pair = model.pair((&test_image, test), pivots, factor);
     (!pair.is_empty()).then_some(pair)
 }

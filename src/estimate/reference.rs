@@ -311,7 +311,7 @@ impl<I: Borrow<RgbaImage>> Reference<I> {
         let n = at_level.width();
         cached(&self.edges, (side, n), || {
             Arc::new(EdgeModel::new(
-                &framed.planes.resized(n, n),
+                &framed.resized(n),
                 at_level,
                 pivot,
                 factor,

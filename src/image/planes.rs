@@ -200,6 +200,27 @@ impl<'a> ImageView<'a> {
         }
     }
 
+    /// Pixels `x0..x0 + len` of row `y` (inside the view), one channel into each of `out` (each `len` long).
+    pub fn row_into(&self, y: usize, x0: usize, out: [&mut [f32]; 3]) {
+        match self {
+            ImageView::Opaque { image, rect } => {
+                let len = out[0].len();
+                let start = ((rect.1 + y) * image.width as usize + rect.0 + x0) * 4;
+                let [r, g, b] = out;
+                let px = image.data[start..start + 4 * len].chunks_exact(4);
+                for (((px, r), g), b) in px.zip(r).zip(g).zip(b) {
+                    (*r, *g, *b) = (f32::from(px[0]), f32::from(px[1]), f32::from(px[2]));
+                }
+            }
+            ImageView::Planes(p) => {
+                for (plane, o) in p.channels.iter().zip(out) {
+                    let start = y * p.width + x0;
+                    o.copy_from_slice(&plane[start..start + o.len()]);
+                }
+            }
+        }
+    }
+
     /// The view as planes (a copy).
     pub fn to_planes(&self) -> ColorPlanes {
         match self {

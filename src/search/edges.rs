@@ -414,36 +414,33 @@ pub(crate) struct Gradient {
     pub y: Vec<f32>,
 }
 
-/// Gray-level (mean of the channels) gradient by Sobel, after one 3 × 3 box blur against JPEG noise.
+/// Gray-level (mean of the channels) gradient by Sobel, after one 3 × 3 box blur against JPEG noise; the border
+/// repeats the edge pixels.
 pub(crate) fn gradient(p: &ColorPlanes) -> Gradient {
     let (w, h) = (p.width, p.height);
-    let gray: Vec<f32> = (0..w * h)
-        .map(|i| (p.channels[0][i] + p.channels[1][i] + p.channels[2][i]) / 3.0)
+    let [r, g, b] = &p.channels;
+    let gray: Vec<f32> = r
+        .iter()
+        .zip(g)
+        .zip(b)
+        .map(|((r, g), b)| (r + g + b) / 3.0)
         .collect();
-    let at = |x: usize, y: usize| gray[y * w + x];
     let mut blur = vec![0f32; w * h];
     for y in 0..h {
-        for x in 0..w {
-            let mut s = 0.0;
-            for yy in [y.saturating_sub(1), y, (y + 1).min(h - 1)] {
-                for xx in [x.saturating_sub(1), x, (x + 1).min(w - 1)] {
-                    s += at(xx, yy);
-                }
-            }
-            blur[y * w + x] = s / 9.0;
-        }
+        let rows = neighbour_rows(&gray, w, h, y);
+        three_by_three(&mut blur[y * w..(y + 1) * w], rows, |[u, m, d]| {
+            (0.0 + u[0] + u[1] + u[2] + m[0] + m[1] + m[2] + d[0] + d[1] + d[2]) / 9.0
+        });
     }
-    let b = |x: usize, y: usize| blur[y * w + x];
     let (mut gx, mut gy) = (vec![0f32; w * h], vec![0f32; w * h]);
     for y in 0..h {
-        let (u, d) = (y.saturating_sub(1), (y + 1).min(h - 1));
-        for x in 0..w {
-            let (l, r) = (x.saturating_sub(1), (x + 1).min(w - 1));
-            gx[y * w + x] =
-                (b(r, u) + 2.0 * b(r, y) + b(r, d) - b(l, u) - 2.0 * b(l, y) - b(l, d)) / 8.0;
-            gy[y * w + x] =
-                (b(l, d) + 2.0 * b(x, d) + b(r, d) - b(l, u) - 2.0 * b(x, u) - b(r, u)) / 8.0;
-        }
+        let rows = neighbour_rows(&blur, w, h, y);
+        three_by_three(&mut gx[y * w..(y + 1) * w], rows, |[u, m, d]| {
+            (u[2] + 2.0 * m[2] + d[2] - u[0] - 2.0 * m[0] - d[0]) / 8.0
+        });
+        three_by_three(&mut gy[y * w..(y + 1) * w], rows, |[u, _, d]| {
+            (d[0] + 2.0 * d[1] + d[2] - u[0] - 2.0 * u[1] - u[2]) / 8.0
+        });
     }
     Gradient {
         width: w,
@@ -451,6 +448,34 @@ pub(crate) fn gradient(p: &ColorPlanes) -> Gradient {
         x: gx,
         y: gy,
     }
+}
+
+/// Rows y − 1, y and y + 1 of a `w` × `h` plane, clamped at the top and bottom.
+fn neighbour_rows(plane: &[f32], w: usize, h: usize, y: usize) -> [&[f32]; 3] {
+    [y.saturating_sub(1), y, (y + 1).min(h - 1)].map(|r| &plane[r * w..(r + 1) * w])
+}
+
+/// `out[x] = f(the 3 × 3 neighbourhood of x in rows)`, as [left, centre, right] of each row, the border columns
+/// repeated. The inner pixels go through equal-length slices, which the compiler vectorises.
+fn three_by_three(out: &mut [f32], rows: [&[f32]; 3], f: impl Fn([[f32; 3]; 3]) -> f32) {
+    let w = out.len();
+    let at = |x: usize| {
+        let (l, r) = (x.saturating_sub(1), (x + 1).min(w - 1));
+        rows.map(|row| [row[l], row[x], row[r]])
+    };
+    if w > 2 {
+        let n = w - 2;
+        let [u, m, d] = rows.map(|row| [&row[..n], &row[1..n + 1], &row[2..n + 2]]);
+        for (i, o) in out[1..n + 1].iter_mut().enumerate() {
+            *o = f([
+                [u[0][i], u[1][i], u[2][i]],
+                [m[0][i], m[1][i], m[2][i]],
+                [d[0][i], d[1][i], d[2][i]],
+            ]);
+        }
+    }
+    out[0] = f(at(0));
+    out[w - 1] = f(at(w - 1));
 }
 
 /// Pixels within `reach` of the silhouette (a square neighbourhood, by two passes of running maxima).
@@ -461,22 +486,27 @@ fn near_mask(s: &Silhouette, reach: f64) -> Vec<bool> {
 /// Pixels within `reach` of a pixel of `mask` (`w` × `h`) that equals `value`.
 fn near_mask_of(mask: &[bool], w: usize, h: usize, reach: f64, value: bool) -> Vec<bool> {
     let r = reach.ceil() as usize;
-    let mut rows = vec![false; w * h];
-    for y in 0..h {
-        for x in 0..w {
-            if mask[y * w + x] == value {
-                rows[y * w + x.saturating_sub(r)..=y * w + (x + r).min(w - 1)].fill(true);
+    // Separable, each pass an OR of shifted slices (which vectorises): along the rows, then down the columns.
+    let mut rows: Vec<bool> = mask.iter().map(|&m| m == value).collect();
+    let hits = rows.clone();
+    for (src, dst) in hits.chunks_exact(w).zip(rows.chunks_exact_mut(w)) {
+        for d in 1..=r.min(w - 1) {
+            for (o, &a) in dst[..w - d].iter_mut().zip(&src[d..]) {
+                *o |= a;
+            }
+            for (o, &b) in dst[d..].iter_mut().zip(&src[..w - d]) {
+                *o |= b;
             }
         }
     }
-    let mut out = vec![false; w * h];
-    for y in 0..h {
-        for x in 0..w {
-            if rows[y * w + x] {
-                for yy in y.saturating_sub(r)..=(y + r).min(h - 1) {
-                    out[yy * w + x] = true;
-                }
-            }
+    let mut out = rows.clone();
+    for d in 1..=r.min(h - 1) {
+        let (head, tail) = (&rows[..(h - d) * w], &rows[d * w..]);
+        for (o, &b) in out[..(h - d) * w].iter_mut().zip(tail) {
+            *o |= b;
+        }
+        for (o, &a) in out[d * w..].iter_mut().zip(head) {
+            *o |= a;
         }
     }
     out

@@ -19,6 +19,7 @@
 //! it and resolution follows the object rather than the frame.
 
 use crate::error::{Error, Result};
+use std::sync::{Arc, Mutex};
 use crate::image::{ColorPlanes, ImageView};
 use crate::segment::silhouette::{run_components, Silhouette};
 use crate::segment::threshold::{deviation_levels, object_side, Thresholds};
@@ -377,20 +378,31 @@ fn fills_frame(b: (usize, usize, usize, usize), w: usize, h: usize) -> bool {
     b.0 == 0 && b.1 == 0 && b.2 + 1 == w && b.3 + 1 == h
 }
 
-/// Largest channel gradient magnitude (central differences) at each pixel.
+/// Largest channel gradient magnitude (central differences; one-sided at the border) at each pixel.
 fn gradient_magnitude(p: &ColorPlanes) -> Vec<f32> {
     let (w, h) = (p.width, p.height);
     let mut out = vec![0f32; w * h];
     for plane in &p.channels {
         for y in 0..h {
-            let (yu, yd) = (y.saturating_sub(1), (y + 1).min(h - 1));
-            for x in 0..w {
+            let (up, row, down) = (
+                &plane[y.saturating_sub(1) * w..][..w],
+                &plane[y * w..][..w],
+                &plane[(y + 1).min(h - 1) * w..][..w],
+            );
+            let line = &mut out[y * w..][..w];
+            let magnitude = |gx: f32, gy: f32| 0.5 * (gx * gx + gy * gy).sqrt();
+            // The inner pixels as slices, which the compiler vectorises; the two border columns clamp.
+            if w > 2 {
+                let gxs = row[2..].iter().zip(&row[..w - 2]).map(|(r, l)| r - l);
+                let gys = down[1..w - 1].iter().zip(&up[1..w - 1]).map(|(d, u)| d - u);
+                for ((o, gx), gy) in line[1..w - 1].iter_mut().zip(gxs).zip(gys) {
+                    *o = o.max(magnitude(gx, gy));
+                }
+            }
+            for x in [0, w - 1] {
                 let (xl, xr) = (x.saturating_sub(1), (x + 1).min(w - 1));
-                let gx = plane[y * w + xr] - plane[y * w + xl];
-                let gy = plane[yd * w + x] - plane[yu * w + x];
-                let m = 0.5 * (gx * gx + gy * gy).sqrt();
-                let o = &mut out[y * w + x];
-                *o = o.max(m);
+                let m = magnitude(row[xr] - row[xl], down[x] - up[x]);
+                line[x] = line[x].max(m);
             }
         }
     }
@@ -406,12 +418,18 @@ fn dilated(mask: &[bool], w: usize, h: usize) -> Vec<bool> {
             dst[x] = src[x.saturating_sub(1)] || src[x] || src[(x + 1).min(w - 1)];
         }
     }
-    (0..w * h)
-        .map(|i| {
-            let (x, y) = (i % w, i / w);
-            rows[y.saturating_sub(1) * w + x] || rows[i] || rows[(y + 1).min(h - 1) * w + x]
-        })
-        .collect()
+    let mut out = vec![false; w * h];
+    for (y, line) in out.chunks_exact_mut(w).enumerate() {
+        let (up, row, down) = (
+            &rows[y.saturating_sub(1) * w..][..w],
+            &rows[y * w..][..w],
+            &rows[(y + 1).min(h - 1) * w..][..w],
+        );
+        for (((o, &u), &r), &d) in line.iter_mut().zip(up).zip(row).zip(down) {
+            *o = u | r | d;
+        }
+    }
+    out
 }
 
 fn box_iou(a: (usize, usize, usize, usize), b: (usize, usize, usize, usize)) -> f64 {
@@ -591,6 +609,8 @@ pub struct Framed {
     background: Option<Background>,
     /// Where `planes` sits in the planes the object was located in (for the background).
     local: (f64, f64),
+    /// The square resized, by side: an estimate thresholds it and takes its edge directions at one side.
+    resized: Arc<Mutex<Vec<(usize, Arc<ColorPlanes>)>>>,
 }
 
 impl Framed {
@@ -608,20 +628,37 @@ impl Framed {
             vec![0f32; side * side],
             vec![0f32; side * side],
         ];
-        for (c, out) in channels.iter_mut().enumerate() {
-            for j in 0..side {
-                let y = y0 + j as i64;
-                for i in 0..side {
-                    let x = x0 + i as i64;
-                    out[j * side + i] = if x >= 0 && y >= 0 && x < w && y < h {
-                        view.value(c, x as usize, y as usize)
-                    } else {
-                        match &at.background {
-                            Some(b) => b.sample(c, x as f64 + 0.5, y as f64 + 0.5),
-                            None => fill[c],
-                        }
-                    };
+        let outside = |c: usize, x: i64, y: i64| match &at.background {
+            Some(b) => b.sample(c, x as f64 + 0.5, y as f64 + 0.5),
+            None => fill[c],
+        };
+        // The part of each row inside the image (i in inside.0..inside.1) is read as a run.
+        let inside = (
+            (-x0).clamp(0, side as i64) as usize,
+            (w - x0).clamp(0, side as i64) as usize,
+        );
+        for j in 0..side {
+            let y = y0 + j as i64;
+            let run = if y >= 0 && y < h && inside.0 < inside.1 {
+                inside
+            } else {
+                (side, side)
+            };
+            for (c, out) in channels.iter_mut().enumerate() {
+                let row = &mut out[j * side..(j + 1) * side];
+                let (before, rest) = row.split_at_mut(run.0);
+                for (i, v) in before.iter_mut().enumerate() {
+                    *v = outside(c, x0 + i as i64, y);
                 }
+                for (i, v) in rest[run.1 - run.0..].iter_mut().enumerate() {
+                    *v = outside(c, x0 + (run.1 + i) as i64, y);
+                }
+            }
+            if run.0 < run.1 {
+                let [r, g, b] = channels
+                    .each_mut()
+                    .map(|p| &mut p[j * side + run.0..j * side + run.1]);
+                view.row_into(y as usize, (x0 + run.0 as i64) as usize, [r, g, b]);
             }
         }
         Framed {
@@ -633,6 +670,7 @@ impl Framed {
             origin: (offset.0 + x0 as f64, offset.1 + y0 as f64),
             background: at.background.clone(),
             local: (x0 as f64, y0 as f64),
+            resized: Arc::default(),
         }
     }
 
@@ -674,10 +712,22 @@ impl Framed {
         }
     }
 
+    /// The square at `n` × `n` pixels (area averaging), made once per side.
+    pub fn resized(&self, n: usize) -> Arc<ColorPlanes> {
+        // The guard is not held while resizing; the lists only ever gain whole entries.
+        let lock = || self.resized.lock().unwrap_or_else(|p| p.into_inner());
+        if let Some((_, p)) = lock().iter().find(|(side, _)| *side == n) {
+            return Arc::clone(p);
+        }
+        let p = Arc::new(self.planes.resized(n, n));
+        lock().push((n, Arc::clone(&p)));
+        p
+    }
+
     /// The square at `n` × `n` pixels, and its deviations from the background when the object was found on
     /// flattened channels: what [`Framed::silhouette`] thresholds.
-    pub fn views(&self, n: usize) -> (ColorPlanes, Option<ColorPlanes>) {
-        let p = self.planes.resized(n, n);
+    pub fn views(&self, n: usize) -> (Arc<ColorPlanes>, Option<ColorPlanes>) {
+        let p = self.resized(n);
         let flat = self.background.as_ref().map(|b| {
             let step = self.side() as f64 / n as f64;
             b.flatten(&p, self.local, (step, step))

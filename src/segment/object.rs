@@ -116,6 +116,7 @@ pub fn find_object(
     };
     let (view, deviations) = framed.views(n);
     let silhouette = Framed::silhouette_of(&view, deviations.as_ref(), thresholds)?;
+    let view = std::sync::Arc::unwrap_or_clone(view);
     Ok(FoundObject {
         location: framed.framing(n).locate(&silhouette),
         silhouette,

@@ -310,12 +310,7 @@ impl<I: Borrow<RgbaImage>> Reference<I> {
     ) -> Arc<EdgeModel> {
         let n = at_level.width();
         cached(&self.edges, (side, n), || {
-            Arc::new(EdgeModel::new(
-                &framed.resized(n),
-                at_level,
-                pivot,
-                factor,
-            ))
+            Arc::new(EdgeModel::new(&framed.resized(n), at_level, pivot, factor))
         })
     }
 }

@@ -19,10 +19,10 @@
 //! it and resolution follows the object rather than the frame.
 
 use crate::error::{Error, Result};
-use std::sync::{Arc, Mutex};
 use crate::image::{ColorPlanes, ImageView};
 use crate::segment::silhouette::{run_components, Silhouette};
 use crate::segment::threshold::{deviation_levels, object_side, Thresholds};
+use std::sync::{Arc, Mutex};
 
 /// Longest side at which an image is searched for its object.
 const LOCATE_SIZE: usize = 256;
@@ -610,8 +610,11 @@ pub struct Framed {
     /// Where `planes` sits in the planes the object was located in (for the background).
     local: (f64, f64),
     /// The square resized, by side: an estimate thresholds it and takes its edge directions at one side.
-    resized: Arc<Mutex<Vec<(usize, Arc<ColorPlanes>)>>>,
+    resized: Arc<Resized>,
 }
+
+/// Resized copies of a square, by side.
+type Resized = Mutex<Vec<(usize, Arc<ColorPlanes>)>>;
 
 impl Framed {
     /// Cuts the square of side [`CROP_SIDE`] × radius about the object's centroid out of `planes` (the image, or

@@ -13,6 +13,7 @@ use crate::math;
 use crate::search::fitness::Genes;
 use crate::segment::field::Field;
 use crate::segment::silhouette::Silhouette;
+use std::sync::Arc;
 
 /// Model points taken from the reference's edges.
 const EDGE_POINTS: usize = 300;
@@ -27,8 +28,8 @@ pub struct EdgeLevel {
     factor: f64,
     /// Reference pivot in this level's pixels.
     pivot: (f64, f64),
-    /// Test gradient, x and y, divided by √(|∇|² + τ²): about unit length on edges, small on flat or soft parts.
-    test: (Field, Field),
+    /// The test's gradient directions.
+    test: Arc<Directions>,
     /// Model points: offset from the pivot (x, y) and unit gradient direction (x, y).
     points: Vec<[f32; 4]>,
 }
@@ -39,14 +40,14 @@ impl EdgeLevel {
     /// per working pixel.
     fn new(
         model: Vec<[f32; 4]>,
-        directions: &(Field, Field),
+        directions: &Arc<Directions>,
         pivot: (f64, f64),
         factor: f64,
     ) -> Self {
         EdgeLevel {
             factor,
             pivot: (pivot.0 * factor, pivot.1 * factor),
-            test: directions.clone(),
+            test: Arc::clone(directions),
             points: model,
         }
     }
@@ -73,11 +74,7 @@ impl EdgeLevel {
             .iter()
             .map(|&[u, v, dx, dy]| {
                 let (x, y) = (tx + a * u + b * v, ty - b * u + a * v);
-                let (idx, ax, ay) = self.test.0.cell(x, y);
-                let (ex, ey) = (
-                    self.test.0.bilinear(idx, ax, ay),
-                    self.test.1.bilinear(idx, ax, ay),
-                );
+                let (ex, ey) = self.test.at(x, y);
                 (
                     u,
                     v,
@@ -101,12 +98,7 @@ impl EdgeLevel {
         let mut sum = 0f32;
         for &[u, v, dx, dy] in &self.points {
             let (x, y) = (tx + a * u + b * v, ty - b * u + a * v);
-            // The two fields share their size: one cell lookup serves both.
-            let (idx, ax, ay) = self.test.0.cell(x, y);
-            let (ex, ey) = (
-                self.test.0.bilinear(idx, ax, ay),
-                self.test.1.bilinear(idx, ax, ay),
-            );
+            let (ex, ey) = self.test.at(x, y);
             sum += ((cs * dx + sn * dy) * ex + (-sn * dx + cs * dy) * ey).abs();
         }
         (sum / self.points.len() as f32) as f64
@@ -368,8 +360,33 @@ const MAX_EVALUATIONS: usize = 400;
 #[derive(Clone, Debug)]
 pub struct EdgeImage {
     gradient: Gradient,
-    /// The gradient, x and y, divided by √(|∇|² + τ²): about unit length on edges, small on flat or soft parts.
-    directions: (Field, Field),
+    directions: Arc<Directions>,
+}
+
+/// An image's gradient, x and y, divided by √(|∇|² + τ²): about unit length on edges, small on flat or soft
+/// parts. The two components are interleaved, so that a point's lookup reads one cell.
+#[derive(Clone, Debug)]
+pub(crate) struct Directions {
+    width: usize,
+    height: usize,
+    data: Vec<[f32; 2]>,
+}
+
+impl Directions {
+    /// Both components, bilinear at (x, y) in pixels (pixel centres at i + 0.5), clamped to the frame: the
+    /// arithmetic of [`Field::cell`] and [`Field::bilinear`] on each.
+    #[inline(always)]
+    fn at(&self, x: f32, y: f32) -> (f32, f32) {
+        let (idx, ax, ay) = Field::cell_of(self.width, self.height, x, y);
+        let (w, d) = (self.width, &self.data);
+        let (v00, v10, v01, v11) = (d[idx], d[idx + 1], d[idx + w], d[idx + w + 1]);
+        let lerp = |k: usize| {
+            let top = v00[k] + ax * (v10[k] - v00[k]);
+            let bot = v01[k] + ax * (v11[k] - v01[k]);
+            top + ay * (bot - top)
+        };
+        (lerp(0), lerp(1))
+    }
 }
 
 impl EdgeImage {
@@ -386,18 +403,18 @@ impl EdgeImage {
         let mid = mags.len() / 2;
         let tau = mags.select_nth_unstable_by(mid, f32::total_cmp).1.max(1.0) * 2.0;
         let t2 = tau * tau;
-        let norm = |first: bool| -> Field {
-            Field {
-                width: gradient.width,
-                height: gradient.height,
-                data: gx
-                    .iter()
-                    .zip(gy)
-                    .map(|(&x, &y)| (if first { x } else { y }) / (x * x + y * y + t2).sqrt())
-                    .collect(),
-            }
-        };
-        let directions = (norm(true), norm(false));
+        let directions = Arc::new(Directions {
+            width: gradient.width,
+            height: gradient.height,
+            data: gx
+                .iter()
+                .zip(gy)
+                .map(|(&x, &y)| {
+                    let n = (x * x + y * y + t2).sqrt();
+                    [x / n, y / n]
+                })
+                .collect(),
+        });
         EdgeImage {
             gradient,
             directions,

@@ -124,8 +124,14 @@ impl Field {
     /// cell's right and lower neighbours exist. (Plain comparisons, not `clamp`, keep this branch-free.)
     #[inline(always)]
     pub(crate) fn cell(&self, x: f32, y: f32) -> (usize, f32, f32) {
-        let xmax = (self.width - 1) as f32 - 1e-3;
-        let ymax = (self.height - 1) as f32 - 1e-3;
+        Field::cell_of(self.width, self.height, x, y)
+    }
+
+    /// [`Field::cell`] of a `width` × `height` grid.
+    #[inline(always)]
+    pub(crate) fn cell_of(width: usize, height: usize, x: f32, y: f32) -> (usize, f32, f32) {
+        let xmax = (width - 1) as f32 - 1e-3;
+        let ymax = (height - 1) as f32 - 1e-3;
         let mut fx = x - 0.5;
         let mut fy = y - 0.5;
         fx = if fx > 0.0 { fx } else { 0.0 };
@@ -134,7 +140,7 @@ impl Field {
         fy = if fy < ymax { fy } else { ymax };
         let (i, j) = (fx as i32, fy as i32);
         (
-            (j as usize) * self.width + i as usize,
+            (j as usize) * width + i as usize,
             fx - i as f32,
             fy - j as f32,
         )

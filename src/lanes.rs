@@ -46,6 +46,11 @@ mod imp {
         pub fn pmax(self, o: Self) -> Self {
             F4(f32x4_pmax(self.0, o.0))
         }
+        /// Per lane `|v|`.
+        #[inline(always)]
+        pub fn abs(self) -> Self {
+            F4(f32x4_abs(self.0))
+        }
         /// Per lane `v as i32` (truncation, saturating).
         #[inline(always)]
         pub fn trunc(self) -> I4 {
@@ -129,6 +134,11 @@ mod imp {
         #[inline(always)]
         pub fn pmax(self, o: Self) -> Self {
             self.zip(o, |a, b| if a < b { b } else { a })
+        }
+        /// Per lane `|v|`.
+        #[inline(always)]
+        pub fn abs(self) -> Self {
+            F4(self.0.map(f32::abs))
         }
         /// Per lane `v as i32` (truncation, saturating).
         #[inline(always)]

@@ -9,6 +9,7 @@
 //! for the last polish whenever a silhouette came from flattened channels ([`crate::segment::locate`]).
 
 use crate::image::ColorPlanes;
+use crate::lanes::F4;
 use crate::math;
 use crate::search::fitness::Genes;
 use crate::segment::field::Field;
@@ -32,6 +33,8 @@ pub struct EdgeLevel {
     test: Arc<Directions>,
     /// Model points: offset from the pivot (x, y) and unit gradient direction (x, y).
     points: Vec<[f32; 4]>,
+    /// The same points four at a time (the last group padded), for [`EdgeLevel::score`].
+    quads: Vec<[F4; 4]>,
 }
 
 impl EdgeLevel {
@@ -48,6 +51,14 @@ impl EdgeLevel {
             factor,
             pivot: (pivot.0 * factor, pivot.1 * factor),
             test: Arc::clone(directions),
+            quads: model
+                .chunks(4)
+                .map(|c| {
+                    std::array::from_fn(|k| {
+                        F4::new(std::array::from_fn(|l| c.get(l).map_or(0.0, |p| p[k])))
+                    })
+                })
+                .collect(),
             points: model,
         }
     }
@@ -95,11 +106,19 @@ impl EdgeLevel {
         let (cs, sn) = (c as f32, s as f32);
         let tx = (self.pivot.0 + self.factor * g[2]) as f32;
         let ty = (self.pivot.1 + self.factor * g[3]) as f32;
+        // Four points at a time, each lane the arithmetic of one point; the cosines are summed one by one in the
+        // model's order, so the score does not depend on the grouping.
+        let [a4, b4, tx4, ty4, cs4, sn4, nsn4] = [a, b, tx, ty, cs, sn, -sn].map(F4::splat);
         let mut sum = 0f32;
-        for &[u, v, dx, dy] in &self.points {
-            let (x, y) = (tx + a * u + b * v, ty - b * u + a * v);
-            let (ex, ey) = self.test.at(x, y);
-            sum += ((cs * dx + sn * dy) * ex + (-sn * dx + cs * dy) * ey).abs();
+        for (group, &[u, v, dx, dy]) in self.quads.iter().enumerate() {
+            let x = tx4 + a4 * u + b4 * v;
+            let y = ty4 - b4 * u + a4 * v;
+            let (ex, ey) = self.test.at_lanes(x, y);
+            let cosine = ((cs4 * dx + sn4 * dy) * ex + (nsn4 * dx + cs4 * dy) * ey).abs();
+            let live = (self.points.len() - 4 * group).min(4);
+            for c in &cosine.to_array()[..live] {
+                sum += c;
+            }
         }
         (sum / self.points.len() as f32) as f64
     }
@@ -383,6 +402,31 @@ impl Directions {
         let lerp = |k: usize| {
             let top = v00[k] + ax * (v10[k] - v00[k]);
             let bot = v01[k] + ax * (v11[k] - v01[k]);
+            top + ay * (bot - top)
+        };
+        (lerp(0), lerp(1))
+    }
+
+    /// [`Directions::at`] on four points at once, lane by lane the same arithmetic.
+    #[inline(always)]
+    fn at_lanes(&self, x: F4, y: F4) -> (F4, F4) {
+        let w = self.width;
+        let (half, zero) = (F4::splat(0.5), F4::splat(0.0));
+        let fx = F4::splat((w - 1) as f32 - 1e-3).pmin(zero.pmax(x - half));
+        let fy = F4::splat((self.height - 1) as f32 - 1e-3).pmin(zero.pmax(y - half));
+        let (i, j) = (fx.trunc(), fy.trunc());
+        let (ax, ay) = (fx - i.to_f4(), fy - j.to_f4());
+        let idx = j.mul_add(w as i32, i).to_array();
+        // One bounds check per lane: the cell and the row below it lie inside one slice.
+        let cells = idx.map(|i| {
+            let c = &self.data[i as usize..][..w + 2];
+            [c[0], c[1], c[w], c[w + 1]]
+        });
+        let lerp = |k: usize| {
+            let corner = |n: usize| F4::new(std::array::from_fn(|l| cells[l][n][k]));
+            let (v00, v10, v01, v11) = (corner(0), corner(1), corner(2), corner(3));
+            let top = v00 + ax * (v10 - v00);
+            let bot = v01 + ax * (v11 - v01);
             top + ay * (bot - top)
         };
         (lerp(0), lerp(1))

@@ -130,6 +130,16 @@ impl Background {
         };
         let cols = taps(w, origin.0, step.0, self.cell.0, gw);
         let rows = taps(h, origin.1, step.1, self.cell.1, gh);
+        // Columns come in runs between the same two grid columns: within a run the background is a line in the
+        // fraction, which vectorises.
+        let fractions: Vec<f32> = cols.iter().map(|c| c.2).collect();
+        let mut runs: Vec<(usize, usize, usize, usize)> = Vec::new();
+        for (x, &(c0, c1, _)) in cols.iter().enumerate() {
+            match runs.last_mut() {
+                Some(r) if (r.2, r.3) == (c0, c1) => r.1 = x + 1,
+                _ => runs.push((x, x + 1, c0, c1)),
+            }
+        }
         let channels = [0, 1, 2].map(|c| {
             let grid = &self.grid.channels[c];
             let plane = &region.channels[c];
@@ -141,9 +151,15 @@ impl Background {
                     *l = top + ay * (bottom - top);
                 }
                 let (src, dst) = (&plane[y * w..(y + 1) * w], &mut out[y * w..(y + 1) * w]);
-                for ((d, &v), &(c0, c1, ax)) in dst.iter_mut().zip(src).zip(&cols) {
-                    let b = line[c0] + ax * (line[c1] - line[c0]);
-                    *d = (v - b).abs();
+                for &(x0, x1, c0, c1) in &runs {
+                    let (base, slope) = (line[c0], line[c1] - line[c0]);
+                    let run = dst[x0..x1]
+                        .iter_mut()
+                        .zip(&src[x0..x1])
+                        .zip(&fractions[x0..x1]);
+                    for ((d, &v), &ax) in run {
+                        *d = (v - (base + ax * slope)).abs();
+                    }
                 }
             }
             out

@@ -318,7 +318,8 @@ fn area_resize(
     let xs = Taps::new(w, nw);
     let ys = Taps::new(h, nh);
     let mut rows = [vec![0f32; w], vec![0f32; w], vec![0f32; w]];
-    let mut tmp = [vec![0f32; nw * h], vec![0f32; nw * h], vec![0f32; nw * h]];
+    // Every sample of `tmp` is written by the horizontal pass (no need to zero it first).
+    let mut tmp = [0, 1, 2].map(|_| Vec::with_capacity(nw * h));
     // Up to FIXED taps an output (any shrink by less than 5×), each output's taps are padded with zero weights to
     // a fixed count, which unrolls; a zero-weight term adds +0 to a non-negative sum, so the bits are the same.
     let padded = xs.padded::<FIXED>();
@@ -330,28 +331,23 @@ fn area_resize(
     for y in 0..h {
         fill_row(y, &mut rows);
         for (row, tmp) in rows.iter().zip(tmp.iter_mut()) {
-            let out = &mut tmp[y * nw..(y + 1) * nw];
             match &padded {
-                Some(padded) => {
-                    for (o, (first, weights)) in out.iter_mut().zip(padded) {
-                        let seg = &row[*first..*first + FIXED];
-                        let mut sum = 0f32;
-                        for k in 0..FIXED {
-                            sum += seg[k] * weights[k];
-                        }
-                        *o = sum;
+                Some(padded) => tmp.extend(padded.iter().map(|(first, weights)| {
+                    let seg = &row[*first..*first + FIXED];
+                    let mut sum = 0f32;
+                    for k in 0..FIXED {
+                        sum += seg[k] * weights[k];
                     }
-                }
-                None => {
-                    for (ox, o) in out.iter_mut().enumerate() {
-                        let (first, weights) = xs.of(ox);
-                        let mut sum = 0f32;
-                        for (&v, &wgt) in row[first..first + weights.len()].iter().zip(weights) {
-                            sum += v * wgt;
-                        }
-                        *o = sum;
+                    sum
+                })),
+                None => tmp.extend((0..nw).map(|ox| {
+                    let (first, weights) = xs.of(ox);
+                    let mut sum = 0f32;
+                    for (&v, &wgt) in row[first..first + weights.len()].iter().zip(weights) {
+                        sum += v * wgt;
                     }
-                }
+                    sum
+                })),
             }
         }
     }

@@ -143,23 +143,19 @@ impl Background {
         let channels = [0, 1, 2].map(|c| {
             let grid = &self.grid.channels[c];
             let plane = &region.channels[c];
-            let mut out = vec![0f32; w * h];
+            // The runs cover each row in order, so the output is made by extension (no need to zero it first).
+            let mut out = Vec::with_capacity(w * h);
             let mut line = vec![0f32; gw];
             for (y, &(r0, r1, ay)) in rows.iter().enumerate() {
                 for (gx, l) in line.iter_mut().enumerate() {
                     let (top, bottom) = (grid[r0 * gw + gx], grid[r1 * gw + gx]);
                     *l = top + ay * (bottom - top);
                 }
-                let (src, dst) = (&plane[y * w..(y + 1) * w], &mut out[y * w..(y + 1) * w]);
+                let src = &plane[y * w..(y + 1) * w];
                 for &(x0, x1, c0, c1) in &runs {
                     let (base, slope) = (line[c0], line[c1] - line[c0]);
-                    let run = dst[x0..x1]
-                        .iter_mut()
-                        .zip(&src[x0..x1])
-                        .zip(&fractions[x0..x1]);
-                    for ((d, &v), &ax) in run {
-                        *d = (v - (base + ax * slope)).abs();
-                    }
+                    let run = src[x0..x1].iter().zip(&fractions[x0..x1]);
+                    out.extend(run.map(|(&v, &ax)| (v - (base + ax * slope)).abs()));
                 }
             }
             out

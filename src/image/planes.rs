@@ -317,37 +317,31 @@ fn area_resize(
     let ((w, h), (nw, nh)) = (size, out);
     let xs = Taps::new(w, nw);
     let ys = Taps::new(h, nh);
-    let mut rows = [vec![0f32; w], vec![0f32; w], vec![0f32; w]];
     // Every sample of `tmp` is written by the horizontal pass (no need to zero it first).
     let mut tmp = [0, 1, 2].map(|_| Vec::with_capacity(nw * h));
-    // Up to FIXED taps an output (any shrink by less than 5×), each output's taps are padded with zero weights to
-    // a fixed count, which unrolls; a zero-weight term adds +0 to a non-negative sum, so the bits are the same.
-    let padded = xs.padded::<FIXED>();
-    if padded.is_some() {
-        for row in &mut rows {
-            row.resize(w + FIXED, 0.0);
-        }
-    }
-    for y in 0..h {
-        fill_row(y, &mut rows);
-        for (row, tmp) in rows.iter().zip(tmp.iter_mut()) {
-            match &padded {
-                Some(padded) => tmp.extend(padded.iter().map(|(first, weights)| {
-                    let seg = &row[*first..*first + FIXED];
-                    let mut sum = 0f32;
-                    for k in 0..FIXED {
-                        sum += seg[k] * weights[k];
-                    }
-                    sum
-                })),
-                None => tmp.extend((0..nw).map(|ox| {
-                    let (first, weights) = xs.of(ox);
-                    let mut sum = 0f32;
-                    for (&v, &wgt) in row[first..first + weights.len()].iter().zip(weights) {
-                        sum += v * wgt;
-                    }
-                    sum
-                })),
+    // Each output's taps padded with zero weights to the most any output has (up to 6: any shrink by less than
+    // 5×), a count known at compile time, which unrolls; a zero-weight term adds +0 to a sum that is never −0, so
+    // the bits are those of the plain taps.
+    match xs.most() {
+        0..=2 => padded_pass::<2>(&xs, h, &fill_row, &mut tmp),
+        3 => padded_pass::<3>(&xs, h, &fill_row, &mut tmp),
+        4 => padded_pass::<4>(&xs, h, &fill_row, &mut tmp),
+        5 => padded_pass::<5>(&xs, h, &fill_row, &mut tmp),
+        6 => padded_pass::<6>(&xs, h, &fill_row, &mut tmp),
+        _ => {
+            let mut rows = [vec![0f32; w], vec![0f32; w], vec![0f32; w]];
+            for y in 0..h {
+                fill_row(y, &mut rows);
+                for (row, tmp) in rows.iter().zip(tmp.iter_mut()) {
+                    tmp.extend((0..nw).map(|ox| {
+                        let (first, weights) = xs.of(ox);
+                        let mut sum = 0f32;
+                        for (&v, &wgt) in row[first..first + weights.len()].iter().zip(weights) {
+                            sum += v * wgt;
+                        }
+                        sum
+                    }));
+                }
             }
         }
     }
@@ -372,11 +366,35 @@ fn area_resize(
     }
 }
 
-/// Taps of the unrolled horizontal pass of [`area_resize`].
-const FIXED: usize = 6;
+/// The horizontal pass of [`area_resize`] over its `h` input rows, each output's taps padded to `N`.
+fn padded_pass<const N: usize>(
+    xs: &Taps,
+    h: usize,
+    fill_row: &impl Fn(usize, &mut [Vec<f32>; 3]),
+    tmp: &mut [Vec<f32>; 3],
+) {
+    let padded = xs.padded::<N>();
+    // N samples beyond the end, so that every output's padded taps lie inside its row.
+    let mut rows = [0, 1, 2].map(|_| vec![0f32; xs.n_in + N]);
+    for y in 0..h {
+        fill_row(y, &mut rows);
+        for (row, tmp) in rows.iter().zip(tmp.iter_mut()) {
+            tmp.extend(padded.iter().map(|(first, weights)| {
+                let seg = &row[*first..*first + N];
+                let mut sum = 0f32;
+                for k in 0..N {
+                    sum += seg[k] * weights[k];
+                }
+                sum
+            }));
+        }
+    }
+}
 
 /// The area-averaging weights of one axis, flat: output `o` covers inputs `first[o]..` with `weights[span[o]]`.
 struct Taps {
+    /// Input samples.
+    n_in: usize,
     first: Vec<usize>,
     span: Vec<(usize, usize)>,
     weights: Vec<f32>,
@@ -385,6 +403,7 @@ struct Taps {
 impl Taps {
     fn new(n_in: usize, n_out: usize) -> Self {
         let mut t = Taps {
+            n_in,
             first: Vec::with_capacity(n_out),
             span: Vec::with_capacity(n_out),
             weights: Vec::new(),
@@ -398,18 +417,21 @@ impl Taps {
         t
     }
 
-    /// Every output's taps padded with zero weights to `N`, when none has more.
-    fn padded<const N: usize>(&self) -> Option<Vec<(usize, [f32; N])>> {
+    /// Every output's taps padded with zero weights to `N` (at least [`Taps::most`]).
+    fn padded<const N: usize>(&self) -> Vec<(usize, [f32; N])> {
         (0..self.first.len())
             .map(|o| {
                 let (first, weights) = self.of(o);
-                (weights.len() <= N).then(|| {
-                    let mut w = [0f32; N];
-                    w[..weights.len()].copy_from_slice(weights);
-                    (first, w)
-                })
+                let mut w = [0f32; N];
+                w[..weights.len()].copy_from_slice(weights);
+                (first, w)
             })
             .collect()
+    }
+
+    /// The most taps any output has.
+    fn most(&self) -> usize {
+        self.span.iter().map(|(a, b)| b - a).max().unwrap_or(0)
     }
 
     fn of(&self, o: usize) -> (usize, &[f32]) {

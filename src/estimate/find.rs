@@ -187,12 +187,7 @@ impl<I: Borrow<RgbaImage>> Reference<I> {
         let fc = (SCAN_SIZE as f64 / view.width().max(view.height()) as f64).min(1.0);
         let side_c = ((fr.side() as f64 * fc).round() as usize).max(MIN_SIDE);
         let rs = self.cut_silhouette(side_c)?;
-        let model = ScanModel::new(
-            &fr.planes.resized(side_c, side_c),
-            &rs,
-            rs.centroid(),
-            SCAN_POINTS,
-        );
+        let model = ScanModel::new(&fr.resized(side_c), &rs, rs.centroid(), SCAN_POINTS);
         let (sw, sh) = (
             ((view.width() as f64 * fc).round() as usize).max(1),
             ((view.height() as f64 * fc).round() as usize).max(1),
@@ -213,7 +208,7 @@ impl<I: Borrow<RgbaImage>> Reference<I> {
         let m = self.options().refine_size.min(side).max(MIN_SIDE);
         let k = m as f64 / side as f64;
         let rf = self.cut_silhouette(m)?;
-        let ref_planes = fr.planes.resized(m, m);
+        let ref_planes = fr.resized(m);
         let reference = EdgeImage::new(&ref_planes);
         let pr = rf.centroid();
         let axis = long_axis(&rf);

@@ -159,6 +159,43 @@ mod tests {
     }
 
     #[test]
+    fn coarse_copy_is_block_means_then_the_area_average() {
+        // 13 × 8, each pixel's red its column, green its row: 3 × 3 blocks, the last column and row narrower.
+        let img = RgbaImage::from_rgba(
+            13,
+            8,
+            (0..104u8).flat_map(|i| [i % 13, i / 13, 9, 255]).collect(),
+        )
+        .unwrap();
+        let blocks = |red: &[f32], green: &[f32]| ColorPlanes {
+            width: red.len(),
+            height: green.len(),
+            channels: [
+                red.repeat(green.len()),
+                green.iter().flat_map(|&g| vec![g; red.len()]).collect(),
+                vec![9.0; red.len() * green.len()],
+            ],
+        };
+        let view = ImageView::new(&img, None);
+        // Fitting 4: 13 × 8 shrinks to 4 × 2 (3.25 and 4 times), so 3 × 3 block means are area-averaged to 4 × 2.
+        let coarse = view.coarse_to_fit(4);
+        assert_eq!((coarse.width, coarse.height), (4, 2));
+        let expected = blocks(&[1.0, 4.0, 7.0, 10.0, 12.0], &[1.0, 4.0, 6.5]).resized(4, 2);
+        assert_eq!(coarse.channels, expected.channels);
+        // A region of interest is cut before the blocks.
+        let roi = ImageView::new(&img, Some((1, 1, 12, 7))).coarse_to_fit(4);
+        let expected = blocks(&[2.0, 5.0, 8.0, 11.0], &[2.0, 5.0, 7.0]).resized(4, 2);
+        assert_eq!(roi.channels, expected.channels);
+        // A shrink of less than 2 is the area average itself, and no shrink a copy.
+        let small = view.coarse_to_fit(8);
+        assert_eq!(
+            small.channels,
+            view.resized(small.width, small.height).channels
+        );
+        assert_eq!(view.coarse_to_fit(13).channels, view.to_planes().channels);
+    }
+
+    #[test]
     fn garbage_bytes_are_a_decode_error() {
         assert!(matches!(decode(b""), Err(Error::Decode(_))));
         assert!(matches!(

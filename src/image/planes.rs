@@ -277,6 +277,22 @@ impl<'a> ImageView<'a> {
         }
     }
 
+    /// [`ImageView::resized_to_fit`] for finding where the object is, a shrink of k ≥ 2 times made cheap: k × k
+    /// blocks summed in integers first, then area-averaged to the fitted size. Locating needs no exact area
+    /// weights, and the integer pass reads each input byte once where the weighted one multiplies it up to 6 times.
+    pub fn coarse_to_fit(&self, max_side: usize) -> ColorPlanes {
+        let (w, h) = (self.width(), self.height());
+        let Some((nw, nh)) = fitted((w, h), max_side) else {
+            return self.to_planes();
+        };
+        match self {
+            ImageView::Opaque { image, rect } if (w / nw).min(h / nh) >= 2 => {
+                block_means(image, *rect, (w / nw).min(h / nh)).resized(nw, nh)
+            }
+            _ => self.resized(nw, nh),
+        }
+    }
+
     /// Each channel's median over the view's border pixels.
     pub fn border_medians(&self) -> [f32; 3] {
         let (w, h) = (self.width(), self.height());
@@ -290,6 +306,48 @@ impl<'a> ImageView<'a> {
             let mid = v.len() / 2;
             *v.select_nth_unstable_by(mid, f32::total_cmp).1
         })
+    }
+}
+
+/// The means of the `k` × `k` blocks of `rect` (x, y, width, height) of an opaque image; the blocks of the last
+/// column and row hold what is left (fewer pixels).
+fn block_means(image: &RgbaImage, rect: (usize, usize, usize, usize), k: usize) -> ColorPlanes {
+    let (x0, y0, w, h) = rect;
+    let (bw, bh) = (w.div_ceil(k), h.div_ceil(k));
+    let stride = image.width as usize;
+    let mut channels = [0, 1, 2].map(|_| Vec::with_capacity(bw * bh));
+    // Each block row's column sums, RGBA interleaved as the bytes: one add per byte, which vectorises.
+    let mut sums = vec![0u32; 4 * w];
+    for by in 0..bh {
+        let rows = by * k..((by + 1) * k).min(h);
+        for y in rows.clone() {
+            let start = ((y0 + y) * stride + x0) * 4;
+            let bytes = &image.data[start..start + 4 * w];
+            if y == rows.start {
+                sums.iter_mut()
+                    .zip(bytes)
+                    .for_each(|(s, &v)| *s = u32::from(v));
+            } else {
+                sums.iter_mut()
+                    .zip(bytes)
+                    .for_each(|(s, &v)| *s += u32::from(v));
+            }
+        }
+        for block in sums.chunks(4 * k) {
+            let n = (block.len() / 4 * rows.len()) as f32;
+            let mut total = [0u32; 3];
+            for px in block.chunks_exact(4) {
+                (0..3).for_each(|c| total[c] += px[c]);
+            }
+            for (plane, t) in channels.iter_mut().zip(total) {
+                plane.push(t as f32 / n);
+            }
+        }
+    }
+    ColorPlanes {
+        width: bw,
+        height: bh,
+        channels,
     }
 }
 

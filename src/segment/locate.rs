@@ -198,7 +198,7 @@ struct Region {
 /// Finds the object of `planes` (see the module documentation). Errors when neither the global nor the flattened
 /// thresholds find one; the message says what was tried.
 pub fn locate(view: &ImageView, thresholds: Thresholds) -> Result<Located> {
-    let coarse = view.resized_to_fit(LOCATE_SIZE);
+    let coarse = view.coarse_to_fit(LOCATE_SIZE);
     let step = (
         view.width() as f64 / coarse.width as f64,
         view.height() as f64 / coarse.height as f64,

@@ -159,7 +159,7 @@ mod tests {
     }
 
     #[test]
-    fn coarse_copy_is_block_means_then_the_area_average() {
+    fn block_shrink_is_block_means_then_the_area_average() {
         // 13 × 8, each pixel's red its column, green its row: 3 × 3 blocks, the last column and row narrower.
         let img = RgbaImage::from_rgba(
             13,
@@ -178,21 +178,19 @@ mod tests {
         };
         let view = ImageView::new(&img, None);
         // Fitting 4: 13 × 8 shrinks to 4 × 2 (3.25 and 4 times), so 3 × 3 block means are area-averaged to 4 × 2.
-        let coarse = view.coarse_to_fit(4);
+        let coarse = view.block_shrunk_to_fit(4).unwrap();
         assert_eq!((coarse.width, coarse.height), (4, 2));
         let expected = blocks(&[1.0, 4.0, 7.0, 10.0, 12.0], &[1.0, 4.0, 6.5]).resized(4, 2);
         assert_eq!(coarse.channels, expected.channels);
         // A region of interest is cut before the blocks.
-        let roi = ImageView::new(&img, Some((1, 1, 12, 7))).coarse_to_fit(4);
+        let roi = ImageView::new(&img, Some((1, 1, 12, 7)))
+            .block_shrunk_to_fit(4)
+            .unwrap();
         let expected = blocks(&[2.0, 5.0, 8.0, 11.0], &[2.0, 5.0, 7.0]).resized(4, 2);
         assert_eq!(roi.channels, expected.channels);
-        // A shrink of less than 2 is the area average itself, and no shrink a copy.
-        let small = view.coarse_to_fit(8);
-        assert_eq!(
-            small.channels,
-            view.resized(small.width, small.height).channels
-        );
-        assert_eq!(view.coarse_to_fit(13).channels, view.to_planes().channels);
+        // Not for a shrink of less than 2, nor for none.
+        assert!(view.block_shrunk_to_fit(8).is_none());
+        assert!(view.block_shrunk_to_fit(13).is_none());
     }
 
     #[test]

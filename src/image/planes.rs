@@ -246,24 +246,18 @@ impl<'a> ImageView<'a> {
         }
     }
 
-    /// [`ColorPlanes::resized`] of the view, without making its full-size planes.
+    /// [`ColorPlanes::resized`] of the view. (Through its full-size planes: one copy of the resize's code in the
+    /// module, where reading the image's bytes directly would be a second.)
     pub fn resized(&self, nw: usize, nh: usize) -> ColorPlanes {
         match self {
             ImageView::Planes(p) => p.resized(nw, nh),
-            ImageView::Opaque { .. } if (nw, nh) == (self.width(), self.height()) => {
-                self.to_planes()
-            }
-            ImageView::Opaque { image, rect } => {
-                let stride = image.width as usize;
-                let data = &image.data;
-                area_resize((rect.2, rect.3), (nw, nh), |y, rows| {
-                    let start = ((rect.1 + y) * stride + rect.0) * 4;
-                    let bytes = &data[start..start + rect.2 * 4];
-                    let [r, g, b] = rows;
-                    for (((px, r), g), b) in bytes.chunks_exact(4).zip(r).zip(g).zip(b) {
-                        (*r, *g, *b) = (f32::from(px[0]), f32::from(px[1]), f32::from(px[2]));
-                    }
-                })
+            ImageView::Opaque { .. } => {
+                let planes = self.to_planes();
+                if (nw, nh) == (planes.width, planes.height) {
+                    planes
+                } else {
+                    planes.resized(nw, nh)
+                }
             }
         }
     }
@@ -277,19 +271,19 @@ impl<'a> ImageView<'a> {
         }
     }
 
-    /// [`ImageView::resized_to_fit`] for finding where the object is, a shrink of k ≥ 2 times made cheap: k × k
-    /// blocks summed in integers first, then area-averaged to the fitted size. Locating needs no exact area
-    /// weights, and the integer pass reads each input byte once where the weighted one multiplies it up to 6 times.
-    pub fn coarse_to_fit(&self, max_side: usize) -> ColorPlanes {
+    /// [`ImageView::resized_to_fit`] for finding where the object is, when that shrinks an opaque image k ≥ 2
+    /// times, made cheap: k × k blocks summed in integers first, then area-averaged to the fitted size. Locating
+    /// needs no exact area weights, and the integer pass reads each input byte once where the weighted one
+    /// multiplies it up to 6 times. None when the shrink is less than 2 (or the view holds planes).
+    pub fn block_shrunk_to_fit(&self, max_side: usize) -> Option<ColorPlanes> {
         let (w, h) = (self.width(), self.height());
-        let Some((nw, nh)) = fitted((w, h), max_side) else {
-            return self.to_planes();
-        };
+        let (nw, nh) = fitted((w, h), max_side)?;
+        let k = (w / nw).min(h / nh);
         match self {
-            ImageView::Opaque { image, rect } if (w / nw).min(h / nh) >= 2 => {
-                block_means(image, *rect, (w / nw).min(h / nh)).resized(nw, nh)
+            ImageView::Opaque { image, rect } if (2..=257).contains(&k) => {
+                Some(block_means(image, *rect, k).resized(nw, nh))
             }
-            _ => self.resized(nw, nh),
+            _ => None,
         }
     }
 
@@ -316,28 +310,23 @@ fn block_means(image: &RgbaImage, rect: (usize, usize, usize, usize), k: usize) 
     let (bw, bh) = (w.div_ceil(k), h.div_ceil(k));
     let stride = image.width as usize;
     let mut channels = [0, 1, 2].map(|_| Vec::with_capacity(bw * bh));
-    // Each block row's column sums, RGBA interleaved as the bytes: one add per byte, which vectorises.
-    let mut sums = vec![0u32; 4 * w];
+    // Each block row's column sums, RGBA interleaved as the bytes: one add per byte, which vectorises. (16 bits
+    // hold k ≤ 257 rows of 255.)
+    let mut sums = vec![0u16; 4 * w];
     for by in 0..bh {
         let rows = by * k..((by + 1) * k).min(h);
+        sums.fill(0);
         for y in rows.clone() {
             let start = ((y0 + y) * stride + x0) * 4;
-            let bytes = &image.data[start..start + 4 * w];
-            if y == rows.start {
-                sums.iter_mut()
-                    .zip(bytes)
-                    .for_each(|(s, &v)| *s = u32::from(v));
-            } else {
-                sums.iter_mut()
-                    .zip(bytes)
-                    .for_each(|(s, &v)| *s += u32::from(v));
+            for (s, &v) in sums.iter_mut().zip(&image.data[start..start + 4 * w]) {
+                *s += u16::from(v);
             }
         }
         for block in sums.chunks(4 * k) {
             let n = (block.len() / 4 * rows.len()) as f32;
             let mut total = [0u32; 3];
             for px in block.chunks_exact(4) {
-                (0..3).for_each(|c| total[c] += px[c]);
+                (0..3).for_each(|c| total[c] += u32::from(px[c]));
             }
             for (plane, t) in channels.iter_mut().zip(total) {
                 plane.push(t as f32 / n);

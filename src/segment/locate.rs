@@ -198,7 +198,9 @@ struct Region {
 /// Finds the object of `planes` (see the module documentation). Errors when neither the global nor the flattened
 /// thresholds find one; the message says what was tried.
 pub fn locate(view: &ImageView, thresholds: Thresholds) -> Result<Located> {
-    let coarse = view.coarse_to_fit(LOCATE_SIZE);
+    let coarse = view
+        .block_shrunk_to_fit(LOCATE_SIZE)
+        .unwrap_or_else(|| view.resized_to_fit(LOCATE_SIZE));
     let step = (
         view.width() as f64 / coarse.width as f64,
         view.height() as f64 / coarse.height as f64,

@@ -181,20 +181,22 @@ impl Estimator {
         let problem = || -> Box<Problem> {
             let fine = fine();
             let fit = fit(fine.as_ref().map(|f| &f.0));
-            let mut p = Box::new(Problem::with(
-                &fit,
-                &reference,
-                &test,
-                fine.as_ref().map(|f| &f.1),
-            ));
             let silhouettes = match &fine {
                 Some((a, b)) => (a, b),
                 None => (&reference, &test),
             };
-            p.edges = cut
+            // The pivots of the problem's forward and reverse levels.
+            let pivots = (reference.centroid(), test.centroid());
+            let edges = cut
                 .as_ref()
-                .and_then(|c| edge_level(c, silhouettes, p.pivots, options));
-            p
+                .and_then(|c| edge_level(c, silhouettes, pivots, options));
+            Box::new(Problem::with(
+                &fit,
+                &reference,
+                &test,
+                fine.as_ref().map(|f| &f.1),
+                edges,
+            ))
         };
         let overlap = || OverlapFitness::new(reference.clone(), test.clone());
         let search: Box<dyn Search> = match options.mode {

@@ -413,8 +413,8 @@ pub struct Problem {
     pub coarse: Level,
     /// Working-resolution level: Gauss–Newton on signed distance, final scoring.
     pub work: Level,
-    /// Refinement level (up to the refine resolution).
-    pub fine: SoftLevel,
+    /// Refinement level (up to the refine resolution); None when `edges` polishes instead.
+    pub fine: Option<SoftLevel>,
     /// Initial genes from moments: angle 0, scale from the area ratio, shift from the centroids.
     pub init: Genes,
     /// Working frame size (longest side), for bounds on the shift.
@@ -509,16 +509,18 @@ impl Problem {
         fine: Option<(&Silhouette, &Silhouette)>,
     ) -> Self {
         let fit = ReferenceFit::new(reference, fine.map(|f| f.0));
-        Problem::with(&fit, reference, test, fine.map(|f| f.1))
+        Problem::with(&fit, reference, test, fine.map(|f| f.1), None)
     }
 
     /// [`Problem::new`] with the reference's part made already (`fit`, from the same `reference` and refinement
-    /// silhouette); `fine` is the test's refinement silhouette.
+    /// silhouette); `fine` is the test's refinement silhouette. With `edges` (camera frames), the edge directions
+    /// give the last polish, so the soft refinement level is not made.
     pub fn with(
         fit: &ReferenceFit,
         reference: &Silhouette,
         test: &Silhouette,
         fine: Option<&Silhouette>,
+        edges: Option<EdgePair>,
     ) -> Self {
         let pivot = reference.centroid();
         let frame = reference.width().max(reference.height()) as f64;
@@ -540,11 +542,10 @@ impl Problem {
         let test_pivot = test.centroid();
         let reverse = Level::new(&ts, fit.sdf.clone(), test_pivot, 1.0, 2.5, WORK_POINTS, 3.0);
         let work = Level::of(fit.work_points.clone(), ts, pivot, 1.0, 3.0);
-        let fine_test = match fine {
-            Some(t) => soft_field(t),
-            None => soft_field(test),
-        };
-        let fine = SoftLevel::of(fit.fine_points.clone(), &fine_test, pivot, fit.fine_factor);
+        let fine = edges.is_none().then(|| {
+            let fine_test = soft_field(fine.unwrap_or(test));
+            SoftLevel::of(fit.fine_points.clone(), &fine_test, pivot, fit.fine_factor)
+        });
         let (rc, tc) = (reference.centroid(), test.centroid());
         let ln_s = (0.5 * math::ln(test.area() as f64 / reference.area() as f64)).clamp(-0.2, 0.2);
         Problem {
@@ -556,7 +557,7 @@ impl Problem {
             init: [0.0, ln_s, tc.0 - rc.0, tc.1 - rc.1],
             frame,
             reference_sdf: fit.coarse_sdf.clone(),
-            edges: None,
+            edges,
         }
     }
 

@@ -38,7 +38,8 @@ pub(crate) fn refine_leaders(
     let Some(&(g, s_g)) = polished.first() else {
         return (candidate(&problem.init, 0.0), 0.0, 0);
     };
-    let fine = problem.fine.refine(&g, 8);
+    // (A problem without edges has its soft level.)
+    let fine = problem.fine.as_ref().map_or(g, |f| f.refine(&g, 8));
     let s_fine = problem.two_way_score(&fine);
     // The soft refinement is trusted unless it clearly made the working-level agreement worse.
     let (g, score) = if s_fine >= s_g - 0.02 {

@@ -7,6 +7,11 @@
 //! soft shadow boundary in the test barely answers them. The absolute value ignores contrast reversal (a dark
 //! handle on a light bench, a bright shaft on a grey one). The robust search uses it to rank its niche leaders and
 //! for the last polish whenever a silhouette came from flattened channels ([`crate::segment::locate`]).
+//!
+//! The polish places edge points, so it answers to where the edges are; the last word on the angle goes to which
+//! way they run ([`Orientations`]): between two camera frames the same tool's edges do not lie exactly where a
+//! rigid turn would put them (perspective, the parallax of a thick head, a side wall seen in one frame only), and
+//! a positional fit splits those differences by turning a degree or two, while the long edges' directions stay.
 
 use crate::image::ColorPlanes;
 use crate::lanes::F4;
@@ -191,12 +196,131 @@ pub(crate) fn model_points(
         .collect()
 }
 
+/// Bins of an [`Orientations`] histogram over 180° (a quarter of a degree each).
+const ORIENTATION_BINS: usize = 720;
+/// Standard deviation of an [`Orientations`] histogram's Gaussian smoothing, in bins (1°): about the spread of
+/// the Sobel directions along a real edge.
+const ORIENTATION_SMOOTHING: f64 = 4.0;
+/// How far [`Orientations::align`] may move a polished angle, in bins (10°): further than a positional fit strays
+/// on camera frames, far from the 90° a rectangle's other sides would need.
+const ORIENTATION_REACH: i64 = 40;
+/// Least [`Orientations::concentration`] of both images for [`Orientations::align`]: an object whose edges run
+/// every which way (an apple, a disc) gets nothing from their directions, and its positional fit stands.
+const LEAST_CONCENTRATION: f64 = 0.2;
+
+/// The distribution of an object's edge orientations modulo 180° (counter-clockwise on screen): each pixel within
+/// [`MODEL_REACH`] of its silhouette adds its gradient magnitude at its gradient's orientation, and the histogram
+/// is smoothed. It does not depend on where the edges lie, only on which way they run.
+#[derive(Clone, Debug)]
+pub struct Orientations {
+    bins: Vec<f64>,
+    /// Length of the magnitude-weighted mean of the doubled orientations, in [0, 1]: 1 when every edge runs one
+    /// way, near 0 when no way prevails.
+    concentration: f64,
+}
+
+impl Orientations {
+    /// The histogram of `gradient` about `silhouette` (same resolution).
+    pub(crate) fn of(gradient: &Gradient, silhouette: &Silhouette) -> Self {
+        let near = near_mask(silhouette, MODEL_REACH);
+        let per_bin = ORIENTATION_BINS as f64 / 180.0;
+        let mut raw = vec![0f64; ORIENTATION_BINS];
+        let (mut doubled, mut total) = ((0.0, 0.0), 0.0);
+        for i in (0..near.len()).filter(|&i| near[i]) {
+            let (gx, gy) = (gradient.x[i] as f64, gradient.y[i] as f64);
+            let m2 = gx * gx + gy * gy;
+            if m2 <= 1.0 {
+                continue;
+            }
+            let m = m2.sqrt();
+            // (cos 2θ, sin 2θ) · m, from the components alone.
+            doubled.0 += (gx * gx - gy * gy) / m;
+            doubled.1 += 2.0 * gx * gy / m;
+            total += m;
+            // y grows downwards: −gy makes the angle counter-clockwise on screen. Linear binning keeps a fraction
+            // of a bin.
+            let pos = math::atan2(-gy, gx).to_degrees().rem_euclid(180.0) * per_bin;
+            let lo = pos.floor();
+            let frac = pos - lo;
+            let lo = lo as usize % ORIENTATION_BINS;
+            raw[lo] += m * (1.0 - frac);
+            raw[(lo + 1) % ORIENTATION_BINS] += m * frac;
+        }
+        let radius = (4.0 * ORIENTATION_SMOOTHING).ceil() as i64;
+        let kernel: Vec<f64> = (-radius..=radius)
+            .map(|d| math::exp(-0.5 * (d as f64 / ORIENTATION_SMOOTHING).powi(2)))
+            .collect();
+        let n = ORIENTATION_BINS as i64;
+        let bins = (0..n)
+            .map(|b| {
+                kernel
+                    .iter()
+                    .zip(-radius..)
+                    .map(|(k, d)| k * raw[(b + d).rem_euclid(n) as usize])
+                    .sum()
+            })
+            .collect();
+        let concentration = if total > 0.0 {
+            (doubled.0 * doubled.0 + doubled.1 * doubled.1).sqrt() / total
+        } else {
+            0.0
+        };
+        Orientations {
+            bins,
+            concentration,
+        }
+    }
+
+    /// How much one orientation prevails, in [0, 1].
+    pub fn concentration(&self) -> f64 {
+        self.concentration
+    }
+
+    /// Σ_b self(b) · test(b + shift): how well these orientations, turned by `shift` bins, lie on `test`'s.
+    fn correlation(&self, test: &Orientations, shift: i64) -> f64 {
+        let n = ORIENTATION_BINS as i64;
+        self.bins
+            .iter()
+            .zip(0..)
+            .map(|(v, b)| v * test.bins[(b + shift).rem_euclid(n) as usize])
+            .sum()
+    }
+
+    /// The turn (degrees CCW) within [`ORIENTATION_REACH`] of `around` that lays these orientations best on
+    /// `test`'s, to a fraction of a bin (a parabola through the peak). `None` when the best lies at the edge of the
+    /// reach (no peak there) or either object's edges have no prevailing direction ([`LEAST_CONCENTRATION`]).
+    pub fn align(&self, test: &Orientations, around: f64) -> Option<f64> {
+        if self.concentration.min(test.concentration) < LEAST_CONCENTRATION {
+            return None;
+        }
+        let per_bin = ORIENTATION_BINS as f64 / 180.0;
+        let centre = (around * per_bin).round() as i64;
+        let score = |d: i64| self.correlation(test, centre + d);
+        let (best, _) = (-ORIENTATION_REACH..=ORIENTATION_REACH)
+            .map(|d| (d, score(d)))
+            .fold((0, f64::NEG_INFINITY), |a, b| if b.1 > a.1 { b } else { a });
+        if best.abs() == ORIENTATION_REACH {
+            return None;
+        }
+        let (l, c, r) = (score(best - 1), score(best), score(best + 1));
+        let curvature = l - 2.0 * c + r;
+        let offset = if curvature < 0.0 {
+            0.5 * (l - r) / curvature
+        } else {
+            0.0
+        };
+        Some(((centre + best) as f64 + offset) / per_bin)
+    }
+}
+
 /// The forward level (reference model onto the test) and the reverse one (test model onto the reference), so that
 /// edges only one image has (a highlight, a shadow) weigh the same whichever image is the reference.
 #[derive(Clone, Debug)]
 pub struct EdgePair {
     forward: EdgeLevel,
     reverse: EdgeLevel,
+    /// The reference's and the test's edge orientations, when the pair was made for an estimate.
+    orientations: Option<(Arc<Orientations>, Orientations)>,
     /// Reference and test pivots in working pixels.
     pivots: ((f64, f64), (f64, f64)),
 }
@@ -246,8 +370,16 @@ impl EdgePair {
         EdgePair {
             forward: EdgeLevel::new(forward.to_vec(), &t.directions, pivots.0, factor),
             reverse: EdgeLevel::new(reverse, &r.directions, pivots.1, factor),
+            orientations: None,
             pivots,
         }
+    }
+
+    /// The turn the two objects' edge orientations agree on near `around` ([`Orientations::align`]), when the
+    /// pair has them.
+    pub fn aligned_turn(&self, around: f64) -> Option<f64> {
+        let (reference, test) = self.orientations.as_ref()?;
+        reference.align(test, around)
     }
 
     /// True when either image gave no edge points.
@@ -276,6 +408,11 @@ impl EdgePair {
         pattern_search(g, 0.0, |g| self.score(g))
     }
 
+    /// [`EdgePair::refine`] of the shift alone, the angle and the scale held.
+    pub fn refine_shift(&self, g: &Genes) -> (Genes, f64, usize) {
+        pattern_search_over(g, 0.0, &[2, 3], |g| self.score(g))
+    }
+
     /// [`EdgePair::refine`] with the log scale free within ±`ln_scale` too.
     pub fn refine_within(&self, g: &Genes, ln_scale: f64) -> (Genes, f64, usize) {
         pattern_search(g, ln_scale, |g| self.score(g))
@@ -287,15 +424,25 @@ impl EdgePair {
 /// bound: both frames come from one camera, and a free scale lets a stray edge pull the pose. Returns the genes,
 /// their score and the evaluations spent.
 fn pattern_search(g: &Genes, ln_scale: f64, score: impl Fn(&Genes) -> f64) -> (Genes, f64, usize) {
-    let mut best = *g;
-    let mut value = score(g);
-    // Steps in degrees, log scale and working pixels.
-    let mut step: Genes = [1.0, 0.02, 0.5, 0.5];
     let genes: &[usize] = if ln_scale > 0.0 {
         &[0, 1, 2, 3]
     } else {
         &[0, 2, 3]
     };
+    pattern_search_over(g, ln_scale, genes, score)
+}
+
+/// [`pattern_search`] over the given genes only (the shift's steps end where the angle's would).
+fn pattern_search_over(
+    g: &Genes,
+    ln_scale: f64,
+    genes: &[usize],
+    score: impl Fn(&Genes) -> f64,
+) -> (Genes, f64, usize) {
+    let mut best = *g;
+    let mut value = score(g);
+    // Steps in degrees, log scale and working pixels.
+    let mut step: Genes = [1.0, 0.02, 0.5, 0.5];
     let mut evaluations = 1;
     while step[0] >= 0.02 && evaluations < MAX_EVALUATIONS {
         let mut moved = false;
@@ -326,12 +473,13 @@ fn scaled(p: (f64, f64), factor: f64) -> (f64, f64) {
     (p.0 * factor, p.1 * factor)
 }
 
-/// The reference's side of an [`EdgePair`] with [`Model::Object`] points: its image at the level and its model,
-/// which a prepared reference keeps for every test.
+/// The reference's side of an [`EdgePair`] with [`Model::Object`] points: its image at the level, its model and
+/// its edge orientations, which a prepared reference keeps for every test.
 #[derive(Clone, Debug)]
 pub struct EdgeModel {
     image: EdgeImage,
     points: Vec<[f32; 4]>,
+    orientations: Arc<Orientations>,
 }
 
 impl EdgeModel {
@@ -351,23 +499,33 @@ impl EdgeModel {
             EDGE_POINTS,
             Model::Object,
         );
-        EdgeModel { image, points }
+        let orientations = Arc::new(Orientations::of(&image.gradient, silhouette));
+        EdgeModel {
+            image,
+            points,
+            orientations,
+        }
     }
 
-    /// The pair against the test's image and silhouette at the same level.
+    /// The pair against the test's image and silhouette at the same level, with both objects' orientations.
     pub fn pair(
         &self,
         test: (&EdgeImage, &Silhouette),
         pivots: ((f64, f64), (f64, f64)),
         factor: f64,
     ) -> EdgePair {
-        EdgePair::with(
+        let mut pair = EdgePair::with(
             (&self.image, &self.points),
             test,
             pivots,
             factor,
             Model::Object,
-        )
+        );
+        pair.orientations = Some((
+            Arc::clone(&self.orientations),
+            Orientations::of(&test.0.gradient, test.1),
+        ));
+        pair
     }
 }
 
@@ -571,4 +729,78 @@ fn near_mask_of(mask: &[bool], w: usize, h: usize, reach: f64, value: bool) -> V
         }
     }
     out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::image::RgbaImage;
+
+    /// A `w` × `h` image of dark shape on a light ground, each pixel covered to the share of its 4 × 4 sub-samples
+    /// for which `inside(x, y)` holds, and the shape's mask (pixels at least half covered).
+    fn drawn(w: usize, h: usize, inside: impl Fn(f64, f64) -> bool) -> (ColorPlanes, Silhouette) {
+        let mut data = Vec::with_capacity(w * h * 4);
+        let mut mask = Vec::with_capacity(w * h);
+        for y in 0..h {
+            for x in 0..w {
+                let hits = (0..16)
+                    .filter(|k| {
+                        let (sx, sy) = ((k % 4) as f64 + 0.5, (k / 4) as f64 + 0.5);
+                        inside(x as f64 + sx / 4.0, y as f64 + sy / 4.0)
+                    })
+                    .count();
+                let v = (220 - hits * 180 / 16) as u8;
+                data.extend_from_slice(&[v, v, v, 255]);
+                mask.push(hits >= 8);
+            }
+        }
+        let image = RgbaImage::from_rgba(w as u32, h as u32, data).unwrap();
+        let planes = ColorPlanes::from_rgba(&image);
+        (planes, Silhouette::from_mask(w, h, mask).unwrap())
+    }
+
+    /// A 70 × 16 bar with a 24 × 24 head at one end, about the centre of a 120 px square, turned `deg` CCW on
+    /// screen.
+    fn tool(deg: f64) -> Orientations {
+        let (s, c) = deg.to_radians().sin_cos();
+        let (planes, silhouette) = drawn(120, 120, |x, y| {
+            let (dx, dy) = (x - 60.0, y - 60.0);
+            // Undo the turn: screen CCW is clockwise in (x, y-down) coordinates.
+            let (u, v) = (c * dx - s * dy, s * dx + c * dy);
+            (u.abs() <= 35.0 && v.abs() <= 8.0) || ((u - 35.0).abs() <= 12.0 && v.abs() <= 12.0)
+        });
+        Orientations::of(&gradient(&planes), &silhouette)
+    }
+
+    #[test]
+    fn orientations_give_the_turn_between_two_drawings() {
+        let (a, b) = (tool(20.0), tool(27.5));
+        assert!(a.concentration() > LEAST_CONCENTRATION);
+        // Started 4° off either way, the turn comes back to 7.5°.
+        for around in [3.5, 11.5] {
+            let turn = a.align(&b, around).unwrap();
+            assert!((turn - 7.5).abs() < 0.3, "{around}: {turn}");
+        }
+        // The reverse pair turns back; a start 180° away stays on its side of the half turn.
+        assert!((b.align(&a, -9.0).unwrap() + 7.5).abs() < 0.3);
+        assert!((a.align(&b, 185.0).unwrap() - 187.5).abs() < 0.3);
+    }
+
+    #[test]
+    fn orientations_decline_without_a_peak_or_a_prevailing_direction() {
+        let (a, b) = (tool(20.0), tool(27.5));
+        // The true turn lies 12.5° and 17.5° from these starts, beyond the reach: the best is at its edge.
+        assert_eq!(a.align(&b, 20.0), None);
+        assert_eq!(a.align(&b, 25.0), None);
+        // A disc's edges run every way.
+        let (planes, silhouette) = drawn(80, 80, |x, y| (x - 40.0).hypot(y - 40.0) <= 25.0);
+        let disc = Orientations::of(&gradient(&planes), &silhouette);
+        assert!(
+            disc.concentration() < LEAST_CONCENTRATION,
+            "{}",
+            disc.concentration()
+        );
+        assert_eq!(disc.align(&disc, 3.0), None);
+        assert_eq!(a.align(&disc, 3.0), None);
+    }
 }

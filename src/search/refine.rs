@@ -55,7 +55,8 @@ pub(crate) fn refine_leaders(
 }
 
 /// [`refine_leaders`] for camera frames: each leader, polished on the silhouettes at the GA level, is polished
-/// again on the edge-direction similarity of the images, which ranks them and gives the fitness.
+/// again on the edge-direction similarity of the images, which ranks them and gives the fitness; the best one's
+/// angle is then the turn the edge orientations agree on near it, its shift polished again at that angle.
 fn refine_leaders_on_edges(
     problem: &Problem,
     edges: &EdgePair,
@@ -72,9 +73,15 @@ fn refine_leaders_on_edges(
         })
         .collect();
     polished.sort_by(|a, b| b.1.total_cmp(&a.1));
-    let Some(&(g, score)) = polished.first() else {
+    let Some(&(mut g, mut score)) = polished.first() else {
         return (candidate(&problem.init, 0.0), 0.0, 0);
     };
+    if let Some(turn) = edges.aligned_turn(g[0]) {
+        g[0] = turn;
+        let n;
+        (g, score, n) = edges.refine_shift(&g);
+        evaluations += n;
+    }
     (
         candidate(&g, score),
         rival(&polished, &g, symmetry),

@@ -408,9 +408,22 @@ impl EdgePair {
         pattern_search(g, 0.0, |g| self.score(g))
     }
 
+    /// [`EdgePair::refine`] stopped once the angle's step is below [`COARSE_STEP`]: enough to rank poses
+    /// whose last fraction of a degree the edge orientations settle.
+    pub fn refine_coarse(&self, g: &Genes) -> (Genes, f64, usize) {
+        pattern_search_over(g, 0.0, &[0, 2, 3], (1.0, COARSE_STEP), |g| self.score(g))
+    }
+
+    /// What [`EdgePair::refine`] does after [`EdgePair::refine_coarse`]: the two in turn end where the one would.
+    pub fn refine_finish(&self, g: &Genes) -> (Genes, f64, usize) {
+        pattern_search_over(g, 0.0, &[0, 2, 3], (COARSE_STEP / 2.0, LAST_STEP), |g| {
+            self.score(g)
+        })
+    }
+
     /// [`EdgePair::refine`] of the shift alone, the angle and the scale held.
     pub fn refine_shift(&self, g: &Genes) -> (Genes, f64, usize) {
-        pattern_search_over(g, 0.0, &[2, 3], |g| self.score(g))
+        pattern_search_over(g, 0.0, &[2, 3], (1.0, LAST_STEP), |g| self.score(g))
     }
 
     /// [`EdgePair::refine`] with the log scale free within ±`ln_scale` too.
@@ -429,22 +442,24 @@ fn pattern_search(g: &Genes, ln_scale: f64, score: impl Fn(&Genes) -> f64) -> (G
     } else {
         &[0, 2, 3]
     };
-    pattern_search_over(g, ln_scale, genes, score)
+    pattern_search_over(g, ln_scale, genes, (1.0, LAST_STEP), score)
 }
 
-/// [`pattern_search`] over the given genes only (the shift's steps end where the angle's would).
+/// [`pattern_search`] over the given genes only, the angle's step from `steps.0` down to `steps.1` (degrees) and
+/// the others' in proportion (a gene not searched still times the halvings).
 fn pattern_search_over(
     g: &Genes,
     ln_scale: f64,
     genes: &[usize],
+    (first, last): (f64, f64),
     score: impl Fn(&Genes) -> f64,
 ) -> (Genes, f64, usize) {
     let mut best = *g;
     let mut value = score(g);
     // Steps in degrees, log scale and working pixels.
-    let mut step: Genes = [1.0, 0.02, 0.5, 0.5];
+    let mut step: Genes = [1.0, 0.02, 0.5, 0.5].map(|s| s * first);
     let mut evaluations = 1;
-    while step[0] >= 0.02 && evaluations < MAX_EVALUATIONS {
+    while step[0] >= last && evaluations < MAX_EVALUATIONS {
         let mut moved = false;
         for &d in genes {
             for sign in [1.0, -1.0] {
@@ -531,6 +546,10 @@ impl EdgeModel {
 
 /// Bound on one pattern search.
 const MAX_EVALUATIONS: usize = 400;
+/// The pattern search's last angle step is the first below this (degrees): 1/32°.
+const LAST_STEP: f64 = 0.02;
+/// [`EdgePair::refine_coarse`]'s last angle step (degrees).
+const COARSE_STEP: f64 = 0.25;
 
 /// One image's side of an [`EdgePair`]: its gradient (for its model) and its gradient directions (for the other
 /// image's model), made once for every pair it is in.
@@ -761,15 +780,43 @@ mod tests {
 
     /// A 70 × 16 bar with a 24 × 24 head at one end, about the centre of a 120 px square, turned `deg` CCW on
     /// screen.
-    fn tool(deg: f64) -> Orientations {
+    fn drawn_tool(deg: f64) -> (ColorPlanes, Silhouette) {
         let (s, c) = deg.to_radians().sin_cos();
-        let (planes, silhouette) = drawn(120, 120, |x, y| {
+        drawn(120, 120, |x, y| {
             let (dx, dy) = (x - 60.0, y - 60.0);
             // Undo the turn: screen CCW is clockwise in (x, y-down) coordinates.
             let (u, v) = (c * dx - s * dy, s * dx + c * dy);
             (u.abs() <= 35.0 && v.abs() <= 8.0) || ((u - 35.0).abs() <= 12.0 && v.abs() <= 12.0)
-        });
+        })
+    }
+
+    fn tool(deg: f64) -> Orientations {
+        let (planes, silhouette) = drawn_tool(deg);
         Orientations::of(&gradient(&planes), &silhouette)
+    }
+
+    #[test]
+    fn a_coarse_then_finished_polish_ends_where_the_whole_one_does_and_an_estimates_pair_aligns() {
+        let ((pa, sa), (pb, sb)) = (drawn_tool(20.0), drawn_tool(27.5));
+        let (ia, ib) = (EdgeImage::new(&pa), EdgeImage::new(&pb));
+        let pivots = (sa.centroid(), sb.centroid());
+        let start = [4.0, 0.0, 1.0, -1.0];
+        let pair = EdgePair::of((&ia, &ib), (&sa, &sb), pivots, 1.0, Model::Object);
+        let (whole, s_whole, n_whole) = pair.refine(&start);
+        let (coarse, _, n_coarse) = pair.refine_coarse(&start);
+        let (finished, s_finished, n_finished) = pair.refine_finish(&coarse);
+        assert_eq!((whole, s_whole), (finished, s_finished));
+        // The finish re-scores its start once.
+        assert_eq!(n_whole + 1, n_coarse + n_finished);
+        assert!((whole[0] - 7.5).abs() < 1.0, "{whole:?}");
+        // A pair made for [`crate::Reference::find`] has no orientations; one made from an `EdgeModel` has.
+        assert_eq!(pair.aligned_turn(whole[0]), None);
+        let model = EdgeModel::new(&pa, &sa, pivots.0, 1.0);
+        let turn = model.pair((&ib, &sb), pivots, 1.0).aligned_turn(whole[0]);
+        assert!((turn.unwrap() - 7.5).abs() < 0.3, "{turn:?}");
+        // The shift alone, from the turn: the angle stays.
+        let (shifted, _, _) = pair.refine_shift(&[7.5, 0.0, whole[2], whole[3]]);
+        assert_eq!(shifted[0], 7.5);
     }
 
     #[test]

@@ -55,8 +55,9 @@ pub(crate) fn refine_leaders(
 }
 
 /// [`refine_leaders`] for camera frames: each leader, polished on the silhouettes at the GA level, is polished
-/// again on the edge-direction similarity of the images, which ranks them and gives the fitness; the best one's
-/// angle is then the turn the edge orientations agree on near it, its shift polished again at that angle.
+/// again on the edge-direction similarity of the images to a quarter of a degree, which ranks them; the best one's
+/// angle is then the turn the edge orientations agree on near it, its shift polished again at that angle (or, when
+/// they do not say, its polish is finished), which gives the fitness.
 fn refine_leaders_on_edges(
     problem: &Problem,
     edges: &EdgePair,
@@ -67,21 +68,20 @@ fn refine_leaders_on_edges(
     let mut polished: Vec<(Genes, f64)> = leaders
         .iter()
         .map(|g| {
-            let (g, s, n) = edges.refine(&problem.polish_coarse(g).0);
+            let (g, s, n) = edges.refine_coarse(&problem.polish_coarse(g).0);
             evaluations += n + 5;
             (g, s)
         })
         .collect();
     polished.sort_by(|a, b| b.1.total_cmp(&a.1));
-    let Some(&(mut g, mut score)) = polished.first() else {
+    let Some(&(g, _)) = polished.first() else {
         return (candidate(&problem.init, 0.0), 0.0, 0);
     };
-    if let Some(turn) = edges.aligned_turn(g[0]) {
-        g[0] = turn;
-        let n;
-        (g, score, n) = edges.refine_shift(&g);
-        evaluations += n;
-    }
+    let (g, score, n) = match edges.aligned_turn(g[0]) {
+        Some(turn) => edges.refine_shift(&[turn, g[1], g[2], g[3]]),
+        None => edges.refine_finish(&g),
+    };
+    evaluations += n;
     (
         candidate(&g, score),
         rival(&polished, &g, symmetry),

@@ -405,82 +405,71 @@ impl EdgePair {
     /// Pattern search from `g` on [`EdgePair::score`]: each gene stepped both ways, steps halved when nothing
     /// improves. Returns the genes, their score and the evaluations spent.
     pub fn refine(&self, g: &Genes) -> (Genes, f64, usize) {
-        pattern_search(g, 0.0, |g| self.score(g))
+        self.pattern_search(g, 0.0, &[0, 2, 3], (1.0, LAST_STEP))
     }
 
     /// [`EdgePair::refine`] stopped once the angle's step is below [`COARSE_STEP`]: enough to rank poses
     /// whose last fraction of a degree the edge orientations settle.
     pub fn refine_coarse(&self, g: &Genes) -> (Genes, f64, usize) {
-        pattern_search_over(g, 0.0, &[0, 2, 3], (1.0, COARSE_STEP), |g| self.score(g))
+        self.pattern_search(g, 0.0, &[0, 2, 3], (1.0, COARSE_STEP))
     }
 
     /// What [`EdgePair::refine`] does after [`EdgePair::refine_coarse`]: the two in turn end where the one would.
     pub fn refine_finish(&self, g: &Genes) -> (Genes, f64, usize) {
-        pattern_search_over(g, 0.0, &[0, 2, 3], (COARSE_STEP / 2.0, LAST_STEP), |g| {
-            self.score(g)
-        })
+        self.pattern_search(g, 0.0, &[0, 2, 3], (COARSE_STEP / 2.0, LAST_STEP))
     }
 
     /// [`EdgePair::refine`] of the shift alone, the angle and the scale held.
     pub fn refine_shift(&self, g: &Genes) -> (Genes, f64, usize) {
-        pattern_search_over(g, 0.0, &[2, 3], (1.0, LAST_STEP), |g| self.score(g))
+        self.pattern_search(g, 0.0, &[2, 3], (1.0, LAST_STEP))
     }
 
     /// [`EdgePair::refine`] with the log scale free within ±`ln_scale` too.
     pub fn refine_within(&self, g: &Genes, ln_scale: f64) -> (Genes, f64, usize) {
-        pattern_search(g, ln_scale, |g| self.score(g))
+        self.pattern_search(g, ln_scale, &[0, 1, 2, 3], (1.0, LAST_STEP))
     }
-}
 
-/// Pattern search on `score` from `g` over the angle and the shift: each stepped both ways, steps halved when
-/// nothing improves. The scale stays where the silhouettes put it, unless `ln_scale` > 0 frees it within that
-/// bound: both frames come from one camera, and a free scale lets a stray edge pull the pose. Returns the genes,
-/// their score and the evaluations spent.
-fn pattern_search(g: &Genes, ln_scale: f64, score: impl Fn(&Genes) -> f64) -> (Genes, f64, usize) {
-    let genes: &[usize] = if ln_scale > 0.0 {
-        &[0, 1, 2, 3]
-    } else {
-        &[0, 2, 3]
-    };
-    pattern_search_over(g, ln_scale, genes, (1.0, LAST_STEP), score)
-}
-
-/// [`pattern_search`] over the given genes only, the angle's step from `steps.0` down to `steps.1` (degrees) and
-/// the others' in proportion (a gene not searched still times the halvings).
-fn pattern_search_over(
-    g: &Genes,
-    ln_scale: f64,
-    genes: &[usize],
-    (first, last): (f64, f64),
-    score: impl Fn(&Genes) -> f64,
-) -> (Genes, f64, usize) {
-    let mut best = *g;
-    let mut value = score(g);
-    // Steps in degrees, log scale and working pixels.
-    let mut step: Genes = [1.0, 0.02, 0.5, 0.5].map(|s| s * first);
-    let mut evaluations = 1;
-    while step[0] >= last && evaluations < MAX_EVALUATIONS {
-        let mut moved = false;
-        for &d in genes {
-            for sign in [1.0, -1.0] {
-                let mut trial = best;
-                trial[d] += sign * step[d];
-                if d == 1 && trial[1].abs() > ln_scale {
-                    continue;
-                }
-                let s = score(&trial);
-                evaluations += 1;
-                if s > value {
-                    (best, value, moved) = (trial, s, true);
-                    break;
+    /// Pattern search on [`EdgePair::score`] from `g` over `genes`: each stepped both ways, steps halved when
+    /// nothing improves, the angle's from `first` down to `last` degrees and the others' in proportion (a gene not
+    /// searched still times the halvings). The scale (gene 1) stays where the silhouettes put it unless
+    /// `ln_scale` is positive, which frees it within that bound: both frames come from one camera, and a free scale
+    /// lets a stray edge pull the pose. Returns the genes, their score and the evaluations spent. (A method rather
+    /// than a function of a closure: one copy of the scoring loop in the module.)
+    fn pattern_search(
+        &self,
+        g: &Genes,
+        ln_scale: f64,
+        genes: &[usize],
+        (first, last): (f64, f64),
+    ) -> (Genes, f64, usize) {
+        let mut best = *g;
+        let mut value = self.score(g);
+        // Steps in degrees, log scale and working pixels.
+        let mut step: Genes = [1.0, 0.02, 0.5, 0.5].map(|s| s * first);
+        let mut evaluations = 1;
+        while step[0] >= last && evaluations < MAX_EVALUATIONS {
+            let mut moved = false;
+            for &d in genes {
+                for sign in [1.0, -1.0] {
+                    let mut trial = best;
+                    trial[d] += sign * step[d];
+                    if d == 1 && trial[1].abs() > ln_scale {
+                        continue;
+                    }
+                    let s = self.score(&trial);
+                    evaluations += 1;
+                    if s > value {
+                        (best, value, moved) = (trial, s, true);
+                        break;
+                    }
                 }
             }
+            if !moved {
+                step.iter_mut().for_each(|v| *v *= 0.5);
+            }
         }
-        if !moved {
-            step.iter_mut().for_each(|v| *v *= 0.5);
-        }
+        (best, value, evaluations)
     }
-    (best, value, evaluations)
 }
 
 /// A point in working pixels at a level `factor` × finer.

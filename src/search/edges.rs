@@ -150,11 +150,23 @@ pub(crate) fn model_points(
     n: usize,
     model: Model,
 ) -> Vec<[f32; 4]> {
+    let near = near_mask(silhouette, MODEL_REACH);
+    model_points_in(reference, silhouette, near, pivot, n, model)
+}
+
+/// [`model_points`] with the pixels within [`MODEL_REACH`] of `silhouette` (`near`) made already.
+fn model_points_in(
+    reference: &Gradient,
+    silhouette: &Silhouette,
+    mut near: Vec<bool>,
+    pivot: (f64, f64),
+    n: usize,
+    model: Model,
+) -> Vec<[f32; 4]> {
     let (rgx, rgy) = (&reference.x, &reference.y);
     let (w, h) = (reference.width, reference.height);
     // Candidates: pixels near the silhouette, strongest gradients first. (Magnitudes by sqrt, which is
     // IEEE-exact, not hypot, which is the platform's libm: see `crate::math`.)
-    let mut near = near_mask(silhouette, MODEL_REACH);
     if model == Model::Outline {
         // The object's pixels farther than the reach from the background are inner: the background's own
         // neighbourhood, intersected with the object's, is the band about the outline.
@@ -220,9 +232,9 @@ pub struct Orientations {
 }
 
 impl Orientations {
-    /// The histogram of `gradient` about `silhouette` (same resolution).
-    pub(crate) fn of(gradient: &Gradient, silhouette: &Silhouette) -> Self {
-        let near = near_mask(silhouette, MODEL_REACH);
+    /// The histogram of `gradient` over the pixels within [`MODEL_REACH`] of the silhouette (`near`, the band
+    /// its model points come from too; same resolution).
+    pub(crate) fn of(gradient: &Gradient, near: &[bool]) -> Self {
         let per_bin = ORIENTATION_BINS as f64 / 180.0;
         let mut raw = vec![0f64; ORIENTATION_BINS];
         let (mut doubled, mut total) = ((0.0, 0.0), 0.0);
@@ -295,21 +307,22 @@ impl Orientations {
         }
         let per_bin = ORIENTATION_BINS as f64 / 180.0;
         let centre = (around * per_bin).round() as i64;
-        let score = |d: i64| self.correlation(test, centre + d);
-        let (best, _) = (-ORIENTATION_REACH..=ORIENTATION_REACH)
-            .map(|d| (d, score(d)))
-            .fold((0, f64::NEG_INFINITY), |a, b| if b.1 > a.1 { b } else { a });
-        if best.abs() == ORIENTATION_REACH {
+        let scores: Vec<f64> = (-ORIENTATION_REACH..=ORIENTATION_REACH)
+            .map(|d| self.correlation(test, centre + d))
+            .collect();
+        // The first best, and none at either end of the reach.
+        let best = (0..scores.len()).fold(0, |b, i| if scores[i] > scores[b] { i } else { b });
+        if best == 0 || best == scores.len() - 1 {
             return None;
         }
-        let (l, c, r) = (score(best - 1), score(best), score(best + 1));
+        let (l, c, r) = (scores[best - 1], scores[best], scores[best + 1]);
         let curvature = l - 2.0 * c + r;
         let offset = if curvature < 0.0 {
             0.5 * (l - r) / curvature
         } else {
             0.0
         };
-        Some(((centre + best) as f64 + offset) / per_bin)
+        Some(((centre + best as i64 - ORIENTATION_REACH) as f64 + offset) / per_bin)
     }
 }
 
@@ -342,35 +355,35 @@ impl EdgePair {
             EDGE_POINTS,
             model,
         );
-        EdgePair::with(
-            (images.0, &forward),
-            (images.1, silhouettes.1),
-            pivots,
-            factor,
-            model,
-        )
-    }
-
-    /// [`EdgePair::of`] with the reference's side made already (its image and forward model points, as an
-    /// [`EdgeModel`] holds them).
-    pub fn with(
-        (r, forward): (&EdgeImage, &[[f32; 4]]),
-        (t, test): (&EdgeImage, &Silhouette),
-        pivots: ((f64, f64), (f64, f64)),
-        factor: f64,
-        model: Model,
-    ) -> Self {
         let reverse = model_points(
-            &t.gradient,
-            test,
+            &images.1.gradient,
+            silhouettes.1,
             scaled(pivots.1, factor),
             EDGE_POINTS,
             model,
         );
+        EdgePair::with(
+            (images.0, forward),
+            (images.1, reverse),
+            pivots,
+            factor,
+            None,
+        )
+    }
+
+    /// The pair of the two images' model points (the reference's onto the test's directions and the test's onto
+    /// the reference's), with their orientations if made.
+    fn with(
+        (r, forward): (&EdgeImage, Vec<[f32; 4]>),
+        (t, reverse): (&EdgeImage, Vec<[f32; 4]>),
+        pivots: ((f64, f64), (f64, f64)),
+        factor: f64,
+        orientations: Option<(Arc<Orientations>, Orientations)>,
+    ) -> Self {
         EdgePair {
-            forward: EdgeLevel::new(forward.to_vec(), &t.directions, pivots.0, factor),
+            forward: EdgeLevel::new(forward, &t.directions, pivots.0, factor),
             reverse: EdgeLevel::new(reverse, &r.directions, pivots.1, factor),
-            orientations: None,
+            orientations,
             pivots,
         }
     }
@@ -496,14 +509,16 @@ impl EdgeModel {
         factor: f64,
     ) -> Self {
         let image = EdgeImage::new(planes);
-        let points = model_points(
+        let near = near_mask(silhouette, MODEL_REACH);
+        let orientations = Arc::new(Orientations::of(&image.gradient, &near));
+        let points = model_points_in(
             &image.gradient,
             silhouette,
+            near,
             scaled(pivot, factor),
             EDGE_POINTS,
             Model::Object,
         );
-        let orientations = Arc::new(Orientations::of(&image.gradient, silhouette));
         EdgeModel {
             image,
             points,
@@ -518,18 +533,24 @@ impl EdgeModel {
         pivots: ((f64, f64), (f64, f64)),
         factor: f64,
     ) -> EdgePair {
-        let mut pair = EdgePair::with(
-            (&self.image, &self.points),
-            test,
-            pivots,
-            factor,
+        let (image, silhouette) = test;
+        let near = near_mask(silhouette, MODEL_REACH);
+        let orientations = Orientations::of(&image.gradient, &near);
+        let reverse = model_points_in(
+            &image.gradient,
+            silhouette,
+            near,
+            scaled(pivots.1, factor),
+            EDGE_POINTS,
             Model::Object,
         );
-        pair.orientations = Some((
-            Arc::clone(&self.orientations),
-            Orientations::of(&test.0.gradient, test.1),
-        ));
-        pair
+        EdgePair::with(
+            (&self.image, self.points.clone()),
+            (image, reverse),
+            pivots,
+            factor,
+            Some((Arc::clone(&self.orientations), orientations)),
+        )
     }
 }
 
@@ -781,7 +802,7 @@ mod tests {
 
     fn tool(deg: f64) -> Orientations {
         let (planes, silhouette) = drawn_tool(deg);
-        Orientations::of(&gradient(&planes), &silhouette)
+        Orientations::of(&gradient(&planes), &near_mask(&silhouette, MODEL_REACH))
     }
 
     #[test]
@@ -830,7 +851,7 @@ mod tests {
         assert_eq!(a.align(&b, 25.0), None);
         // A disc's edges run every way.
         let (planes, silhouette) = drawn(80, 80, |x, y| (x - 40.0).hypot(y - 40.0) <= 25.0);
-        let disc = Orientations::of(&gradient(&planes), &silhouette);
+        let disc = Orientations::of(&gradient(&planes), &near_mask(&silhouette, MODEL_REACH));
         assert!(
             disc.concentration() < LEAST_CONCENTRATION,
             "{}",

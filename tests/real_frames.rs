@@ -178,12 +178,67 @@ fn shared_real_cases_meet_their_floor_when_present() {
         by_variant.entry(c.variant.clone()).or_default().push(err);
     }
     // Regression floors: what the current build measures, less a margin (README "Real camera frames").
-    for (variant, floor) in [("frame", 0.93), ("roi", 0.93), ("crop", 0.93)] {
+    for (variant, floor) in [("frame", 0.95), ("roi", 0.95), ("crop", 0.95)] {
         let errs = &by_variant[variant];
         let within = errs.iter().filter(|&&e| e <= 5.0).count() as f64 / errs.len() as f64;
         assert!(
             within >= floor,
             "{variant}: {within:.2} within 5° (floor {floor})"
+        );
+    }
+}
+
+/// Seeds whose search once left a ratchet on its wrong end (the edge orientations hold modulo 180°, and the
+/// search had no leader at the right end): the best pose's half turn is settled too and wins.
+#[test]
+fn seeds_that_ended_on_the_wrong_end_give_the_right_one_when_present() {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/data/real");
+    if !dir.join("cases.csv").exists() {
+        use std::io::Write;
+        let _ = writeln!(
+            std::io::stderr(),
+            "tests/real_frames.rs: the wrong-end seeds skipped: ../shared/data/real is not beside the checkout"
+        );
+        return;
+    }
+    let load =
+        |p: std::path::PathBuf| decode(&std::fs::read(p).expect("readable")).expect("decodes");
+    for (variant, r, t, truth, seed) in [
+        (
+            "roi",
+            "20231102150041",
+            "20231102150047",
+            185.34,
+            1599435267,
+        ),
+        (
+            "frame",
+            "20231102150047",
+            "20231102150104",
+            106.62,
+            1475967474,
+        ),
+        (
+            "crop",
+            "20231102150047",
+            "20231102150104",
+            106.62,
+            1823296038,
+        ),
+    ] {
+        let (r, t) = (
+            load(dir.join(variant).join(format!("{r}.jpg"))),
+            load(dir.join(variant).join(format!("{t}.jpg"))),
+        );
+        let o = Options {
+            seed: Some(seed),
+            ..Options::default()
+        };
+        let e = estimate(&r, &t, &o).expect("estimates");
+        assert!(
+            angle_error(e.angle_deg, truth, 360.0) < 2.0,
+            "{variant}, seed {seed}: {} vs {truth}",
+            e.angle_deg
         );
     }
 }

@@ -761,7 +761,7 @@ fn near_mask_of(mask: &[bool], w: usize, h: usize, reach: f64, value: bool) -> V
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
     use crate::image::RgbaImage;
 
@@ -790,7 +790,7 @@ mod tests {
 
     /// A 70 × 16 bar with a 24 × 24 head at one end, about the centre of a 120 px square, turned `deg` CCW on
     /// screen.
-    fn drawn_tool(deg: f64) -> (ColorPlanes, Silhouette) {
+    pub(crate) fn drawn_tool(deg: f64) -> (ColorPlanes, Silhouette) {
         let (s, c) = deg.to_radians().sin_cos();
         drawn(120, 120, |x, y| {
             let (dx, dy) = (x - 60.0, y - 60.0);

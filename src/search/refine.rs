@@ -55,9 +55,10 @@ pub(crate) fn refine_leaders(
 }
 
 /// [`refine_leaders`] for camera frames: each leader, polished on the silhouettes at the GA level, is polished
-/// again on the edge-direction similarity of the images to a quarter of a degree, which ranks them; the best one's
-/// angle is then the turn the edge orientations agree on near it, its shift polished again at that angle (or, when
-/// they do not say, its polish is finished), which gives the fitness.
+/// again on the edge-direction similarity of the images to a quarter of a degree; then each is settled: its angle
+/// becomes the turn the edge orientations agree on near it and its shift is polished again at that angle (or, when
+/// they do not say, its polish is finished). The best settled pose's half turn is settled too, and the best of all
+/// by edge similarity wins.
 fn refine_leaders_on_edges(
     problem: &Problem,
     edges: &EdgePair,
@@ -65,7 +66,7 @@ fn refine_leaders_on_edges(
     symmetry: &Symmetry,
 ) -> (Candidate, f64, usize) {
     let mut evaluations = 0;
-    let mut polished: Vec<(Genes, f64)> = leaders
+    let polished: Vec<(Genes, f64)> = leaders
         .iter()
         .map(|g| {
             let (g, s, n) = edges.refine_coarse(&problem.polish_coarse(g).0);
@@ -73,23 +74,41 @@ fn refine_leaders_on_edges(
             (g, s)
         })
         .collect();
-    polished.sort_by(|a, b| b.1.total_cmp(&a.1));
-    let Some(&(g, _)) = polished.first() else {
+    // The angle the orientations agree on near a pose's, its shift polished at it; or the pose's polish finished.
+    let settle = |g: &Genes| match edges.aligned_turn(g[0]) {
+        Some(turn) => edges.refine_shift(&[turn, g[1], g[2], g[3]]),
+        None => edges.refine_finish(g),
+    };
+    let mut settled: Vec<(Genes, f64)> = polished
+        .iter()
+        .map(|(g, _)| {
+            let (g, s, n) = settle(g);
+            evaluations += n;
+            (g, s)
+        })
+        .collect();
+    settled.sort_by(|a, b| b.1.total_cmp(&a.1));
+    let Some(&(g, _)) = settled.first() else {
         return (candidate(&problem.init, 0.0), 0.0, 0);
     };
-    let (g, score, n) = match edges.aligned_turn(g[0]) {
-        Some(turn) => edges.refine_shift(&[turn, g[1], g[2], g[3]]),
-        None => edges.refine_finish(&g),
-    };
-    evaluations += n;
+    // The orientations hold modulo 180°, and a long tool's outline nearly repeats half a turn away: the search
+    // may have settled on the wrong end, with no leader at the other. That end is settled too.
+    let half = [g[0] + 180.0, g[1], g[2], g[3]];
+    if !symmetry.equivalent(half[0], g[0], 10.0) {
+        let (h, s, n) = settle(&half);
+        evaluations += n;
+        settled.push((h, s));
+        settled.sort_by(|a, b| b.1.total_cmp(&a.1));
+    }
+    let (g, score) = settled[0];
     (
         candidate(&g, score),
-        rival(&polished, &g, symmetry),
+        rival(&settled, &g, symmetry),
         evaluations,
     )
 }
 
-/// The best score among the polished leaders after the first (best first) that are not `best` up to symmetry.
+/// The best score among the polished poses after the first (best first) that are not `best` up to symmetry.
 fn rival(polished: &[(Genes, f64)], best: &Genes, symmetry: &Symmetry) -> f64 {
     polished
         .iter()
@@ -97,4 +116,31 @@ fn rival(polished: &[(Genes, f64)], best: &Genes, symmetry: &Symmetry) -> f64 {
         .filter(|(o, _)| !symmetry.equivalent(o[0], best[0], 10.0))
         .map(|p| p.1)
         .fold(0.0, f64::max)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::geometry::angle_error;
+    use crate::search::edges::tests::drawn_tool;
+    use crate::search::edges::{EdgeImage, EdgeModel};
+    use crate::search::fitness::ReferenceFit;
+
+    /// A drawn tool (a bar with a head) turned 7.5° between the images, the search's only leader on its wrong end.
+    #[test]
+    fn a_leader_on_the_wrong_end_is_turned_round_and_the_wrong_end_is_the_rival() {
+        let ((pa, sa), (pb, sb)) = (drawn_tool(20.0), drawn_tool(27.5));
+        let pivots = (sa.centroid(), sb.centroid());
+        let model = EdgeModel::new(&pa, &sa, pivots.0, 1.0);
+        let pair = model.pair((&EdgeImage::new(&pb), &sb), pivots, 1.0);
+        let fit = ReferenceFit::new(&sa, None);
+        let problem = Problem::with(&fit, &sa, &sb, None, Some(pair));
+        let wrong_end = [187.0, 0.0, 0.0, 0.0];
+        let (best, rival, _) = refine_leaders(&problem, &[wrong_end], &Symmetry { order: 1 });
+        assert!(angle_error(best.angle_deg, 7.5, 360.0) < 0.5, "{best:?}");
+        assert!(rival < best.fitness - 0.05, "{rival} vs {best:?}");
+        // With a two-fold symmetry the half turn is the same pose: nothing is turned round.
+        let (same, _, _) = refine_leaders(&problem, &[wrong_end], &Symmetry { order: 2 });
+        assert!(angle_error(same.angle_deg, 187.5, 360.0) < 1.0, "{same:?}");
+    }
 }

@@ -7,6 +7,8 @@ use super::{candidate, Candidate, Symmetry};
 
 /// Leaders that get the working-level polish, best two-way agreement first.
 const WORK_POLISHED: usize = 2;
+/// On camera frames, leaders within this much of the best quarter-degree edge score are settled.
+const SETTLE_MARGIN: f64 = 0.1;
 
 /// Polishes each leader on the signed distance (at the GA level, then the best [`WORK_POLISHED`] at the working
 /// level), keeps the best by two-way agreement, refines it on the soft masks at the refinement level. Returns the best candidate, the best non-equivalent rival's score, and the
@@ -55,10 +57,10 @@ pub(crate) fn refine_leaders(
 }
 
 /// [`refine_leaders`] for camera frames: each leader, polished on the silhouettes at the GA level, is polished
-/// again on the edge-direction similarity of the images to a quarter of a degree; then each is settled: its angle
-/// becomes the turn the edge orientations agree on near it and its shift is polished again at that angle (or, when
-/// they do not say, its polish is finished). The best settled pose's half turn is settled too, and the best of all
-/// by edge similarity wins.
+/// again on the edge-direction similarity of the images to a quarter of a degree; then those near the best are
+/// settled: the angle becomes the turn the edge orientations agree on near it and the shift is polished again at
+/// that angle (or, when they do not say, the polish is finished). The best settled pose's half turn is settled too,
+/// and the best of all by edge similarity wins.
 fn refine_leaders_on_edges(
     problem: &Problem,
     edges: &EdgePair,
@@ -66,7 +68,7 @@ fn refine_leaders_on_edges(
     symmetry: &Symmetry,
 ) -> (Candidate, f64, usize) {
     let mut evaluations = 0;
-    let polished: Vec<(Genes, f64)> = leaders
+    let mut polished: Vec<(Genes, f64)> = leaders
         .iter()
         .map(|g| {
             let (g, s, n) = edges.refine_coarse(&problem.polish_coarse(g).0);
@@ -74,19 +76,23 @@ fn refine_leaders_on_edges(
             (g, s)
         })
         .collect();
+    polished.sort_by(|a, b| b.1.total_cmp(&a.1));
     // The angle the orientations agree on near a pose's, its shift polished at it; or the pose's polish finished.
     let settle = |g: &Genes| match edges.aligned_turn(g[0]) {
         Some(turn) => edges.refine_shift(&[turn, g[1], g[2], g[3]]),
         None => edges.refine_finish(g),
     };
-    let mut settled: Vec<(Genes, f64)> = polished
-        .iter()
-        .map(|(g, _)| {
-            let (g, s, n) = settle(g);
-            evaluations += n;
-            (g, s)
-        })
-        .collect();
+    // Settling moves a score by less than a tenth (0.07 at most on the real pairs): the leaders further behind
+    // cannot overtake and keep their quarter-degree scores.
+    let top = polished.first().map_or(0.0, |p| p.1);
+    let (mut settled, behind): (Vec<_>, Vec<_>) = polished
+        .into_iter()
+        .partition(|p| p.1 >= top - SETTLE_MARGIN);
+    for p in settled.iter_mut() {
+        let (g, s, n) = settle(&p.0);
+        evaluations += n;
+        *p = (g, s);
+    }
     settled.sort_by(|a, b| b.1.total_cmp(&a.1));
     let Some(&(g, _)) = settled.first() else {
         return (candidate(&problem.init, 0.0), 0.0, 0);
@@ -101,6 +107,7 @@ fn refine_leaders_on_edges(
         settled.sort_by(|a, b| b.1.total_cmp(&a.1));
     }
     let (g, score) = settled[0];
+    settled.extend(behind);
     (
         candidate(&g, score),
         rival(&settled, &g, symmetry),

@@ -210,6 +210,8 @@ fn model_points_in(
 
 /// Bins of an [`Orientations`] histogram over 180° (a quarter of a degree each).
 const ORIENTATION_BINS: usize = 720;
+/// [`ORIENTATION_BINS`] per degree.
+const BINS_PER_DEGREE: f64 = ORIENTATION_BINS as f64 / 180.0;
 /// Standard deviation of an [`Orientations`] histogram's Gaussian smoothing, in bins (1°): about the spread of
 /// the Sobel directions along a real edge.
 const ORIENTATION_SMOOTHING: f64 = 4.0;
@@ -235,7 +237,6 @@ impl Orientations {
     /// The histogram of `gradient` over the pixels within [`MODEL_REACH`] of the silhouette (`near`, the band
     /// its model points come from too; same resolution).
     pub(crate) fn of(gradient: &Gradient, near: &[bool]) -> Self {
-        let per_bin = ORIENTATION_BINS as f64 / 180.0;
         let mut raw = vec![0f64; ORIENTATION_BINS];
         let (mut doubled, mut total) = ((0.0, 0.0), 0.0);
         for i in (0..near.len()).filter(|&i| near[i]) {
@@ -251,7 +252,7 @@ impl Orientations {
             total += m;
             // y grows downwards: −gy makes the angle counter-clockwise on screen. Linear binning keeps a fraction
             // of a bin.
-            let pos = math::atan2(-gy, gx).to_degrees().rem_euclid(180.0) * per_bin;
+            let pos = math::atan2(-gy, gx).to_degrees().rem_euclid(180.0) * BINS_PER_DEGREE;
             let lo = pos.floor();
             let frac = pos - lo;
             let lo = lo as usize % ORIENTATION_BINS;
@@ -305,8 +306,7 @@ impl Orientations {
         if self.concentration.min(test.concentration) < LEAST_CONCENTRATION {
             return None;
         }
-        let per_bin = ORIENTATION_BINS as f64 / 180.0;
-        let centre = (around * per_bin).round() as i64;
+        let centre = (around * BINS_PER_DEGREE).round() as i64;
         let scores: Vec<f64> = (-ORIENTATION_REACH..=ORIENTATION_REACH)
             .map(|d| self.correlation(test, centre + d))
             .collect();
@@ -322,7 +322,7 @@ impl Orientations {
         } else {
             0.0
         };
-        Some(((centre + best as i64 - ORIENTATION_REACH) as f64 + offset) / per_bin)
+        Some(((centre + best as i64 - ORIENTATION_REACH) as f64 + offset) / BINS_PER_DEGREE)
     }
 }
 
@@ -509,20 +509,12 @@ impl EdgeModel {
         factor: f64,
     ) -> Self {
         let image = EdgeImage::new(planes);
-        let near = near_mask(silhouette, MODEL_REACH);
-        let orientations = Arc::new(Orientations::of(&image.gradient, &near));
-        let points = model_points_in(
-            &image.gradient,
-            silhouette,
-            near,
-            scaled(pivot, factor),
-            EDGE_POINTS,
-            Model::Object,
-        );
+        let (orientations, points) =
+            object_side(&image.gradient, silhouette, scaled(pivot, factor));
         EdgeModel {
             image,
             points,
-            orientations,
+            orientations: Arc::new(orientations),
         }
     }
 
@@ -534,16 +526,8 @@ impl EdgeModel {
         factor: f64,
     ) -> EdgePair {
         let (image, silhouette) = test;
-        let near = near_mask(silhouette, MODEL_REACH);
-        let orientations = Orientations::of(&image.gradient, &near);
-        let reverse = model_points_in(
-            &image.gradient,
-            silhouette,
-            near,
-            scaled(pivots.1, factor),
-            EDGE_POINTS,
-            Model::Object,
-        );
+        let (orientations, reverse) =
+            object_side(&image.gradient, silhouette, scaled(pivots.1, factor));
         EdgePair::with(
             (&self.image, self.points.clone()),
             (image, reverse),
@@ -552,6 +536,26 @@ impl EdgeModel {
             Some((Arc::clone(&self.orientations), orientations)),
         )
     }
+}
+
+/// One image's side of an estimate's pair: its edge orientations and its [`Model::Object`] points about `pivot`
+/// (level pixels), both from the pixels within [`MODEL_REACH`] of its silhouette, found once.
+fn object_side(
+    gradient: &Gradient,
+    silhouette: &Silhouette,
+    pivot: (f64, f64),
+) -> (Orientations, Vec<[f32; 4]>) {
+    let near = near_mask(silhouette, MODEL_REACH);
+    let orientations = Orientations::of(gradient, &near);
+    let points = model_points_in(
+        gradient,
+        silhouette,
+        near,
+        pivot,
+        EDGE_POINTS,
+        Model::Object,
+    );
+    (orientations, points)
 }
 
 /// Bound on one pattern search.

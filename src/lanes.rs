@@ -51,9 +51,9 @@ mod imp {
         pub fn abs(self) -> Self {
             F4(f32x4_abs(self.0))
         }
-        /// Per lane `v as i32` (truncation, saturating).
+        /// Per lane `v as i32` for a sample position clamped to a grid, 0 ≤ v < 2²³ (other inputs: unspecified).
         #[inline(always)]
-        pub fn trunc(self) -> I4 {
+        pub fn grid_index(self) -> I4 {
             I4(i32x4_trunc_sat_f32x4(self.0))
         }
         #[inline(always)]
@@ -140,10 +140,22 @@ mod imp {
         pub fn abs(self) -> Self {
             F4(self.0.map(f32::abs))
         }
-        /// Per lane `v as i32` (truncation, saturating).
+        /// Per lane `v as i32` for a sample position clamped to a grid, 0 ≤ v < 2²³ (other inputs: unspecified).
+        /// In float operations, which vectorise: a saturating `as` does not, and was a third of the fitness's
+        /// instructions.
         #[inline(always)]
-        pub fn trunc(self) -> I4 {
-            I4(self.0.map(|v| v as i32))
+        pub fn grid_index(self) -> I4 {
+            // Adding 2²³ rounds to an integer (ties to even) exactly in this range; a step back where that rounded
+            // up gives the floor, which is the truncation of a non-negative value. The sum's low mantissa bits are
+            // then the integer.
+            const SHIFT: f32 = 8_388_608.0;
+            I4(std::array::from_fn(|k| {
+                let v = self.0[k];
+                let rounded = (v + SHIFT) - SHIFT;
+                // A select between constants, which compiles to a mask (a select of the difference branched).
+                let floor = rounded - if rounded > v { 1.0 } else { 0.0 };
+                ((floor + SHIFT).to_bits() as i32).wrapping_sub(SHIFT.to_bits() as i32)
+            }))
         }
         #[inline(always)]
         pub(super) fn add(self, o: Self) -> Self {
@@ -312,15 +324,26 @@ mod tests {
         assert_eq!(bits(a / b), each(|x, y| x / y));
         assert_eq!(bits(a.pmin(b)), each(|x, y| if y < x { y } else { x }));
         assert_eq!(bits(a.pmax(b)), each(|x, y| if x < y { y } else { x }));
-        let t = F4::new([2.7, -1.5, 3e10, f32::NAN]).trunc();
-        assert_eq!(t.to_array(), [2, -1, i32::MAX, 0]);
-        assert_eq!(t.to_f4().to_array(), [2.0, -1.0, i32::MAX as f32, 0.0]);
+        let t = F4::new([2.7, 1.5, 3e6, 0.0]).grid_index();
+        assert_eq!(t.to_array(), [2, 1, 3_000_000, 0]);
+        assert_eq!(t.to_f4().to_array(), [2.0, 1.0, 3e6, 0.0]);
+        // Grid positions: every quarter up to a large grid, and the values beside each integer.
+        for i in 0..40_000 {
+            let v = i as f32 * 0.25;
+            let (below, above) = (
+                f32::from_bits(v.to_bits().max(1) - 1),
+                f32::from_bits(v.to_bits() + 1),
+            );
+            let near = [v, below.max(0.0), above, v + 0.999];
+            let g = F4::new(near).grid_index().to_array();
+            assert_eq!(g, near.map(|v| v as i32), "{near:?}");
+        }
         assert_eq!(
             F4::new([1.0, 2.0, 3.0, 0.0])
-                .trunc()
+                .grid_index()
                 .mul_add(10, t)
                 .to_array()[..2],
-            [12, 19]
+            [12, 21]
         );
         assert_eq!(F4::new([1.0, 2.0, 3.0, 4.5]).sum(), 10.5);
     }

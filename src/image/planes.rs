@@ -227,15 +227,16 @@ impl<'a> ImageView<'a> {
             ImageView::Opaque { image, rect } => {
                 let (x0, y0, w, h) = *rect;
                 let stride = image.width as usize;
-                let mut channels = [0, 1, 2].map(|_| Vec::with_capacity(w * h));
-                for y in y0..y0 + h {
-                    let row = &image.data[(y * stride + x0) * 4..(y * stride + x0 + w) * 4];
-                    for px in row.chunks_exact(4) {
-                        for (plane, &v) in channels.iter_mut().zip(px) {
-                            plane.push(f32::from(v));
-                        }
+                // A channel at a time, a row at a time: extending by a sized iterator checks capacity once a
+                // row, where a push per sample checked it three times a pixel.
+                let channels = [0, 1, 2].map(|c| {
+                    let mut plane = Vec::with_capacity(w * h);
+                    for y in y0..y0 + h {
+                        let row = &image.data[(y * stride + x0) * 4..(y * stride + x0 + w) * 4];
+                        plane.extend(row.chunks_exact(4).map(|px| f32::from(px[c])));
                     }
-                }
+                    plane
+                });
                 ColorPlanes {
                     width: w,
                     height: h,

@@ -104,7 +104,7 @@ impl Field {
         let zero = F4::splat(0.0);
         let fx = F4::splat((w - 1) as f32 - 1e-3).pmin(zero.pmax(x - half));
         let fy = F4::splat((self.height - 1) as f32 - 1e-3).pmin(zero.pmax(y - half));
-        let (i, j) = (fx.trunc(), fy.trunc());
+        let (i, j) = (fx.grid_index(), fy.grid_index());
         let idx = j.mul_add(w as i32, i).to_array();
         // One bounds check per lane: the cell and the row below it lie inside one slice.
         let cell = |k: usize| {

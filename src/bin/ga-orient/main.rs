@@ -23,6 +23,12 @@ use std::path::Path;
 use std::process::ExitCode;
 use std::time::Instant;
 
+/// mimalloc keeps the heap an estimate frees for the next one, where glibc's malloc gives it back and faults it in
+/// again: a quarter of a one-shot estimate's time (Cargo.toml, BENCHMARKS.md).
+#[cfg(not(target_arch = "wasm32"))]
+#[global_allocator]
+static ALLOCATOR: mimalloc::MiMalloc = mimalloc::MiMalloc;
+
 /// A failure of the command line: the message of its one `error: …` line (exit status 2).
 struct Fail(String);
 

@@ -14,6 +14,7 @@ use crate::lanes::{Quads, F4};
 use crate::math;
 use crate::segment::field::{signed_distance, Field};
 use crate::segment::Silhouette;
+use std::sync::Arc;
 
 /// Signed distance field of a silhouette's soft mask, capped.
 pub fn sdf_of(s: &Silhouette) -> Field {
@@ -37,8 +38,8 @@ pub struct Level {
     factor: f64,
     /// Reference pivot (its centroid) in this level's pixels.
     pivot: (f32, f32),
-    /// The test's signed distance field.
-    test_sdf: Field,
+    /// The test's signed distance field (shared: the reverse level's is the reference's own).
+    test_sdf: Arc<Field>,
     /// Reference band points: offset from the pivot (x, y) and their own signed distance.
     points: Quads,
     /// Truncation of the squared residual, in this level's pixels.
@@ -59,7 +60,7 @@ impl Level {
     /// Builds a level from the signed distance fields of reference and test (same resolution).
     pub fn new(
         ref_sdf: &Field,
-        test_sdf: Field,
+        test_sdf: Arc<Field>,
         pivot: (f64, f64),
         factor: f64,
         band: f32,
@@ -83,7 +84,7 @@ impl Level {
     }
 
     /// A level from the reference's band points ([`Level::model`]) and the test's signed distance.
-    fn of(points: Quads, test_sdf: Field, pivot: (f64, f64), factor: f64, tau: f32) -> Self {
+    fn of(points: Quads, test_sdf: Arc<Field>, pivot: (f64, f64), factor: f64, tau: f32) -> Self {
         Level {
             factor,
             pivot: ((pivot.0 * factor) as f32, (pivot.1 * factor) as f32),
@@ -354,19 +355,19 @@ pub struct SoftLevel {
 
 impl SoftLevel {
     /// The reference's band points of the level, from its soft mask at the refinement resolution.
-    fn model(ref_soft: &Field, pivot: (f64, f64), factor: f64) -> Quads {
+    fn model(reference: &Silhouette, pivot: (f64, f64), factor: f64) -> Quads {
         let pivot = ((pivot.0 * factor) as f32, (pivot.1 * factor) as f32);
-        band_points(&ref_soft.blurred(1), pivot, SOFT_POINTS, |v| {
+        band_points(&blurred_soft(reference), pivot, SOFT_POINTS, |v| {
             v > 0.01 && v < 0.99
         })
     }
 
     /// The level from the reference's band points ([`SoftLevel::model`]) and the test's soft mask.
-    fn of(points: Quads, test_soft: &Field, pivot: (f64, f64), factor: f64) -> Self {
+    fn of(points: Quads, test: &Silhouette, pivot: (f64, f64), factor: f64) -> Self {
         SoftLevel {
             factor,
             pivot: ((pivot.0 * factor) as f32, (pivot.1 * factor) as f32),
-            test: test_soft.blurred(1),
+            test: blurred_soft(test),
             points,
         }
     }
@@ -420,7 +421,7 @@ pub struct Problem {
     /// Working frame size (longest side), for bounds on the shift.
     pub frame: f64,
     /// The reference's signed distance at the GA level, kept for the symmetry analysis.
-    pub reference_sdf: Field,
+    pub reference_sdf: Arc<Field>,
     /// Test band points matched against the reference's signed distance (the inverse pose).
     pub reverse: Level,
     /// Reference and test centroids (pivots of the forward and reverse levels).
@@ -434,11 +435,11 @@ pub struct Problem {
 /// prepared reference ([`crate::Reference`]) keeps it for every test of one working and refinement size.
 #[derive(Clone, Debug)]
 pub struct ReferenceFit {
-    /// Signed distance at the working level.
-    sdf: Field,
+    /// Signed distance at the working level (shared with every problem's reverse level).
+    sdf: Arc<Field>,
     /// At the GA level: halved when the working frame is 64 px or more (`halved`; the test's is halved too, and
     /// its residuals are truncated at `coarse_tau`).
-    coarse_sdf: Field,
+    coarse_sdf: Arc<Field>,
     halved: bool,
     coarse_tau: f32,
     coarse_factor: f64,
@@ -454,14 +455,14 @@ impl ReferenceFit {
     pub fn new(reference: &Silhouette, fine: Option<&Silhouette>) -> Self {
         let pivot = reference.centroid();
         let frame = reference.width().max(reference.height()) as f64;
-        let sdf = sdf_of(reference);
+        let sdf = Arc::new(sdf_of(reference));
         let halved = frame >= 64.0;
         let (coarse_sdf, coarse_factor, coarse_band, coarse_tau) = if halved {
             let rc = halved_sdf(&sdf);
             let factor = rc.width as f64 / sdf.width as f64;
-            (rc, factor, 2.0, 2.0)
+            (Arc::new(rc), factor, 2.0, 2.0)
         } else {
-            (sdf.clone(), 1.0, 2.5, 3.0)
+            (Arc::clone(&sdf), 1.0, 2.5, 3.0)
         };
         let coarse_points = Level::model(
             &coarse_sdf,
@@ -474,9 +475,9 @@ impl ReferenceFit {
         let (fine_points, fine_factor) = match fine {
             Some(r) => {
                 let f = r.width() as f64 / reference.width() as f64;
-                (SoftLevel::model(&soft_field(r), pivot, f), f)
+                (SoftLevel::model(r, pivot, f), f)
             }
-            None => (SoftLevel::model(&soft_field(reference), pivot, 1.0), 1.0),
+            None => (SoftLevel::model(reference, pivot, 1.0), 1.0),
         };
         ReferenceFit {
             sdf,
@@ -492,13 +493,9 @@ impl ReferenceFit {
     }
 }
 
-/// A silhouette's soft mask as a field.
-fn soft_field(s: &Silhouette) -> Field {
-    Field {
-        width: s.width(),
-        height: s.height(),
-        data: s.soft().to_vec(),
-    }
+/// A silhouette's soft mask, blurred once (σ ≈ 1 px).
+fn blurred_soft(s: &Silhouette) -> Field {
+    Field::blur_of(s.soft(), s.width(), s.height(), 1)
 }
 
 impl Problem {
@@ -524,11 +521,11 @@ impl Problem {
     ) -> Self {
         let pivot = reference.centroid();
         let frame = reference.width().max(reference.height()) as f64;
-        let ts = sdf_of(test);
+        let ts = Arc::new(sdf_of(test));
         let coarse_test = if fit.halved {
-            halved_sdf(&ts)
+            Arc::new(halved_sdf(&ts))
         } else {
-            ts.clone()
+            Arc::clone(&ts)
         };
         let coarse = Level::of(
             fit.coarse_points.clone(),
@@ -540,11 +537,23 @@ impl Problem {
         // The reverse direction — test boundary onto the reference — scores what the forward one cannot see,
         // such as a test boundary that the pose leaves unexplained; it arbitrates between niche leaders.
         let test_pivot = test.centroid();
-        let reverse = Level::new(&ts, fit.sdf.clone(), test_pivot, 1.0, 2.5, WORK_POINTS, 3.0);
+        let reverse = Level::new(
+            &ts,
+            Arc::clone(&fit.sdf),
+            test_pivot,
+            1.0,
+            2.5,
+            WORK_POINTS,
+            3.0,
+        );
         let work = Level::of(fit.work_points.clone(), ts, pivot, 1.0, 3.0);
         let fine = edges.is_none().then(|| {
-            let fine_test = soft_field(fine.unwrap_or(test));
-            SoftLevel::of(fit.fine_points.clone(), &fine_test, pivot, fit.fine_factor)
+            SoftLevel::of(
+                fit.fine_points.clone(),
+                fine.unwrap_or(test),
+                pivot,
+                fit.fine_factor,
+            )
         });
         let (rc, tc) = (reference.centroid(), test.centroid());
         let ln_s = (0.5 * math::ln(test.area() as f64 / reference.area() as f64)).clamp(-0.2, 0.2);
@@ -556,7 +565,7 @@ impl Problem {
             fine,
             init: [0.0, ln_s, tc.0 - rc.0, tc.1 - rc.1],
             frame,
-            reference_sdf: fit.coarse_sdf.clone(),
+            reference_sdf: Arc::clone(&fit.coarse_sdf),
             edges,
         }
     }

@@ -5,6 +5,7 @@ use super::fitness::{halved_sdf, sdf_of, Level};
 use crate::geometry::{angle_error, wrap_deg};
 use crate::segment::field::Field;
 use crate::segment::Silhouette;
+use std::sync::Arc;
 
 /// The reference's rotational symmetry, detected from its self-similarity.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -45,15 +46,15 @@ pub fn detect_symmetry(reference: &Silhouette) -> Symmetry {
     } else {
         sdf
     };
-    symmetry_from_sdf(&sdf, reference)
+    symmetry_from_sdf(&Arc::new(sdf), reference)
 }
 
 /// [`detect_symmetry`] from the reference's signed distance field (at any level of the pyramid).
-pub(crate) fn symmetry_from_sdf(sdf: &Field, reference: &Silhouette) -> Symmetry {
+pub(crate) fn symmetry_from_sdf(sdf: &Arc<Field>, reference: &Silhouette) -> Symmetry {
     let factor = sdf.width as f64 / reference.width() as f64;
     let level = Level::new(
         sdf,
-        sdf.clone(),
+        Arc::clone(sdf),
         reference.centroid(),
         factor,
         2.0,

@@ -149,75 +149,51 @@ impl Field {
     /// Separable blur with the binomial kernel [1 4 6 4 1] / 16 (σ ≈ 1 px), applied `passes` times; the border
     /// is extended by replication.
     pub fn blurred(&self, passes: usize) -> Field {
+        Field::blur_of(&self.data, self.width, self.height, passes)
+    }
+
+    /// [`Field::blurred`] of `data`, a `width` × `height` row-major field borrowed (a silhouette's soft mask, say).
+    pub fn blur_of(data: &[f32], width: usize, height: usize, passes: usize) -> Field {
         // Each pass spreads a value by two samples, so only the box around the non-zero samples, grown by more than
         // that, can change; zeros beyond it stay exactly zero. Blur that box alone (where the box meets the frame,
         // the replication is the frame's own).
-        let bbox = bounding_box(&self.data, self.width, |v: f32| v.to_bits() != 0);
-        let Some(bbox) = bbox else {
-            return self.clone();
+        let whole = |data: Vec<f32>| Field {
+            width,
+            height,
+            data,
         };
-        let (bx0, by0, bx1, by1) = grown(bbox, 2 * passes + 2, self.width, self.height);
-        if (bx0, by0, bx1, by1) == (0, 0, self.width - 1, self.height - 1) {
-            return self.blurred_whole(passes);
+        let Some(bbox) = bounding_box(data, width, |v: f32| v.to_bits() != 0) else {
+            return whole(data.to_vec());
+        };
+        let (bx0, by0, bx1, by1) = grown(bbox, 2 * passes + 2, width, height);
+        if (bx0, by0, bx1, by1) == (0, 0, width - 1, height - 1) {
+            let mut data = data.to_vec();
+            blur_in_place(&mut data, width, height, passes);
+            return whole(data);
         }
-        let bw = bx1 - bx0 + 1;
-        let mut sub = Vec::with_capacity(bw * (by1 - by0 + 1));
+        let (bw, bh) = (bx1 - bx0 + 1, by1 - by0 + 1);
+        let mut sub = Vec::with_capacity(bw * bh);
         for y in by0..=by1 {
-            sub.extend_from_slice(&self.data[y * self.width + bx0..=y * self.width + bx1]);
+            sub.extend_from_slice(&data[y * width + bx0..=y * width + bx1]);
         }
-        let sub = Field {
-            width: bw,
-            height: by1 - by0 + 1,
-            data: sub,
+        blur_in_place(&mut sub, bw, bh, passes);
+        let mut out = vec![0f32; width * height];
+        for (y, row) in sub.chunks_exact(bw).enumerate() {
+            let start = (by0 + y) * width + bx0;
+            out[start..start + bw].copy_from_slice(row);
         }
-        .blurred_whole(passes);
-        let mut data = vec![0f32; self.width * self.height];
-        for (y, row) in sub.data.chunks_exact(bw).enumerate() {
-            let start = (by0 + y) * self.width + bx0;
-            data[start..start + bw].copy_from_slice(row);
-        }
+        whole(out)
+    }
+
+    /// [`Field::blurred`] over the whole frame.
+    #[cfg(test)]
+    fn blurred_whole(&self, passes: usize) -> Field {
+        let mut data = self.data.clone();
+        blur_in_place(&mut data, self.width, self.height, passes);
         Field {
             width: self.width,
             height: self.height,
             data,
-        }
-    }
-
-    /// [`Field::blurred`] over the whole frame.
-    fn blurred_whole(&self, passes: usize) -> Field {
-        let (w, h) = (self.width, self.height);
-        let mut cur = self.data.clone();
-        let mut padded = vec![0f32; w.max(h) + 4];
-        let mut line = vec![0f32; w.max(h)];
-        let blur_line = |padded: &mut [f32], line: &mut [f32], n: usize| {
-            padded[0] = padded[2];
-            padded[1] = padded[2];
-            padded[n + 2] = padded[n + 1];
-            padded[n + 3] = padded[n + 1];
-            for (o, win) in line[..n].iter_mut().zip(padded[..n + 4].windows(5)) {
-                *o = (win[0] + win[4] + 4.0 * (win[1] + win[3]) + 6.0 * win[2]) * (1.0 / 16.0);
-            }
-        };
-        for _ in 0..passes {
-            for row in cur.chunks_exact_mut(w) {
-                padded[2..w + 2].copy_from_slice(row);
-                blur_line(&mut padded, &mut line, w);
-                row.copy_from_slice(&line[..w]);
-            }
-            for x in 0..w {
-                for y in 0..h {
-                    padded[y + 2] = cur[y * w + x];
-                }
-                blur_line(&mut padded, &mut line, h);
-                for y in 0..h {
-                    cur[y * w + x] = line[y];
-                }
-            }
-        }
-        Field {
-            width: w,
-            height: h,
-            data: cur,
         }
     }
 
@@ -256,6 +232,37 @@ impl Field {
             width: w,
             height: h,
             data,
+        }
+    }
+}
+
+/// [`Field::blurred`] of a whole `w` × `h` field, in place.
+fn blur_in_place(cur: &mut [f32], w: usize, h: usize, passes: usize) {
+    let mut padded = vec![0f32; w.max(h) + 4];
+    let mut line = vec![0f32; w.max(h)];
+    let blur_line = |padded: &mut [f32], line: &mut [f32], n: usize| {
+        padded[0] = padded[2];
+        padded[1] = padded[2];
+        padded[n + 2] = padded[n + 1];
+        padded[n + 3] = padded[n + 1];
+        for (o, win) in line[..n].iter_mut().zip(padded[..n + 4].windows(5)) {
+            *o = (win[0] + win[4] + 4.0 * (win[1] + win[3]) + 6.0 * win[2]) * (1.0 / 16.0);
+        }
+    };
+    for _ in 0..passes {
+        for row in cur.chunks_exact_mut(w) {
+            padded[2..w + 2].copy_from_slice(row);
+            blur_line(&mut padded, &mut line, w);
+            row.copy_from_slice(&line[..w]);
+        }
+        for x in 0..w {
+            for y in 0..h {
+                padded[y + 2] = cur[y * w + x];
+            }
+            blur_line(&mut padded, &mut line, h);
+            for y in 0..h {
+                cur[y * w + x] = line[y];
+            }
         }
     }
 }

@@ -314,6 +314,11 @@ mod native {
     }
 }
 
+/// As the CLI's (Cargo.toml): timings of the code, not of glibc's heap trimming.
+#[cfg(not(target_arch = "wasm32"))]
+#[global_allocator]
+static ALLOCATOR: mimalloc::MiMalloc = mimalloc::MiMalloc;
+
 fn main() {
     #[cfg(not(target_arch = "wasm32"))]
     native::main();

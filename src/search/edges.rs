@@ -630,14 +630,13 @@ impl EdgeImage {
         let gradient = gradient(planes);
         let (gx, gy) = (&gradient.x, &gradient.y);
         // τ: the image's typical gradient, so that noise and soft shadows count for little.
-        // Magnitudes are never negative, so their bits order as the values do, and integers select faster.
-        let mut mags: Vec<u32> = gx
+        let mut mags: Vec<f32> = gx
             .iter()
             .zip(gy)
-            .map(|(x, y)| (x * x + y * y).sqrt().to_bits())
+            .map(|(x, y)| (x * x + y * y).sqrt())
             .collect();
         let mid = mags.len() / 2;
-        let tau = f32::from_bits(*mags.select_nth_unstable(mid).1).max(1.0) * 2.0;
+        let tau = mags.select_nth_unstable_by(mid, f32::total_cmp).1.max(1.0) * 2.0;
         let t2 = tau * tau;
         let directions = Arc::new(Directions {
             width: gradient.width,

@@ -314,6 +314,10 @@ fn block_means(image: &RgbaImage, rect: (usize, usize, usize, usize), k: usize) 
     // Each block row's column sums, RGBA interleaved as the bytes: one add per byte, which vectorises. (16 bits
     // hold k ≤ 257 rows of 255.)
     let mut sums = vec![0u16; 4 * w];
+    // A block row's sums per channel, then divided a channel at a time: the divisions vectorise.
+    let mut totals = [0, 1, 2].map(|_| vec![0u32; bw]);
+    // Every block but the last of a row spans k columns.
+    let last_columns = w - (bw - 1) * k;
     for by in 0..bh {
         let rows = by * k..((by + 1) * k).min(h);
         sums.fill(0);
@@ -323,15 +327,17 @@ fn block_means(image: &RgbaImage, rect: (usize, usize, usize, usize), k: usize) 
                 *s += u16::from(v);
             }
         }
-        for block in sums.chunks(4 * k) {
-            let n = (block.len() / 4 * rows.len()) as f32;
+        for (b, block) in sums.chunks(4 * k).enumerate() {
             let mut total = [0u32; 3];
             for px in block.chunks_exact(4) {
                 (0..3).for_each(|c| total[c] += u32::from(px[c]));
             }
-            for (plane, t) in channels.iter_mut().zip(total) {
-                plane.push(t as f32 / n);
-            }
+            (0..3).for_each(|c| totals[c][b] = total[c]);
+        }
+        let (full, last) = ((k * rows.len()) as f32, (last_columns * rows.len()) as f32);
+        for (plane, t) in channels.iter_mut().zip(&totals) {
+            plane.extend(t[..bw - 1].iter().map(|&t| t as f32 / full));
+            plane.push(t[bw - 1] as f32 / last);
         }
     }
     ColorPlanes {

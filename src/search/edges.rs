@@ -630,13 +630,13 @@ impl EdgeImage {
         let gradient = gradient(planes);
         let (gx, gy) = (&gradient.x, &gradient.y);
         // τ: the image's typical gradient, so that noise and soft shadows count for little.
-        let mut mags: Vec<f32> = gx
+        let mags: Vec<f32> = gx
             .iter()
             .zip(gy)
             .map(|(x, y)| (x * x + y * y).sqrt())
             .collect();
         let mid = mags.len() / 2;
-        let tau = mags.select_nth_unstable_by(mid, f32::total_cmp).1.max(1.0) * 2.0;
+        let tau = kth_non_negative(mags, mid).max(1.0) * 2.0;
         let t2 = tau * tau;
         let directions = Arc::new(Directions {
             width: gradient.width,
@@ -655,6 +655,36 @@ impl EdgeImage {
             directions,
         }
     }
+}
+
+/// The `k`-th smallest of `values`, which are all ≥ 0 (`k` < their count). Such values order as their bits do, so
+/// one counting pass over the bits' top 13 finds the bucket that holds the `k`-th, and only that bucket (a few
+/// per cent of an image's gradient magnitudes) goes through the selection.
+fn kth_non_negative(mut values: Vec<f32>, k: usize) -> f32 {
+    const SHIFT: u32 = 19;
+    let bucket_of = |v: f32| (v.to_bits() >> SHIFT) as usize;
+    let mut counts = vec![0usize; 1 << (32 - SHIFT)];
+    values.iter().for_each(|&v| counts[bucket_of(v)] += 1);
+    let (mut below, mut bucket) = (0, 0);
+    for (b, &c) in counts.iter().enumerate() {
+        if below + c > k {
+            bucket = b;
+            break;
+        }
+        below += c;
+    }
+    // The bucket's values, moved to the front in place.
+    let mut n = 0;
+    for i in 0..values.len() {
+        let v = values[i];
+        if bucket_of(v) == bucket {
+            values[n] = v;
+            n += 1;
+        }
+    }
+    *values[..n]
+        .select_nth_unstable_by(k - below, f32::total_cmp)
+        .1
 }
 
 /// An image's gradient, x and y, row-major.
@@ -767,6 +797,36 @@ fn near_mask_of(mask: &[bool], w: usize, h: usize, reach: f64, value: bool) -> V
 #[cfg(test)]
 pub(crate) mod tests {
     use super::*;
+
+    #[test]
+    fn the_kth_non_negative_value_is_the_selections() {
+        // Gradient-like magnitudes: many zeros and repeats, a spread over several octaves, values that share a
+        // bucket, and one of each size.
+        let mut seed = 7u32;
+        let mut next = move || {
+            seed = seed.wrapping_mul(1_664_525).wrapping_add(1_013_904_223);
+            seed >> 8
+        };
+        for n in [1usize, 2, 3, 10, 257, 4096] {
+            let values: Vec<f32> = (0..n)
+                .map(|i| match next() % 4 {
+                    0 => 0.0,
+                    1 => (next() % 8) as f32,
+                    2 => (next() % 1_000_000) as f32 / 1000.0,
+                    _ => 1.0 + i as f32 * 1e-6,
+                })
+                .collect();
+            for k in [0, n / 2, n - 1] {
+                let mut sorted = values.clone();
+                sorted.sort_by(f32::total_cmp);
+                assert_eq!(
+                    kth_non_negative(values.clone(), k).to_bits(),
+                    sorted[k].to_bits(),
+                    "n {n}, k {k}"
+                );
+            }
+        }
+    }
     use crate::image::RgbaImage;
 
     /// A `w` × `h` image of dark shape on a light ground, each pixel covered to the share of its 4 × 4 sub-samples

@@ -639,7 +639,11 @@ impl Framed {
         let x0 = (at.centroid.0 - 0.5 * side as f64).round() as i64;
         let y0 = (at.centroid.1 - 0.5 * side as f64).round() as i64;
         let (w, h) = (view.width() as i64, view.height() as i64);
-        let fill = view.border_medians();
+        // Beyond the image: the background estimate of a camera frame, else the border's colour.
+        let fill = match at.background {
+            Some(_) => [0.0; 3],
+            None => view.border_medians(),
+        };
         let mut channels = [
             vec![0f32; side * side],
             vec![0f32; side * side],

@@ -167,6 +167,13 @@ EOF
 
 size() { echo "$(stat -c %s "$1") bytes, $(gzip -9 -c "$1" | wc -c) gzipped"; }
 echo "built $OUT/ (profile $PROFILE, wasm-opt $WASM_OPT): ga_orient_bg.wasm (browsers) $(size "$OUT/ga_orient_bg.wasm"); node/ga_orient_bg.wasm (Node, with the decoder) $(size "$OUT/node/ga_orient_bg.wasm")" >&2
+# The size promise (README, BENCHMARKS.md): the browsers' module at most a twentieth of opencv.js's 3 523 122 B,
+# gzipped. A warning, not a failure: wasm-opt's output moves by a kilobyte between toolchains.
+budget=$((3523122 / 20))
+gz=$(gzip -9 -c "$OUT/ga_orient_bg.wasm" | wc -c)
+if [ "$PROFILE" = wasm-release ] && [ "$WASM_OPT" = -O3 ] && [ "$gz" -gt "$budget" ]; then
+  echo "build-wasm.sh: warning: the browsers' module is $gz B gzipped, over a twentieth of opencv.js's ($budget B)" >&2
+fi
 
 if [ "$PACK" = 1 ]; then
   (cd "$OUT" && npm pack --silent >/dev/null)

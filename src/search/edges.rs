@@ -797,6 +797,30 @@ fn near_mask_of(mask: &[bool], w: usize, h: usize, reach: f64, value: bool) -> V
 #[cfg(test)]
 pub(crate) mod tests {
     use super::*;
+    use crate::image::RgbaImage;
+
+    /// A `w` × `h` image of dark shape on a light ground, each pixel covered to the share of its 4 × 4 sub-samples
+    /// for which `inside(x, y)` holds, and the shape's mask (pixels at least half covered).
+    fn drawn(w: usize, h: usize, inside: impl Fn(f64, f64) -> bool) -> (ColorPlanes, Silhouette) {
+        let mut data = Vec::with_capacity(w * h * 4);
+        let mut mask = Vec::with_capacity(w * h);
+        for y in 0..h {
+            for x in 0..w {
+                let hits = (0..16)
+                    .filter(|k| {
+                        let (sx, sy) = ((k % 4) as f64 + 0.5, (k / 4) as f64 + 0.5);
+                        inside(x as f64 + sx / 4.0, y as f64 + sy / 4.0)
+                    })
+                    .count();
+                let v = (220 - hits * 180 / 16) as u8;
+                data.extend_from_slice(&[v, v, v, 255]);
+                mask.push(hits >= 8);
+            }
+        }
+        let image = RgbaImage::from_rgba(w as u32, h as u32, data).unwrap();
+        let planes = ColorPlanes::from_rgba(&image);
+        (planes, Silhouette::from_mask(w, h, mask).unwrap())
+    }
 
     #[test]
     fn the_kth_non_negative_value_is_the_selections() {
@@ -826,30 +850,6 @@ pub(crate) mod tests {
                 );
             }
         }
-    }
-    use crate::image::RgbaImage;
-
-    /// A `w` × `h` image of dark shape on a light ground, each pixel covered to the share of its 4 × 4 sub-samples
-    /// for which `inside(x, y)` holds, and the shape's mask (pixels at least half covered).
-    fn drawn(w: usize, h: usize, inside: impl Fn(f64, f64) -> bool) -> (ColorPlanes, Silhouette) {
-        let mut data = Vec::with_capacity(w * h * 4);
-        let mut mask = Vec::with_capacity(w * h);
-        for y in 0..h {
-            for x in 0..w {
-                let hits = (0..16)
-                    .filter(|k| {
-                        let (sx, sy) = ((k % 4) as f64 + 0.5, (k / 4) as f64 + 0.5);
-                        inside(x as f64 + sx / 4.0, y as f64 + sy / 4.0)
-                    })
-                    .count();
-                let v = (220 - hits * 180 / 16) as u8;
-                data.extend_from_slice(&[v, v, v, 255]);
-                mask.push(hits >= 8);
-            }
-        }
-        let image = RgbaImage::from_rgba(w as u32, h as u32, data).unwrap();
-        let planes = ColorPlanes::from_rgba(&image);
-        (planes, Silhouette::from_mask(w, h, mask).unwrap())
     }
 
     /// A 70 × 16 bar with a 24 × 24 head at one end, about the centre of a 120 px square, turned `deg` CCW on

@@ -146,13 +146,15 @@ impl Field {
         )
     }
 
-    /// Separable blur with the binomial kernel [1 4 6 4 1] / 16 (σ ≈ 1 px), applied `passes` times; the border
-    /// is extended by replication.
-    pub fn blurred(&self, passes: usize) -> Field {
+    /// [`Field::blur_of`] of this field.
+    #[cfg(test)]
+    fn blurred(&self, passes: usize) -> Field {
         Field::blur_of(&self.data, self.width, self.height, passes)
     }
 
-    /// [`Field::blurred`] of `data`, a `width` × `height` row-major field borrowed (a silhouette's soft mask, say).
+    /// Separable blur with the binomial kernel [1 4 6 4 1] / 16 (σ ≈ 1 px), applied `passes` times, of `data`, a
+    /// `width` × `height` row-major field borrowed (a silhouette's soft mask, say); the border is extended by
+    /// replication.
     pub fn blur_of(data: &[f32], width: usize, height: usize, passes: usize) -> Field {
         // Each pass spreads a value by two samples, so only the box around the non-zero samples, grown by more than
         // that, can change; zeros beyond it stay exactly zero. Blur that box alone (where the box meets the frame,
@@ -185,7 +187,7 @@ impl Field {
         whole(out)
     }
 
-    /// [`Field::blurred`] over the whole frame.
+    /// [`Field::blur_of`] over the whole frame.
     #[cfg(test)]
     fn blurred_whole(&self, passes: usize) -> Field {
         let mut data = self.data.clone();
@@ -236,7 +238,7 @@ impl Field {
     }
 }
 
-/// [`Field::blurred`] of a whole `w` × `h` field, in place.
+/// [`Field::blur_of`] of a whole `w` × `h` field, in place.
 fn blur_in_place(cur: &mut [f32], w: usize, h: usize, passes: usize) {
     let mut padded = vec![0f32; w.max(h) + 4];
     let mut line = vec![0f32; w.max(h)];

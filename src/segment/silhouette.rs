@@ -424,9 +424,9 @@ fn kept_components(
         }
     };
     let main_size = main.map_or(0, |c| size[c]);
-    // In a frame cut about an object, a fragment from one side of the frame to the other is a band of the scene
-    // (a shadow band, a bench edge), not a part of the object.
-    let across = |b: BBox| (b.0 == 0 && b.2 + 1 == w) || (b.1 == 0 && b.3 + 1 == h);
+    // A frame cut about an object holds it with room to spare (2.3 radii across): a fragment that reaches the
+    // frame's border is the scene cut by the frame (a shadow band, a bench edge), not a part of the object.
+    let reaches_border = |b: BBox| b.0 == 0 || b.1 == 0 || b.2 + 1 == w || b.3 + 1 == h;
     let keep: Vec<bool> = size
         .iter()
         .enumerate()
@@ -435,7 +435,7 @@ fn kept_components(
                 && (Some(c) == main
                     || (share < 1.0
                         && s as f64 >= share * main_size as f64
-                        && (focus.is_none() || (near[c].1 && !across(boxes[c])))))
+                        && (focus.is_none() || (near[c].1 && !reaches_border(boxes[c])))))
         })
         .collect();
     let bbox = boxes
@@ -664,9 +664,10 @@ mod tests {
     }
 
     #[test]
-    fn in_a_frame_cut_about_an_object_a_band_across_it_is_not_a_fragment() {
+    fn in_a_frame_cut_about_an_object_what_reaches_its_border_is_not_a_fragment() {
         // Deviations from the background: a 20 × 20 object at the centre of a 64 × 64 cut, a shadow band along the
-        // top from side to side, and a short fragment beside the object; both reach into the object's circle.
+        // top from side to side, a bench edge along the bottom that stops short of the left side, and a short
+        // fragment beside the object; all reach into the object's circle.
         let (w, h) = (64, 64);
         let mut dev = vec![0f32; w * h];
         let mut paint = |x0: usize, y0: usize, x1: usize, y1: usize| {
@@ -677,6 +678,7 @@ mod tests {
         paint(22, 22, 42, 42);
         paint(0, 0, 64, 8);
         paint(45, 25, 55, 35);
+        paint(6, 58, 64, 62);
         let planes = ColorPlanes {
             width: w,
             height: h,
@@ -686,6 +688,7 @@ mod tests {
         let at = |x: usize, y: usize| s.mask()[y * w + x];
         assert!(at(32, 32) && at(50, 30), "the object and its fragment");
         assert!((0..w).all(|x| !at(x, 3)), "the band is background");
+        assert!((0..w).all(|x| !at(x, 60)), "the bench edge is background");
     }
 
     #[test]

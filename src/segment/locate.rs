@@ -11,7 +11,8 @@
 //! 3. **Choosing the object among the candidate regions** by the image edges along its boundary (a shadow or a
 //!    stain has a soft or weak boundary, a tool a sharp one) times the root of its size, so that a large soft shadow
 //!    band loses to a smaller sharp tool; regions touching the frame border (clutter cut by the frame) are
-//!    discounted.
+//!    discounted. Parts of the tool that threshold apart (a hammer's head and handle, joined by a chrome shaft the
+//!    colour of the bench) are joined to the best region when they are near it, sharp and not specks.
 //!
 //! The global (unflattened) thresholds are kept whenever they find the same object: a studio photo segments as it
 //! always did. When the frame's border is one even colour and their object keeps clear of it, the flattening is not
@@ -284,12 +285,55 @@ fn locate_in(
     }
 }
 
-/// The best-scoring region of the flattened binary image (module documentation, step 3); `edges` is the
-/// image's gradient magnitude.
+/// The best-scoring region of the flattened binary image (module documentation, step 3) with the parts of the
+/// same tool beside it ([`joined_parts`]); `edges` is the image's gradient magnitude.
 fn best_region(flat: &ColorPlanes, edges: &[f32]) -> Option<Region> {
-    scored_regions(flat, edges)
-        .into_iter()
-        .max_by(|a, b| a.score.total_cmp(&b.score))
+    let (w, h) = (flat.width, flat.height);
+    joined_parts(scored_regions(flat, edges), w, h)
+}
+
+/// A region scoring at least this share of the best one, beside it and at least [`PART_SIZE`] of its size, is
+/// another part of the same tool.
+const PART_SHARE: f64 = 0.25;
+/// The least size of a part, as a share of the best region's (a silhouette's fragments are held to the same).
+const PART_SIZE: f64 = 0.12;
+
+/// The best of `regions` (of a `w` × `h` frame) joined by the other parts of its tool. A tool is often made of
+/// parts that threshold apart: a hammer's dark head and handle on a chrome shaft that matches the bench, a
+/// screwdriver's handle and blade. A part has edges nearly as sharp as the best region's and lies within its
+/// reach (the gap between their boxes at most half the best box's diagonal); a stain or a speck is small or scores a
+/// few per cent of a tool, and clutter cut by the frame border is not a part. The joined region keeps the best's score.
+fn joined_parts(mut regions: Vec<Region>, w: usize, h: usize) -> Option<Region> {
+    let best = (0..regions.len()).max_by(|&a, &b| regions[a].score.total_cmp(&regions[b].score))?;
+    let mut joined = regions.swap_remove(best);
+    let (b, size) = (joined.bbox, joined.pixels.len() as f64);
+    let reach = 0.5 * ((b.2 - b.0 + 1) as f64).hypot((b.3 - b.1 + 1) as f64);
+    for r in regions {
+        if r.score >= PART_SHARE * joined.score
+            && r.pixels.len() as f64 >= PART_SIZE * size
+            && !touches_border(r.bbox, w, h)
+            && box_gap(r.bbox, b) <= reach
+        {
+            let u = joined.bbox;
+            joined.bbox = (
+                u.0.min(r.bbox.0),
+                u.1.min(r.bbox.1),
+                u.2.max(r.bbox.2),
+                u.3.max(r.bbox.3),
+            );
+            joined.pixels.extend(r.pixels);
+        }
+    }
+    joined.pixels.sort_unstable();
+    Some(joined)
+}
+
+/// The distance between two inclusive boxes (0 when they overlap).
+fn box_gap(a: (usize, usize, usize, usize), b: (usize, usize, usize, usize)) -> f64 {
+    let gap = |a0: usize, a1: usize, b0: usize, b1: usize| {
+        a0.saturating_sub(b1).max(b0.saturating_sub(a1))
+    };
+    (gap(a.0, a.2, b.0, b.2) as f64).hypot(gap(a.1, a.3, b.1, b.3) as f64)
 }
 
 /// The regions of the flattened binary image, scored, in raster order of their first pixel.
@@ -812,6 +856,29 @@ mod tests {
         );
         let far = (70.0f64.powi(2) + 40.0f64.powi(2)).sqrt();
         assert!(l.radius < far, "radius {} of an object 70 × 40", l.radius);
+    }
+
+    #[test]
+    fn a_tools_parts_that_threshold_apart_are_found_together_and_a_sharp_speck_is_not_a_part() {
+        let mut p = bench(240, 140);
+        // A hammer whose shaft matches the bench: a dark handle and, 14 px further on, a dark head, both below the
+        // band; a dark speck beside the handle, as sharp and a tenth its size; a dark strip cut by the right border.
+        paint(&mut p, 80, 90, 150, 100, 40.0);
+        paint(&mut p, 164, 78, 176, 112, 40.0);
+        paint(&mut p, 60, 112, 68, 120, 40.0);
+        paint(&mut p, 222, 60, 240, 64, 40.0);
+        let l = locate(&ImageView::Planes(p), Thresholds::Otsu).expect("found");
+        let (x0, y0, x1, y1) = l.bbox;
+        assert!(
+            (x0 - 80.0).abs() <= 2.0 && (x1 - 176.0).abs() <= 2.0,
+            "handle and head: box {:?}",
+            l.bbox
+        );
+        assert!(
+            (y0 - 78.0).abs() <= 2.0 && (y1 - 112.0).abs() <= 2.0,
+            "neither the speck nor the strip: box {:?}",
+            l.bbox
+        );
     }
 
     #[test]

@@ -154,6 +154,82 @@ fn a_hand_cut_crop_matches_a_whole_frame_at_another_scale() {
     );
 }
 
+/// Hammers from the same camera (a tool type the shared real cases do not hold; `scripts/other-tools.py` made the
+/// truth): each frame's polygon box and the 260 × 260 crop about it; …150011 is another hammer of the same shape.
+const HAMMERS: [(&str, (f64, f64, f64, f64), (u32, u32)); 3] = [
+    (
+        "hammer_20231102150008.jpg",
+        (317.0, 269.0, 214.0, 74.0),
+        (281, 180),
+    ),
+    (
+        "hammer_20231102150011.jpg",
+        (292.0, 140.0, 139.0, 203.0),
+        (233, 118),
+    ),
+    (
+        "hammer_20231102150014.jpg",
+        (255.0, 305.0, 216.0, 104.0),
+        (242, 220),
+    ),
+];
+
+/// A hammer's dark head and handle threshold apart (its chrome shaft is the colour of the bench), and a crop's
+/// bottom edge holds the bench's dark edge: the tool is found whole and the bench edge is not a part of it, in the
+/// whole frame, in the camera's region of interest and in the crop.
+#[test]
+fn a_hammer_is_found_head_and_handle_and_turned_in_frames_regions_and_crops() {
+    let roi = Roi {
+        x: 0,
+        y: 110,
+        width: 853,
+        height: 370,
+    };
+    for (a, b, truth) in [(0, 1, 67.95), (0, 2, 202.00), (1, 2, 134.05)] {
+        let ((ra, box_a, crop_a), (rb, box_b, crop_b)) = (HAMMERS[a], HAMMERS[b]);
+        let (fa, fb) = (sample(ra), sample(rb));
+        let e = estimate(&fa, &fb, &seeded()).expect("estimates");
+        for (loc, want) in [(e.reference_location, box_a), (e.location, box_b)] {
+            let (x, y, w, h) = loc.bbox;
+            for (got, want) in [
+                (x, want.0),
+                (y, want.1),
+                (x + w, want.0 + want.2),
+                (y + h, want.1 + want.3),
+            ] {
+                assert!(
+                    (got - want).abs() < 12.0,
+                    "{ra} → {rb}: box {:?} vs {want:?}",
+                    loc.bbox
+                );
+            }
+        }
+        let in_roi = Options {
+            reference_roi: Some(roi),
+            test_roi: Some(roi),
+            ..seeded()
+        };
+        let crops = (
+            cut(&fa, crop_a.0, crop_a.1, 260, 260),
+            cut(&fb, crop_b.0, crop_b.1, 260, 260),
+        );
+        for (how, e) in [
+            ("frames", e),
+            ("region", estimate(&fa, &fb, &in_roi).expect("estimates")),
+            (
+                "crops",
+                estimate(&crops.0, &crops.1, &seeded()).expect("estimates"),
+            ),
+        ] {
+            assert!(
+                angle_error(e.angle_deg, truth, 360.0) < 2.0,
+                "{ra} → {rb} ({how}): {} vs {truth}",
+                e.angle_deg
+            );
+        }
+    }
+}
+
 #[test]
 fn shared_real_cases_meet_their_floor_when_present() {
     let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/data/real");

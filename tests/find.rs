@@ -138,6 +138,19 @@ fn an_empty_bench_has_no_copies_and_the_same_seed_finds_the_same_bits() {
     assert_eq!(a, b);
 }
 
+/// A chrome combination wrench on the white bench (samples/README.md): the flattened frame's levels miss it, and
+/// the reference's object is a stain the scan shrinks away. The error says the reference, not the scene, is what
+/// cannot be searched.
+#[test]
+fn a_reference_too_small_to_scan_for_is_named_in_the_error() {
+    let reference = Reference::new(&sample("wrench_ref_20231102150625.jpg"), &seeded())
+        .expect("something is found in the reference");
+    match reference.find(&sample("scene_20231102150255.jpg"), &FindOptions::default()) {
+        Err(ga_orient::Error::NoObject(m)) => assert!(m.contains("in the reference image"), "{m}"),
+        other => panic!("expected the reference named, got {other:?}"),
+    }
+}
+
 /// The shared scene list (every fourth scene), seed 0: the recall and false detections measured when `find` was
 /// built (README, "Every copy in a scene") must hold.
 #[test]

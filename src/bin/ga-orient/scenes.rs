@@ -41,9 +41,13 @@ pub fn cmd_find(args: &FindArgs) -> Result<(), Fail> {
     let start = Instant::now();
     let prepared = Reference::new(&reference, &options)
         .map_err(|e| Fail(format!("{}: {e}", args.reference.display())))?;
-    let found = prepared
-        .find(&scene, &find)
-        .map_err(|e| Fail(format!("{}: {e}", args.scene.display())))?;
+    let found = prepared.find(&scene, &find).map_err(|e| {
+        Fail(format!(
+            "{} in {}: {e}",
+            args.reference.display(),
+            args.scene.display()
+        ))
+    })?;
     let ms = start.elapsed().as_secs_f64() * 1e3;
     if args.json {
         let detections: Vec<Value> = found.detections.iter().map(detection_json).collect();
@@ -141,9 +145,9 @@ pub fn cmd_eval_scenes(args: &EvalScenesArgs) -> Result<(), Fail> {
                     .map_err(Clone::clone)?;
                 let scene = read_image(&c.scene).map_err(|Fail(m)| m)?;
                 let start = Instant::now();
-                let found = reference
-                    .find(&scene, &find)
-                    .map_err(|e| format!("{}: {e}", c.scene.display()))?;
+                let found = reference.find(&scene, &find).map_err(|e| {
+                    format!("{} in {}: {e}", c.reference.display(), c.scene.display())
+                })?;
                 Ok((found, start.elapsed().as_secs_f64() * 1e3))
             })
             .collect()

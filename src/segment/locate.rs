@@ -307,7 +307,8 @@ fn joined_parts(mut regions: Vec<Region>, w: usize, h: usize) -> Option<Region> 
     let best = (0..regions.len()).max_by(|&a, &b| regions[a].score.total_cmp(&regions[b].score))?;
     let mut joined = regions.swap_remove(best);
     let (b, size) = (joined.bbox, joined.pixels.len() as f64);
-    let reach = 0.5 * ((b.2 - b.0 + 1) as f64).hypot((b.3 - b.1 + 1) as f64);
+    let (bw, bh) = ((b.2 - b.0 + 1) as f64, (b.3 - b.1 + 1) as f64);
+    let reach = 0.5 * (bw * bw + bh * bh).sqrt();
     for r in regions {
         if r.score >= PART_SHARE * joined.score
             && r.pixels.len() as f64 >= PART_SIZE * size
@@ -324,7 +325,6 @@ fn joined_parts(mut regions: Vec<Region>, w: usize, h: usize) -> Option<Region> 
             joined.pixels.extend(r.pixels);
         }
     }
-    joined.pixels.sort_unstable();
     Some(joined)
 }
 
@@ -333,7 +333,11 @@ fn box_gap(a: (usize, usize, usize, usize), b: (usize, usize, usize, usize)) -> 
     let gap = |a0: usize, a1: usize, b0: usize, b1: usize| {
         a0.saturating_sub(b1).max(b0.saturating_sub(a1))
     };
-    (gap(a.0, a.2, b.0, b.2) as f64).hypot(gap(a.1, a.3, b.1, b.3) as f64)
+    let (gx, gy) = (
+        gap(a.0, a.2, b.0, b.2) as f64,
+        gap(a.1, a.3, b.1, b.3) as f64,
+    );
+    (gx * gx + gy * gy).sqrt()
 }
 
 /// The regions of the flattened binary image, scored, in raster order of their first pixel.

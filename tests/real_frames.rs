@@ -154,9 +154,12 @@ fn a_hand_cut_crop_matches_a_whole_frame_at_another_scale() {
     );
 }
 
+/// A bundled frame, its object's polygon box (x, y, width, height) and the corner of the 260 × 260 crop about it.
+type Framed = (&'static str, (f64, f64, f64, f64), (u32, u32));
+
 /// Hammers from the same camera (a tool type the shared real cases do not hold; `scripts/other-tools.py` made the
-/// truth): each frame's polygon box and the 260 × 260 crop about it; …150011 is another hammer of the same shape.
-const HAMMERS: [(&str, (f64, f64, f64, f64), (u32, u32)); 3] = [
+/// truth); …150011 is another hammer of the same shape.
+const HAMMERS: [Framed; 3] = [
     (
         "hammer_20231102150008.jpg",
         (317.0, 269.0, 214.0, 74.0),

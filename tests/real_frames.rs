@@ -41,6 +41,19 @@ fn enlarged(img: &RgbaImage, k: u32) -> RgbaImage {
     RgbaImage::from_rgba(w, h, data).expect("valid image")
 }
 
+/// A found box (x, y, width, height) against a hand-drawn polygon's: a few pixels either way.
+fn assert_near_box(got: (f64, f64, f64, f64), want: (f64, f64, f64, f64), what: &str) {
+    let (x, y, w, h) = got;
+    for (g, t) in [
+        (x, want.0),
+        (y, want.1),
+        (x + w, want.0 + want.2),
+        (y + h, want.1 + want.3),
+    ] {
+        assert!((g - t).abs() < 12.0, "{what}: box {got:?} vs {want:?}");
+    }
+}
+
 /// Truth of the bundled pairs (`../shared/data/real/cases.csv`) and the objects' boxes (`object_boxes.csv`).
 const RATCHET: (&str, &str, f64) = ("real_20231102150041.jpg", "real_20231102150047.jpg", 185.34);
 const SPANNER: (&str, &str, f64) = ("real_20231102150218.jpg", "real_20231102150225.jpg", 299.96);
@@ -64,16 +77,8 @@ fn whole_frames_give_the_angle_and_where_the_tool_is() {
     }
     let e = estimate(&sample(RATCHET.0), &sample(RATCHET.1), &seeded()).unwrap();
     for (loc, truth) in [e.reference_location, e.location].iter().zip(RATCHET_BOXES) {
+        assert_near_box(loc.bbox, truth, "the ratchet");
         let (x, y, w, h) = loc.bbox;
-        // The polygon boxes are hand-drawn: a few pixels either way.
-        for (got, want) in [
-            (x, truth.0),
-            (y, truth.1),
-            (x + w, truth.0 + truth.2),
-            (y + h, truth.1 + truth.3),
-        ] {
-            assert!((got - want).abs() < 12.0, "box {:?} vs {truth:?}", loc.bbox);
-        }
         let (cx, cy) = loc.centroid;
         assert!(cx > x && cx < x + w && cy > y && cy < y + h);
     }
@@ -192,21 +197,8 @@ fn a_hammer_is_found_head_and_handle_and_turned_in_frames_regions_and_crops() {
         let ((ra, box_a, crop_a), (rb, box_b, crop_b)) = (HAMMERS[a], HAMMERS[b]);
         let (fa, fb) = (sample(ra), sample(rb));
         let e = estimate(&fa, &fb, &seeded()).expect("estimates");
-        for (loc, want) in [(e.reference_location, box_a), (e.location, box_b)] {
-            let (x, y, w, h) = loc.bbox;
-            for (got, want) in [
-                (x, want.0),
-                (y, want.1),
-                (x + w, want.0 + want.2),
-                (y + h, want.1 + want.3),
-            ] {
-                assert!(
-                    (got - want).abs() < 12.0,
-                    "{ra} → {rb}: box {:?} vs {want:?}",
-                    loc.bbox
-                );
-            }
-        }
+        assert_near_box(e.reference_location.bbox, box_a, ra);
+        assert_near_box(e.location.bbox, box_b, rb);
         let in_roi = Options {
             reference_roi: Some(roi),
             test_roi: Some(roi),
@@ -332,20 +324,7 @@ fn find_object_shows_what_the_estimate_thresholds() {
     let found = find_object(&frame, None, 100, Thresholds::Otsu).expect("finds the ratchet");
     assert!(found.deviations.is_some(), "a camera frame is flattened");
     assert_eq!((found.view.width, found.view.height), (100, 100));
-    let (x, y, w, h) = found.location.bbox;
-    let want = RATCHET_BOXES[0];
-    for (got, want) in [
-        (x, want.0),
-        (y, want.1),
-        (x + w, want.0 + want.2),
-        (y + h, want.1 + want.3),
-    ] {
-        assert!(
-            (got - want).abs() < 12.0,
-            "box {:?} vs {want:?}",
-            found.location.bbox
-        );
-    }
+    assert_near_box(found.location.bbox, RATCHET_BOXES[0], "find_object");
     // The same as the estimate's reference location.
     let e = estimate(&frame, &sample(RATCHET.1), &seeded()).unwrap();
     assert_eq!(found.location, e.reference_location);

@@ -157,7 +157,12 @@ fn a_reference_too_small_to_scan_for_is_named_in_the_error() {
 fn shared_scenes_recall_and_false_detections_hold() {
     let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/data/scenes");
     let Ok(text) = std::fs::read_to_string(dir.join("scenes.csv")) else {
-        eprintln!("skipped: ../shared/data/scenes is not beside the checkout");
+        use std::io::Write;
+        // Past the harness's capture, so that a run on a lone clone says what it did not check.
+        let _ = writeln!(
+            std::io::stderr(),
+            "tests/find.rs: the shared scenes skipped: ../shared/data/scenes is not beside the checkout"
+        );
         return;
     };
     let scenes = parse_scenes(&text, &dir).unwrap();

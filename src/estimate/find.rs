@@ -186,10 +186,7 @@ impl<I: Borrow<RgbaImage>> Reference<I> {
         let fr = self.framed();
         let fc = (SCAN_SIZE as f64 / view.width().max(view.height()) as f64).min(1.0);
         let side_c = ((fr.side() as f64 * fc).round() as usize).max(MIN_SIDE);
-        // The reference's object is what these sizes cannot hold (a speck the scan shrinks away), not the scene.
-        let rs = self
-            .cut_silhouette(side_c)
-            .map_err(|e| e.in_image("reference"))?;
+        let rs = self.cut_silhouette(side_c)?;
         let model = ScanModel::new(&fr.resized(side_c), &rs, rs.centroid(), SCAN_POINTS);
         let (sw, sh) = (
             ((view.width() as f64 * fc).round() as usize).max(1),
@@ -210,9 +207,7 @@ impl<I: Borrow<RgbaImage>> Reference<I> {
         let side = fr.side();
         let m = self.options().refine_size.min(side).max(MIN_SIDE);
         let k = m as f64 / side as f64;
-        let rf = self
-            .cut_silhouette(m)
-            .map_err(|e| e.in_image("reference"))?;
+        let rf = self.cut_silhouette(m)?;
         let ref_planes = fr.resized(m);
         let reference = EdgeImage::new(&ref_planes);
         let pr = rf.centroid();
@@ -220,11 +215,8 @@ impl<I: Borrow<RgbaImage>> Reference<I> {
         // An object too thin to sample inside (a wire at this size) is scored on its edges alone.
         let shade = Shade::new(&ref_planes, &rf, pr, axis);
         let reference_location = fr.framing(m).locate(&rf);
-        let symmetry = detect_symmetry(
-            &self
-                .cut_silhouette(self.options().working_size.max(MIN_SIDE))
-                .map_err(|e| e.in_image("reference"))?,
-        );
+        let symmetry =
+            detect_symmetry(&self.cut_silhouette(self.options().working_size.max(MIN_SIDE))?);
         let ln_scale = crate::math::ln(find.scale_tolerance);
         let fill = view.border_medians();
         let mut detections = Vec::new();

@@ -186,9 +186,7 @@ impl<I: Borrow<RgbaImage>> Reference<I> {
             0 => fr.side().max(ft.side()),
             w => w,
         };
-        let r = self
-            .cut_silhouette(n)
-            .map_err(|e| e.in_image("reference"))?;
+        let r = self.cut_silhouette(n)?;
         let t = ft
             .silhouette(n, options.thresholds)
             .map_err(|e| e.in_image("test"))?;
@@ -269,9 +267,12 @@ impl<I: Borrow<RgbaImage>> Reference<I> {
             .get_or_init(|| Framed::around(&self.view(), &self.located, self.offset))
     }
 
+    /// The reference's square cut at `side` × `side`; its error names the reference image.
     pub(super) fn cut_silhouette(&self, side: usize) -> Result<Silhouette> {
         cached(&self.cuts, side, || {
-            self.framed().silhouette(side, self.options.thresholds)
+            self.framed()
+                .silhouette(side, self.options.thresholds)
+                .map_err(|e| e.in_image("reference"))
         })
     }
 

@@ -33,6 +33,11 @@ pub fn bounding_box<T: Copy>(data: &[T], w: usize, inside: impl Fn(T) -> bool) -
     b
 }
 
+/// Whether the box touches any side of a `w` × `h` frame.
+pub fn touches_border((x0, y0, x1, y1): PixelBox, w: usize, h: usize) -> bool {
+    x0 == 0 || y0 == 0 || x1 + 1 == w || y1 + 1 == h
+}
+
 /// The box grown by `m` pixels on every side, clipped to a `w` × `h` frame.
 pub fn grown((x0, y0, x1, y1): PixelBox, m: usize, w: usize, h: usize) -> PixelBox {
     (

@@ -21,6 +21,7 @@
 
 use crate::error::{Error, Result};
 use crate::image::{ColorPlanes, ImageView};
+use crate::segment::field::touches_border;
 use crate::segment::silhouette::{run_components, Silhouette};
 use crate::segment::threshold::{deviation_levels, object_side, Thresholds};
 use std::sync::{Arc, Mutex};
@@ -402,11 +403,6 @@ fn scored(pixels: Vec<usize>, inside: &[bool], edges: &[f32], w: usize, h: usize
 /// whole frame (a bench edge, tape, a shadow band) is background, not an object.
 fn spans_frame(b: (usize, usize, usize, usize), w: usize, h: usize) -> bool {
     (b.0 == 0 && b.2 + 1 == w) || (b.1 == 0 && b.3 + 1 == h)
-}
-
-/// Whether a region's inclusive box touches any side of a `w` × `h` frame.
-fn touches_border(b: (usize, usize, usize, usize), w: usize, h: usize) -> bool {
-    b.0 == 0 || b.1 == 0 || b.2 + 1 == w || b.3 + 1 == h
 }
 
 /// A border pixel differs from the border's median by more than this many gray levels in some channel …

@@ -426,7 +426,6 @@ fn kept_components(
     let main_size = main.map_or(0, |c| size[c]);
     // A frame cut about an object holds it with room to spare (2.3 radii across): a fragment that reaches the
     // frame's border is the scene cut by the frame (a shadow band, a bench edge), not a part of the object.
-    let reaches_border = |b: BBox| b.0 == 0 || b.1 == 0 || b.2 + 1 == w || b.3 + 1 == h;
     let keep: Vec<bool> = size
         .iter()
         .enumerate()
@@ -435,7 +434,9 @@ fn kept_components(
                 && (Some(c) == main
                     || (share < 1.0
                         && s as f64 >= share * main_size as f64
-                        && (focus.is_none() || (near[c].1 && !reaches_border(boxes[c])))))
+                        && (focus.is_none()
+                            || (near[c].1
+                                && !crate::segment::field::touches_border(boxes[c], w, h)))))
         })
         .collect();
     let bbox = boxes

@@ -161,29 +161,35 @@ def pairs(frames, singles, out):
 
 
 def scenes(frames, singles, out):
+    # Each instance's place, length (its polygon's longest chord) and area, once for every reference.
+    instances = {
+        ts: [(c, p, {"x": round(x, 1), "y": round(y, 1),
+                     "length": round(max(float(np.hypot(*(u - v))) for u, v in itertools.combinations(p, 2)), 1)},
+              cv2.contourArea(p.astype(np.float32)))
+             for c, p in objects for x, y in [centroid(p)]]
+        for ts, (_, objects) in frames.items() if len(objects) >= 2
+    }
     rows = []
     for rt in singles:
         image, [(cls, rp)] = frames[rt]
         area = cv2.contourArea(rp.astype(np.float32))
-        for st, (scene, objects) in frames.items():
-            if st == rt or len(objects) < 2:
+        ref = None
+        for st, objects in instances.items():
+            if st == rt:
                 continue
             targets, dont_care = [], []
-            for c, p in objects:
+            for c, p, at, a in objects:
                 if c != cls:
                     continue
-                (x, y), length = centroid(p), max(float(np.hypot(*(u - v))) for u, v in itertools.combinations(p, 2))
-                ratio = cv2.contourArea(p.astype(np.float32)) / area
-                iou, angle = register(rp, p) if 0.75 < ratio < 1.33 else (0.0, 0.0)
-                at = {"x": round(x, 1), "y": round(y, 1), "length": round(length, 1)}
+                iou, angle = register(rp, p) if 0.75 < a / area < 1.33 else (0.0, 0.0)
                 if iou >= MIN_IOU:
                     targets.append({"angle_ccw_deg": round(angle, 2), **at})
                 else:
                     dont_care.append(at)
             if targets:
-                ref = write(out, f"refs/{rt}.jpg", crop_about(image, rp))
-                rows.append([f"scene_{rt}_{st}", ref, write(out, f"scenes/{st}.jpg", scene), json.dumps(targets),
-                             json.dumps(dont_care), len(objects), cls])
+                ref = ref or write(out, f"refs/{rt}.jpg", crop_about(image, rp))
+                rows.append([f"scene_{rt}_{st}", ref, write(out, f"scenes/{st}.jpg", frames[st][0]),
+                             json.dumps(targets), json.dumps(dont_care), len(objects), cls])
     with open(os.path.join(out, "scenes.csv"), "w", newline="") as f:
         w = csv.writer(f)
         w.writerow(["case_id", "reference_file", "scene_file", "targets", "dont_care", "n_objects", "class"])

@@ -146,9 +146,28 @@ fn a_reference_too_small_to_scan_for_is_named_in_the_error() {
     let reference = Reference::new(&sample("wrench_ref_20231102150625.jpg"), &seeded())
         .expect("something is found in the reference");
     match reference.find(&sample("scene_20231102150255.jpg"), &FindOptions::default()) {
-        Err(ga_orient::Error::NoObject(m)) => assert!(m.contains("in the reference image"), "{m}"),
+        Err(ga_orient::Error::NoObject(m)) => {
+            assert!(m.contains("in the reference image"), "{m}");
+            // Where the stain was taken, and what to do.
+            assert!(m.contains("21 x 24 px at x 176, y 219"), "{m}");
+            assert!(m.contains("region of interest"), "{m}");
+        }
         other => panic!("expected the reference named, got {other:?}"),
     }
+    // What the error advises: a region of interest about the wrench, clear of the stain, and the scan runs.
+    let options = ga_orient::Options {
+        reference_roi: Some(ga_orient::Roi {
+            x: 90,
+            y: 40,
+            width: 85,
+            height: 175,
+        }),
+        ..seeded()
+    };
+    let reference = Reference::new(&sample("wrench_ref_20231102150625.jpg"), &options).unwrap();
+    assert!(reference
+        .find(&sample("scene_20231102150255.jpg"), &FindOptions::default())
+        .is_ok());
 }
 
 /// The shared scene list (every fourth scene), seed 0: the recall and false detections measured when `find` was

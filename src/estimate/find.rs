@@ -13,8 +13,10 @@
 //!    a detection's score is the mean cosine of its weakest third, less [`SHADE_WEIGHT`] times the largest
 //!    difference of a third's shade relative to the bench beside it ([`shade`]). A straight handle or a bench
 //!    edge fits one or two thirds of a tool, a copy all three; another tool lying along the outline has another
-//!    shade inside it. Inner edges are left out of the models, since another unit of the same model may have
-//!    another grip.
+//!    shade inside it. The points whose edges run across the long axis (the ends, a handle's shoulders) must fit
+//!    too, within [`ACROSS_MARGIN`]: a straight edge as long as a thin tool (a tape strip, a box's side, a blade)
+//!    fits all three thirds of its sides, never its ends. Inner edges are left out of the models, since another
+//!    unit of the same model may have another grip.
 //! 4. **Keep.** Detections closer than half the reference's radius to a better one are the same object.
 //!
 //! The paper's mode searches one object, so there it is one estimate of the whole scene.
@@ -186,7 +188,7 @@ impl<I: Borrow<RgbaImage>> Reference<I> {
         let fr = self.framed();
         let fc = (SCAN_SIZE as f64 / view.width().max(view.height()) as f64).min(1.0);
         let side_c = ((fr.side() as f64 * fc).round() as usize).max(MIN_SIDE);
-        let rs = self.scan_silhouette(side_c)?;
+        let rs = self.cut_silhouette(side_c)?;
         let model = ScanModel::new(&fr.resized(side_c), &rs, rs.centroid(), SCAN_POINTS);
         let (sw, sh) = (
             ((view.width() as f64 * fc).round() as usize).max(1),
@@ -363,6 +365,13 @@ const MIN_PEAKS: usize = 60;
 const SHADE_WEIGHT: f64 = 0.3;
 /// Parts of the reference's outline, along its long axis, that must each fit.
 const PARTS: usize = 3;
+/// How far the points across the long axis may fall short of the score: fewer, at corners and often in a tool's
+/// shadow, they fit less well on a copy too. On the shared scenes 0, 0.05, 0.1 and 0.15 find 87.2, 89.6, 90.6 and
+/// 91.2 % of the copies, each at 0.02 false detections a frame (without the term 91.2 % at 0.04; docs/ACCURACY.md).
+const ACROSS_MARGIN: f64 = 0.15;
+/// The points across the axis count when they are at least one in this many (a disc's are most of its points, a
+/// wire's hardly any).
+const ACROSS_LEAST: usize = 20;
 /// Smallest side of a square.
 const MIN_SIDE: usize = 16;
 
@@ -374,13 +383,29 @@ fn long_axis(s: &Silhouette) -> (f32, f32) {
     (c as f32, s as f32)
 }
 
-/// The mean score of the worst-fitting of [`PARTS`] equal parts of the points (offset x, y and score), split
-/// along `axis`.
-fn weakest_part(points: &[(f32, f32, f32)], axis: (f32, f32)) -> f64 {
+/// A model point's offset (x, y), unit edge normal (x, y) and score, from [`crate::search::edges::EdgeLevel::point_scores`].
+type PointScore = (f32, f32, f32, f32, f32);
+
+/// The mean score of the worst-fitting of [`PARTS`] equal parts of the points, split along `axis`, and at most
+/// [`ACROSS_MARGIN`] above the mean score of the points whose edges run across `axis`.
+fn weakest_part(points: &[PointScore], axis: (f32, f32)) -> f64 {
     let mut along: Vec<(f32, f32)> = points
         .iter()
-        .map(|p| (p.0 * axis.0 + p.1 * axis.1, p.2))
+        .map(|p| (p.0 * axis.0 + p.1 * axis.1, p.4))
         .collect();
+    // The points whose edge normal lies within 45° of the axis: their edges run across it.
+    let (mut across, mut count) = (0f64, 0);
+    for p in points {
+        if (p.2 * axis.0 + p.3 * axis.1).abs() >= std::f32::consts::FRAC_1_SQRT_2 {
+            across += p.4 as f64;
+            count += 1;
+        }
+    }
+    let across_bound = if count * ACROSS_LEAST >= points.len() {
+        across / count as f64 + ACROSS_MARGIN
+    } else {
+        f64::INFINITY
+    };
     along.sort_by(|a, b| a.0.total_cmp(&b.0));
     let n = along.len();
     if n < PARTS {
@@ -391,7 +416,7 @@ fn weakest_part(points: &[(f32, f32, f32)], axis: (f32, f32)) -> f64 {
             let part = &along[p * n / PARTS..(p + 1) * n / PARTS];
             part.iter().map(|q| q.1 as f64).sum::<f64>() / part.len() as f64
         })
-        .fold(f64::INFINITY, f64::min)
+        .fold(across_bound, f64::min)
 }
 
 /// The `side` × `side` square of `view` from `origin` (input pixels), filled with `fill` beyond the view.
@@ -463,6 +488,38 @@ mod tests {
             (top_right.1 + bottom_right.1) / 2.0,
         );
         assert!((right_mid.0 - 10.0).abs() < 1e-9 && (right_mid.1 - 8.0).abs() < 1e-9);
+    }
+
+    /// A stick along x, 100 px long and 6 wide: its sides' points score `sides`, its two ends' `ends`.
+    fn stick(sides: f32, ends: f32, end_points: usize) -> Vec<PointScore> {
+        let mut p = Vec::new();
+        for i in 0..100 {
+            let u = i as f32 - 49.5;
+            p.push((u, -3.0, 0.0, -1.0, sides));
+            p.push((u, 3.0, 0.0, 1.0, sides));
+        }
+        for i in 0..end_points {
+            let v = -3.0 + 6.0 * i as f32 / end_points as f32;
+            p.push((-50.0, v, -1.0, 0.0, ends));
+            p.push((50.0, v, 1.0, 0.0, ends));
+        }
+        p
+    }
+
+    #[test]
+    fn a_straight_edge_that_fits_a_sticks_sides_but_not_its_ends_scores_low() {
+        let axis = (1.0, 0.0);
+        // A copy: every part fits.
+        assert!((weakest_part(&stick(0.9, 0.9, 8), axis) - 0.9).abs() < 1e-6);
+        // A straight edge along the sides: the thirds fit, the ends do not.
+        assert!((weakest_part(&stick(0.9, 0.2, 8), axis) - 0.35).abs() < 1e-6);
+        // Ends a little worse than the sides (corners, shadow) pass within the margin: the end thirds (8 end
+        // points and 64 of the sides' each) decide.
+        let thirds = (8.0 * 0.8 + 64.0 * 0.9) / 72.0;
+        assert!((weakest_part(&stick(0.9, 0.8, 8), axis) - thirds).abs() < 1e-5);
+        // Too few points across the axis to judge by (4 of 204): the thirds alone.
+        let thirds = (2.0 * 0.2 + 66.0 * 0.9) / 68.0;
+        assert!((weakest_part(&stick(0.9, 0.2, 2), axis) - thirds).abs() < 1e-5);
     }
 
     #[test]

@@ -78,8 +78,9 @@ impl EdgeLevel {
         self.points.is_empty()
     }
 
-    /// Each point's absolute cosine under the pose `g`, in the model's order, with its offset from the pivot.
-    pub fn point_scores(&self, g: &Genes) -> Vec<(f32, f32, f32)> {
+    /// Each point's absolute cosine under the pose `g`, in the model's order, after its offset from the pivot and
+    /// its unit gradient direction (the model's, unturned).
+    pub fn point_scores(&self, g: &Genes) -> Vec<(f32, f32, f32, f32, f32)> {
         let (s, c) = math::sin_cos(g[0].to_radians());
         let k = math::exp(g[1]);
         let (a, b) = ((c * k) as f32, (s * k) as f32);
@@ -94,6 +95,8 @@ impl EdgeLevel {
                 (
                     u,
                     v,
+                    dx,
+                    dy,
                     ((cs * dx + sn * dy) * ex + (-sn * dx + cs * dy) * ey).abs(),
                 )
             })

@@ -116,8 +116,8 @@ pub struct Detection {
     /// How well every part of the reference matches it, in [0, 1]: the mean edge-direction cosine of the worst
     /// fitting third of the reference's outline (its edges across the long axis at most 0.15 below it) less 0.3 ×
     /// the largest shade difference of a third (module documentation; the edges alone for an object too thin to
-    /// sample inside); in paper mode, the mean of the
-    /// estimate's fitness and confidence. Detections are ranked by it.
+    /// sample inside); in paper mode, the mean of the estimate's fitness and confidence. Detections are ranked by
+    /// it.
     pub score: f64,
     /// Its turn from the reference and the rest of its estimate; `location` is where it is in the scene.
     pub estimate: Estimate,
@@ -384,7 +384,8 @@ fn long_axis(s: &Silhouette) -> (f32, f32) {
     (c as f32, s as f32)
 }
 
-/// A model point's offset (x, y), unit edge normal (x, y) and score, from [`crate::search::edges::EdgeLevel::point_scores`].
+/// A model point's offset (x, y), unit edge normal (x, y) and score
+/// ([`crate::search::edges::EdgeLevel::point_scores`]).
 type PointScore = (f32, f32, f32, f32, f32);
 
 /// The mean score of the worst-fitting of [`PARTS`] equal parts of the points, split along `axis`, and at most

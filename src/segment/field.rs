@@ -33,6 +33,23 @@ pub fn bounding_box<T: Copy>(data: &[T], w: usize, inside: impl Fn(T) -> bool) -
     b
 }
 
+/// The smallest box holding both.
+pub fn union(a: PixelBox, b: PixelBox) -> PixelBox {
+    (a.0.min(b.0), a.1.min(b.1), a.2.max(b.2), a.3.max(b.3))
+}
+
+/// The distance between two boxes (0 when they overlap).
+pub fn gap(a: PixelBox, b: PixelBox) -> f64 {
+    let apart = |a0: usize, a1: usize, b0: usize, b1: usize| {
+        a0.saturating_sub(b1).max(b0.saturating_sub(a1))
+    };
+    let (gx, gy) = (
+        apart(a.0, a.2, b.0, b.2) as f64,
+        apart(a.1, a.3, b.1, b.3) as f64,
+    );
+    (gx * gx + gy * gy).sqrt()
+}
+
 /// Whether the box touches any side of a `w` × `h` frame.
 pub fn touches_border((x0, y0, x1, y1): PixelBox, w: usize, h: usize) -> bool {
     x0 == 0 || y0 == 0 || x1 + 1 == w || y1 + 1 == h

@@ -21,7 +21,7 @@
 
 use crate::error::{Error, Result};
 use crate::image::{ColorPlanes, ImageView};
-use crate::segment::field::touches_border;
+use crate::segment::field::{gap, touches_border, union};
 use crate::segment::silhouette::{run_components, Silhouette};
 use crate::segment::threshold::{deviation_levels, object_side, Thresholds};
 use std::sync::{Arc, Mutex};
@@ -314,31 +314,13 @@ fn joined_parts(mut regions: Vec<Region>, w: usize, h: usize) -> Option<Region> 
         if r.score >= PART_SHARE * joined.score
             && r.pixels.len() as f64 >= PART_SIZE * size
             && !touches_border(r.bbox, w, h)
-            && box_gap(r.bbox, b) <= reach
+            && gap(r.bbox, b) <= reach
         {
-            let u = joined.bbox;
-            joined.bbox = (
-                u.0.min(r.bbox.0),
-                u.1.min(r.bbox.1),
-                u.2.max(r.bbox.2),
-                u.3.max(r.bbox.3),
-            );
+            joined.bbox = union(joined.bbox, r.bbox);
             joined.pixels.extend(r.pixels);
         }
     }
     Some(joined)
-}
-
-/// The distance between two inclusive boxes (0 when they overlap).
-fn box_gap(a: (usize, usize, usize, usize), b: (usize, usize, usize, usize)) -> f64 {
-    let gap = |a0: usize, a1: usize, b0: usize, b1: usize| {
-        a0.saturating_sub(b1).max(b0.saturating_sub(a1))
-    };
-    let (gx, gy) = (
-        gap(a.0, a.2, b.0, b.2) as f64,
-        gap(a.1, a.3, b.1, b.3) as f64,
-    );
-    (gx * gx + gy * gy).sqrt()
 }
 
 /// The regions of the flattened binary image, scored, in raster order of their first pixel.

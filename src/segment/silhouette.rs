@@ -4,6 +4,7 @@
 
 use crate::error::{Error, Result};
 use crate::image::{ColorPlanes, RgbaImage};
+use crate::segment::field::{touches_border, union};
 use crate::segment::threshold::{
     binarize_opaque, channel_levels, deviation_levels, object_side, ChannelLevel, Thresholds,
 };
@@ -434,9 +435,7 @@ fn kept_components(
                 && (Some(c) == main
                     || (share < 1.0
                         && s as f64 >= share * main_size as f64
-                        && (focus.is_none()
-                            || (near[c].1
-                                && !crate::segment::field::touches_border(boxes[c], w, h)))))
+                        && (focus.is_none() || (near[c].1 && !touches_border(boxes[c], w, h)))))
         })
         .collect();
     let bbox = boxes
@@ -444,7 +443,7 @@ fn kept_components(
         .zip(&keep)
         .filter(|(_, &k)| k)
         .map(|(b, _)| *b)
-        .reduce(|a, b| (a.0.min(b.0), a.1.min(b.1), a.2.max(b.2), a.3.max(b.3)));
+        .reduce(union);
     let mut out = vec![false; w * h];
     for (r, &c) in runs.iter().zip(&component) {
         if keep[c] {

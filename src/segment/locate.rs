@@ -21,7 +21,7 @@
 
 use crate::error::{Error, Result};
 use crate::image::{ColorPlanes, ImageView};
-use crate::segment::field::{gap, touches_border, union};
+use crate::segment::field::{gap, grown, touches_border, union};
 use crate::segment::silhouette::{run_components, Silhouette};
 use crate::segment::threshold::{deviation_levels, object_side, Thresholds};
 use std::sync::{Arc, Mutex};
@@ -649,6 +649,8 @@ pub struct Framed {
     background: Option<Background>,
     /// Where `planes` sits in the planes the object was located in (for the background).
     local: (f64, f64),
+    /// The located object's box in the square's pixels: x0, y0, x1, y1 (exclusive ends).
+    object: (f64, f64, f64, f64),
     /// The square resized, by side: an estimate thresholds it and takes its edge directions at one side.
     resized: Arc<Resized>,
 }
@@ -717,6 +719,12 @@ impl Framed {
             origin: (offset.0 + x0 as f64, offset.1 + y0 as f64),
             background: at.background.clone(),
             local: (x0 as f64, y0 as f64),
+            object: (
+                at.bbox.0 - x0 as f64,
+                at.bbox.1 - y0 as f64,
+                at.bbox.2 - x0 as f64,
+                at.bbox.3 - y0 as f64,
+            ),
             resized: Arc::default(),
         }
     }
@@ -744,18 +752,26 @@ impl Framed {
     /// the object, else on its flattened channels, keeping the region at the centre.
     pub fn silhouette(&self, n: usize, thresholds: Thresholds) -> Result<Silhouette> {
         let (square, deviations) = self.views(n);
-        Self::silhouette_of(&square, deviations.as_ref(), thresholds)
+        self.silhouette_of(&square, deviations.as_ref(), thresholds)
     }
 
     /// [`Framed::silhouette`] from views already made by [`Framed::views`].
     pub fn silhouette_of(
+        &self,
         square: &ColorPlanes,
         deviations: Option<&ColorPlanes>,
         thresholds: Thresholds,
     ) -> Result<Silhouette> {
         match deviations {
             None => Silhouette::from_planes(square, thresholds),
-            Some(flat) => Silhouette::from_planes_centred(flat, flat.width as f64 / CROP_SIDE),
+            Some(flat) => {
+                // The located box at the square's `n` pixels, one pixel to spare.
+                let (n, k) = (flat.width, flat.width as f64 / self.side() as f64);
+                let o = self.object;
+                let at = |v: f64| ((v * k) as usize).min(n - 1);
+                let object = grown((at(o.0), at(o.1), at(o.2 - 1.0), at(o.3 - 1.0)), 1, n, n);
+                Silhouette::from_planes_centred(flat, n as f64 / CROP_SIDE, object)
+            }
         }
     }
 

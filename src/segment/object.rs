@@ -115,7 +115,7 @@ pub fn find_object(
         w => w,
     };
     let (view, deviations) = framed.views(n);
-    let silhouette = Framed::silhouette_of(&view, deviations.as_ref(), thresholds)?;
+    let silhouette = framed.silhouette_of(&view, deviations.as_ref(), thresholds)?;
     let view = std::sync::Arc::unwrap_or_clone(view);
     Ok(FoundObject {
         location: framed.framing(n).locate(&silhouette),

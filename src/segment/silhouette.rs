@@ -4,7 +4,7 @@
 
 use crate::error::{Error, Result};
 use crate::image::{ColorPlanes, RgbaImage};
-use crate::segment::field::{touches_border, union};
+use crate::segment::field::{gap, touches_border, union};
 use crate::segment::threshold::{
     binarize_opaque, channel_levels, deviation_levels, object_side, ChannelLevel, Thresholds,
 };
@@ -36,15 +36,16 @@ impl Silhouette {
     /// The silhouette of flattened planes ([`crate::segment::locate::Background::flatten`]) of a frame cut around an
     /// object found by [`crate::segment::locate`], thresholded per channel ([`deviation_levels`]): the object is the
     /// component with the most pixels near the frame centre (not the largest: a shadow band or a stain cut by the
-    /// frame may be larger), plus fragments of at least 12 % of it that reach into the object's
-    /// circle, `radius` pixels about the centre.
-    pub fn from_planes_centred(planes: &ColorPlanes, radius: f64) -> Result<Self> {
+    /// frame may be larger), plus fragments of at least 12 % of it that overlap `object`, the box where locating
+    /// found the object (`radius` pixels about the centre at most): a fragment beyond it is what locating, which saw
+    /// the whole frame, left out (a shadow band the cut frame shows apart from the frame border).
+    pub fn from_planes_centred(planes: &ColorPlanes, radius: f64, object: BBox) -> Result<Self> {
         let levels = deviation_levels(planes)?;
         let raw = object_side(planes, &levels);
         let focus = Focus {
             centre: (0.5 * planes.width as f64, 0.5 * planes.height as f64),
             core: 0.35 * radius,
-            reach: radius,
+            object,
         };
         Self::from_raw_focused(planes, levels, raw, Some(focus))
     }
@@ -372,12 +373,12 @@ fn main_components(mask: &[bool], w: usize, h: usize, share: f64) -> Vec<bool> {
 }
 
 /// Where the object of a frame cut around it lies: the main component is the one with the most pixels within
-/// `core` of `centre`; fragments count only when they reach within `reach` of it.
+/// `core` of `centre`; fragments count only when their box overlaps `object`'s.
 #[derive(Clone, Copy, Debug)]
 struct Focus {
     centre: (f64, f64),
     core: f64,
-    reach: f64,
+    object: BBox,
 }
 
 /// [`main_components`] (or, with a focus, the main component near its centre and its fragments), and the
@@ -401,15 +402,13 @@ fn kept_components(
         let b = &mut boxes[c];
         *b = (b.0.min(r.x0), b.1.min(r.y), b.2.max(r.x1), b.3.max(r.y));
     }
-    // With a focus: pixels of each component within its core, and whether it reaches into its circle.
-    let mut near = vec![(0usize, false); runs.len()];
+    // With a focus: pixels of each component within its core.
+    let mut near = vec![0usize; runs.len()];
     if let Some(f) = focus {
         for (r, &c) in runs.iter().zip(&component) {
             let dy = r.y as f64 + 0.5 - f.centre.1;
             for x in r.x0..=r.x1 {
-                let d = (x as f64 + 0.5 - f.centre.0).hypot(dy);
-                near[c].0 += usize::from(d <= f.core);
-                near[c].1 |= d <= f.reach;
+                near[c] += usize::from((x as f64 + 0.5 - f.centre.0).hypot(dy) <= f.core);
             }
         }
     }
@@ -420,8 +419,8 @@ fn kept_components(
             size.iter().position(|&s| s == largest && s > 0)
         }
         Some(_) => {
-            let most = near.iter().map(|n| n.0).max().unwrap_or(0);
-            near.iter().position(|n| n.0 == most && most > 0)
+            let most = near.iter().copied().max().unwrap_or(0);
+            near.iter().position(|&n| n == most && most > 0)
         }
     };
     let main_size = main.map_or(0, |c| size[c]);
@@ -435,7 +434,9 @@ fn kept_components(
                 && (Some(c) == main
                     || (share < 1.0
                         && s as f64 >= share * main_size as f64
-                        && (focus.is_none() || (near[c].1 && !touches_border(boxes[c], w, h)))))
+                        && focus.is_none_or(|f| {
+                            gap(boxes[c], f.object) == 0.0 && !touches_border(boxes[c], w, h)
+                        })))
         })
         .collect();
     let bbox = boxes
@@ -684,11 +685,46 @@ mod tests {
             height: h,
             channels: [dev.clone(), dev.clone(), dev],
         };
-        let s = Silhouette::from_planes_centred(&planes, w as f64 / 2.3).expect("segments");
+        let s = Silhouette::from_planes_centred(&planes, w as f64 / 2.3, (0, 0, w - 1, h - 1))
+            .expect("segments");
         let at = |x: usize, y: usize| s.mask()[y * w + x];
         assert!(at(32, 32) && at(50, 30), "the object and its fragment");
         assert!((0..w).all(|x| !at(x, 3)), "the band is background");
         assert!((0..w).all(|x| !at(x, 60)), "the bench edge is background");
+    }
+
+    #[test]
+    fn in_a_frame_cut_about_an_object_a_fragment_beyond_the_located_box_is_not_kept() {
+        // A 20 × 20 object, a fragment beside it that locating joined to it (inside the located box), and a piece
+        // of a shadow band above it, within the object's circle but outside the box.
+        let (w, h) = (64, 64);
+        let mut dev = vec![0f32; w * h];
+        let mut paint = |x0: usize, y0: usize, x1: usize, y1: usize| {
+            for y in y0..y1 {
+                dev[y * w + x0..y * w + x1].fill(120.0);
+            }
+        };
+        paint(22, 22, 42, 42);
+        paint(45, 25, 55, 35);
+        paint(24, 12, 40, 17);
+        let planes = ColorPlanes {
+            width: w,
+            height: h,
+            channels: [dev.clone(), dev.clone(), dev],
+        };
+        let located = (21, 21, 55, 42);
+        let s =
+            Silhouette::from_planes_centred(&planes, w as f64 / 2.3, located).expect("segments");
+        let at = |x: usize, y: usize| s.mask()[y * w + x];
+        assert!(
+            at(32, 32) && at(50, 30),
+            "the object and its joined fragment"
+        );
+        assert!(!at(32, 14), "the piece of the band is not a fragment");
+        // Had locating taken the piece in, it would be kept.
+        let s = Silhouette::from_planes_centred(&planes, w as f64 / 2.3, (21, 11, 55, 42))
+            .expect("segments");
+        assert!(s.mask()[14 * w + 32]);
     }
 
     #[test]

@@ -13,6 +13,7 @@ pub mod geometry;
 pub mod image;
 mod lanes;
 mod math;
+mod order;
 pub mod search;
 pub mod segment;
 #[cfg(target_arch = "wasm32")]

@@ -155,7 +155,7 @@ impl<I: Borrow<RgbaImage>> Reference<I> {
             return Ok(Findings { detections, seed });
         }
         let mut detections = self.scanned(&view, offset, find, seed)?;
-        detections.sort_by(|a, b| b.score.total_cmp(&a.score));
+        crate::order::sort_by_f64(&mut detections, |d| -d.score);
         let apart = self.located().radius / 2.0;
         let mut kept: Vec<Detection> = Vec::new();
         for d in detections {
@@ -408,7 +408,7 @@ fn weakest_part(points: &[PointScore], axis: (f32, f32)) -> f64 {
     } else {
         f64::INFINITY
     };
-    along.sort_by(|a, b| a.0.total_cmp(&b.0));
+    crate::order::sort_by_f64(&mut along, |p| p.0 as f64);
     let n = along.len();
     if n < PARTS {
         return 0.0;

@@ -12,7 +12,6 @@ use crate::segment::locate::{locate, Framed, Located, Roi};
 use crate::segment::object::{needs_cut, region, whole, whole_frame_silhouette};
 use crate::segment::Silhouette;
 use std::borrow::Borrow;
-use std::collections::BTreeMap;
 use std::sync::{Arc, Mutex, MutexGuard, OnceLock};
 
 /// A reference image, its object found and its segmentations kept for every test estimated against it. It owns a
@@ -37,31 +36,35 @@ pub struct Reference<I: Borrow<RgbaImage> = RgbaImage> {
     whole_fine: OnceLock<Option<Silhouette>>,
     framed: OnceLock<Framed>,
     /// Silhouettes of the square cut about the object, by side.
-    cuts: Mutex<BTreeMap<usize, Result<Silhouette>>>,
+    cuts: Cache<usize, Result<Silhouette>>,
     /// Symmetry by (cut side or None for the whole frame, seen through the robust fitness).
-    symmetries: Mutex<BTreeMap<(Option<usize>, bool), Symmetry>>,
+    symmetries: Cache<(Option<usize>, bool), Symmetry>,
     /// The robust fitness's reference part by (cut side or None for the whole frame, refinement side).
-    fits: Mutex<BTreeMap<FitKey, Arc<ReferenceFit>>>,
+    fits: Cache<FitKey, Arc<ReferenceFit>>,
     /// The edge-direction level's reference side by (working cut side, its level's side).
-    edges: Mutex<BTreeMap<(usize, usize), Arc<EdgeModel>>>,
+    edges: Cache<(usize, usize), Arc<EdgeModel>>,
 }
 
 /// (Cut side or None for the whole frame, refinement side or None.)
 type FitKey = (Option<usize>, Option<usize>);
 
-/// The guarded value, even if a thread panicked while holding it (the maps only ever gain whole entries).
+/// Values by key. A reference meets one or two working sizes, so a list searched in order does (and it is a few
+/// hundred bytes of the browsers' module smaller than a map per value type).
+type Cache<K, V> = Mutex<Vec<(K, V)>>;
+
+/// The guarded value, even if a thread panicked while holding it (the lists only ever gain whole entries).
 fn locked<T>(m: &Mutex<T>) -> MutexGuard<'_, T> {
     m.lock().unwrap_or_else(|poisoned| poisoned.into_inner())
 }
 
 /// The value `map` holds for `key`, made by `make` and kept the first time. The lock is not held while making
 /// it: two threads may both make it once, and they make the same value.
-fn cached<K: Ord, V: Clone>(map: &Mutex<BTreeMap<K, V>>, key: K, make: impl FnOnce() -> V) -> V {
-    if let Some(v) = locked(map).get(&key) {
+fn cached<K: PartialEq, V: Clone>(map: &Cache<K, V>, key: K, make: impl FnOnce() -> V) -> V {
+    if let Some((_, v)) = locked(map).iter().find(|(k, _)| *k == key) {
         return v.clone();
     }
     let v = make();
-    locked(map).insert(key, v.clone());
+    locked(map).push((key, v.clone()));
     v
 }
 
@@ -98,10 +101,10 @@ impl<I: Borrow<RgbaImage>> Reference<I> {
             whole: OnceLock::new(),
             whole_fine: OnceLock::new(),
             framed: OnceLock::new(),
-            cuts: Mutex::new(BTreeMap::new()),
-            symmetries: Mutex::new(BTreeMap::new()),
-            fits: Mutex::new(BTreeMap::new()),
-            edges: Mutex::new(BTreeMap::new()),
+            cuts: Mutex::default(),
+            symmetries: Mutex::default(),
+            fits: Mutex::default(),
+            edges: Mutex::default(),
         })
     }
 

@@ -61,7 +61,7 @@ impl Shade {
         }
         // Thirds by rank along the axis, so that each holds as many samples.
         let along = |p: &(f64, f64, usize)| p.0 * axis.0 as f64 + p.1 * axis.1 as f64;
-        inner.sort_by(|a, b| along(a).total_cmp(&along(b)));
+        crate::order::sort_by_f64(&mut inner, along);
         let n = inner.len();
         for (i, p) in inner.iter_mut().enumerate() {
             p.2 = i * PARTS / n;

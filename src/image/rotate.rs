@@ -9,11 +9,21 @@ pub fn border_median(img: &RgbaImage) -> [u8; 3] {
     let (w, h) = (img.width() as usize, img.height() as usize);
     let mut out = [0u8; 3];
     for (c, o) in out.iter_mut().enumerate() {
-        let mut v: Vec<u8> = border_indices(w, h)
-            .map(|i| img.data()[4 * i + c])
-            .collect();
-        v.sort_unstable();
-        *o = v[v.len() / 2];
+        // The value of rank n / 2 from a histogram: a byte needs no sort.
+        let mut counts = [0usize; 256];
+        let mut n = 0;
+        for i in border_indices(w, h) {
+            counts[img.data()[4 * i + c] as usize] += 1;
+            n += 1;
+        }
+        let mut below = 0;
+        for (v, &k) in counts.iter().enumerate() {
+            below += k;
+            if below > n / 2 {
+                *o = v as u8;
+                break;
+            }
+        }
     }
     out
 }
@@ -57,6 +67,24 @@ pub fn rotate_image(img: &RgbaImage, angle_deg: f64, fill: Option<[u8; 3]>) -> R
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_border_median_is_the_middle_value_of_the_sorted_border() {
+        let (w, h) = (11u32, 9u32);
+        let data: Vec<u8> = (0..w * h)
+            .flat_map(|i| [(i * 37 % 251) as u8, (i % 5) as u8, 200, 255])
+            .collect();
+        let img = RgbaImage::from_rgba(w, h, data).unwrap();
+        let want = [0, 1, 2].map(|c| {
+            let mut v: Vec<u8> = border_indices(w as usize, h as usize)
+                .map(|i| img.data()[4 * i + c])
+                .collect();
+            v.sort_unstable();
+            v[v.len() / 2]
+        });
+        assert_eq!(border_median(&img), want);
+        assert_eq!(want[2], 200);
+    }
 
     #[test]
     fn rotating_by_90_is_exact() {

@@ -194,7 +194,7 @@ fn model_points_in(
         candidates.select_nth_unstable_by(2 * n, order);
     }
     candidates.truncate(2 * n);
-    candidates.sort_by_key(|c| c.1);
+    crate::order::sort_by_f64(&mut candidates, |c| c.1 as f64);
     let stride = candidates.len().div_ceil(n).max(1);
     candidates
         .iter()

@@ -60,7 +60,7 @@ impl Exhaustive {
             })
             .map(|i| self.grid[i])
             .collect();
-        peaks.sort_by(|a, b| b.1.total_cmp(&a.1));
+        crate::order::sort_by_f64(&mut peaks, |p| -p.1);
         peaks.truncate(k);
         peaks
     }

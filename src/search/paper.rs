@@ -168,8 +168,7 @@ impl PaperGa {
 
     fn sort(&mut self) {
         // Stable sort keeps the order of equal-fitness members deterministic.
-        self.population
-            .sort_by(|a, b| a.fitness.total_cmp(&b.fitness));
+        crate::order::sort_by_f64(&mut self.population, |m| m.fitness);
     }
 
     /// One generation (§V steps 3.4–3.5, then 3.1–3.2 for the next): selection of the fittest and one random other

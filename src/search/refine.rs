@@ -4,6 +4,7 @@
 use super::edges::EdgePair;
 use super::fitness::{Genes, Problem};
 use super::{candidate, Candidate, Symmetry};
+use crate::order::sort_by_f64;
 
 /// Leaders that get the working-level polish, best two-way agreement first.
 const WORK_POLISHED: usize = 2;
@@ -31,12 +32,12 @@ pub(crate) fn refine_leaders(
             (g, problem.two_way_score(&g))
         })
         .collect();
-    polished.sort_by(|a, b| b.1.total_cmp(&a.1));
+    sort_by_f64(&mut polished, |p| -p.1);
     for p in polished.iter_mut().take(WORK_POLISHED) {
         let (g, forward) = problem.polish(&p.0);
         *p = (g, problem.two_way_score_with(&g, forward));
     }
-    polished.sort_by(|a, b| b.1.total_cmp(&a.1));
+    sort_by_f64(&mut polished, |p| -p.1);
     let Some(&(g, s_g)) = polished.first() else {
         return (candidate(&problem.init, 0.0), 0.0, 0);
     };
@@ -76,7 +77,7 @@ fn refine_leaders_on_edges(
             (g, s)
         })
         .collect();
-    polished.sort_by(|a, b| b.1.total_cmp(&a.1));
+    sort_by_f64(&mut polished, |p| -p.1);
     // The angle the orientations agree on near a pose's, its shift polished at it; or the pose's polish finished.
     let settle = |g: &Genes| match edges.aligned_turn(g[0]) {
         Some(turn) => edges.refine_shift(&[turn, g[1], g[2], g[3]]),
@@ -93,7 +94,7 @@ fn refine_leaders_on_edges(
         evaluations += n;
         *p = (g, s);
     }
-    settled.sort_by(|a, b| b.1.total_cmp(&a.1));
+    sort_by_f64(&mut settled, |p| -p.1);
     let Some(&(g, _)) = settled.first() else {
         return (candidate(&problem.init, 0.0), 0.0, 0);
     };
@@ -104,7 +105,7 @@ fn refine_leaders_on_edges(
         let (h, s, n) = settle(&half);
         evaluations += n;
         settled.push((h, s));
-        settled.sort_by(|a, b| b.1.total_cmp(&a.1));
+        sort_by_f64(&mut settled, |p| -p.1);
     }
     let (g, score) = settled[0];
     settled.extend(behind);

@@ -177,7 +177,7 @@ impl Niches {
     /// Up to `k` niche leaders: the best members whose angles are more than `apart` degrees from each other.
     pub fn leaders(&self, k: usize, apart: f64) -> Vec<Member> {
         let mut sorted = self.population.clone();
-        sorted.sort_by(|a, b| b.fitness.total_cmp(&a.fitness));
+        crate::order::sort_by_f64(&mut sorted, |m| -m.fitness);
         let mut out: Vec<Member> = Vec::new();
         for m in sorted {
             if out

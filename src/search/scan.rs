@@ -135,7 +135,7 @@ pub fn scan(
             score: best[i] as f64,
         })
         .collect();
-    peaks.sort_by(|a, b| b.score.total_cmp(&a.score));
+    crate::order::sort_by_f64(&mut peaks, |p| -p.score);
     // Plateaus give several equal maxima: the first of them stands.
     let mut kept: Vec<Peak> = Vec::new();
     for p in peaks {

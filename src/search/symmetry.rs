@@ -29,7 +29,7 @@ impl Symmetry {
         let mut v: Vec<f64> = (0..k)
             .map(|j| wrap_deg(angle + 360.0 * j as f64 / k as f64))
             .collect();
-        v.sort_by(f64::total_cmp);
+        crate::order::sort_by_f64(&mut v, |&a| a);
         v
     }
 }

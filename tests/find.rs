@@ -148,10 +148,13 @@ fn a_reference_too_small_to_scan_for_is_named_in_the_error() {
     match reference.find(&sample("scene_20231102150255.jpg"), &FindOptions::default()) {
         Err(ga_orient::Error::NoObject(m)) => {
             assert!(m.contains("in the reference image"), "{m}");
+            // Where the stain was taken, and what to do.
+            assert!(m.contains("21 x 24 px at x 176, y 219"), "{m}");
+            assert!(m.contains("region of interest"), "{m}");
         }
         other => panic!("expected the reference named, got {other:?}"),
     }
-    // A region of interest about the wrench, clear of the stain: the scan runs.
+    // What the error advises: a region of interest about the wrench, clear of the stain, and the scan runs.
     let options = ga_orient::Options {
         reference_roi: Some(ga_orient::Roi {
             x: 90,

@@ -189,7 +189,7 @@ impl<I: Borrow<RgbaImage>> Reference<I> {
         let fr = self.framed();
         let fc = (SCAN_SIZE as f64 / view.width().max(view.height()) as f64).min(1.0);
         let side_c = ((fr.side() as f64 * fc).round() as usize).max(MIN_SIDE);
-        let rs = self.cut_silhouette(side_c)?;
+        let rs = self.scan_silhouette(side_c)?;
         let model = ScanModel::new(&fr.resized(side_c), &rs, rs.centroid(), SCAN_POINTS);
         let (sw, sh) = (
             ((view.width() as f64 * fc).round() as usize).max(1),

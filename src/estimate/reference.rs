@@ -4,7 +4,7 @@
 //! gives the same bits as the one-shot call.
 
 use super::{Cut, Estimate, Estimator, Options};
-use crate::error::Result;
+use crate::error::{Error, Result};
 use crate::image::{check_dimensions, ColorPlanes, ImageView, RgbaImage};
 use crate::search::edges::EdgeModel;
 use crate::search::{ReferenceFit, Search, Symmetry};
@@ -276,6 +276,26 @@ impl<I: Borrow<RgbaImage>> Reference<I> {
             self.framed()
                 .silhouette(side, self.options.thresholds)
                 .map_err(|e| e.in_image("reference"))
+        })
+    }
+
+    /// [`Reference::cut_silhouette`] at the scene scan's `side`. The scan shrinks the reference with the scene, so
+    /// an object that is not the tool (a stain the locating took) may vanish: the error says where it was found.
+    pub(super) fn scan_silhouette(&self, side: usize) -> Result<Silhouette> {
+        self.cut_silhouette(side).map_err(|e| match e {
+            Error::NoObject(m) => {
+                let (x0, y0, x1, y1) = self.located.bbox;
+                Error::NoObject(format!(
+                    "{m}: the scan shrinks the reference with the scene, and its object, {:.0} x {:.0} px at \
+                     x {:.0}, y {:.0}, is then too small; if it is not the tool, set a reference region of \
+                     interest around the tool",
+                    x1 - x0,
+                    y1 - y0,
+                    x0 + self.offset.0,
+                    y0 + self.offset.1
+                ))
+            }
+            other => other,
         })
     }
 

@@ -664,27 +664,38 @@ mod tests {
         assert_eq!(main_components(&m, w, h, 0.3), want);
     }
 
+    /// Flattened planes of a `w` × `h` cut: deviation 120 in every channel on the rectangles (x0, y0, x1, y1),
+    /// ends exclusive, 0 elsewhere.
+    fn deviations(w: usize, h: usize, rects: &[(usize, usize, usize, usize)]) -> ColorPlanes {
+        let mut dev = vec![0f32; w * h];
+        for &(x0, y0, x1, y1) in rects {
+            for y in y0..y1 {
+                dev[y * w + x0..y * w + x1].fill(120.0);
+            }
+        }
+        ColorPlanes {
+            width: w,
+            height: h,
+            channels: [dev.clone(), dev.clone(), dev],
+        }
+    }
+
     #[test]
     fn in_a_frame_cut_about_an_object_what_reaches_its_border_is_not_a_fragment() {
         // Deviations from the background: a 20 × 20 object at the centre of a 64 × 64 cut, a shadow band along the
         // top from side to side, a bench edge along the bottom that stops short of the left side, and a short
         // fragment beside the object; all reach into the object's circle.
         let (w, h) = (64, 64);
-        let mut dev = vec![0f32; w * h];
-        let mut paint = |x0: usize, y0: usize, x1: usize, y1: usize| {
-            for y in y0..y1 {
-                dev[y * w + x0..y * w + x1].fill(120.0);
-            }
-        };
-        paint(22, 22, 42, 42);
-        paint(0, 0, 64, 8);
-        paint(45, 25, 55, 35);
-        paint(6, 58, 64, 62);
-        let planes = ColorPlanes {
-            width: w,
-            height: h,
-            channels: [dev.clone(), dev.clone(), dev],
-        };
+        let planes = deviations(
+            w,
+            h,
+            &[
+                (22, 22, 42, 42),
+                (0, 0, 64, 8),
+                (45, 25, 55, 35),
+                (6, 58, 64, 62),
+            ],
+        );
         let s = Silhouette::from_planes_centred(&planes, w as f64 / 2.3, (0, 0, w - 1, h - 1))
             .expect("segments");
         let at = |x: usize, y: usize| s.mask()[y * w + x];
@@ -698,20 +709,11 @@ mod tests {
         // A 20 × 20 object, a fragment beside it that locating joined to it (inside the located box), and a piece
         // of a shadow band above it, within the object's circle but outside the box.
         let (w, h) = (64, 64);
-        let mut dev = vec![0f32; w * h];
-        let mut paint = |x0: usize, y0: usize, x1: usize, y1: usize| {
-            for y in y0..y1 {
-                dev[y * w + x0..y * w + x1].fill(120.0);
-            }
-        };
-        paint(22, 22, 42, 42);
-        paint(45, 25, 55, 35);
-        paint(24, 12, 40, 17);
-        let planes = ColorPlanes {
-            width: w,
-            height: h,
-            channels: [dev.clone(), dev.clone(), dev],
-        };
+        let planes = deviations(
+            w,
+            h,
+            &[(22, 22, 42, 42), (45, 25, 55, 35), (24, 12, 40, 17)],
+        );
         let located = (21, 21, 55, 42);
         let s =
             Silhouette::from_planes_centred(&planes, w as f64 / 2.3, located).expect("segments");

@@ -557,6 +557,95 @@ fn a_batch_gives_each_pair_its_one_shot_estimate_on_any_number_of_threads() {
     );
 }
 
+/// A reference that several pairs of a batch share is prepared once; every pair still gets the one-shot call's
+/// estimate, bit for bit, and a shared reference without an object fails each of its pairs as the one-shot call
+/// does.
+#[test]
+fn a_batch_with_shared_references_gives_each_pair_the_one_shot_estimate_bit_for_bit() {
+    let dir = temp_dir("batch_shared");
+    let blank = dir.join("blank.png");
+    let white = ga_orient::RgbaImage::from_rgba(64, 64, vec![230; 64 * 64 * 4]).unwrap();
+    std::fs::write(&blank, ga_orient::image::encode_png(&white).unwrap()).unwrap();
+    let s = |name: &str| {
+        root()
+            .join("samples")
+            .join(name)
+            .to_string_lossy()
+            .into_owned()
+    };
+    let blank = blank.to_string_lossy().into_owned();
+    let pairs = [
+        ("key", s("sil_key_a.png"), s("sil_key_a_rot320.png")),
+        ("key_self", s("sil_key_a.png"), s("sil_key_a.png")),
+        ("key_bat", s("sil_key_a.png"), s("sil_bat.png")),
+        (
+            "real",
+            s("real_20231102150041.jpg"),
+            s("real_20231102150047.jpg"),
+        ),
+        (
+            "real_self",
+            s("real_20231102150041.jpg"),
+            s("real_20231102150041.jpg"),
+        ),
+        ("blank_key", blank.clone(), s("sil_key_a.png")),
+        ("blank_self", blank.clone(), blank.clone()),
+    ];
+    let mut text = String::from("case_id,reference_file,test_file\n");
+    for (id, r, t) in &pairs {
+        text.push_str(&format!("{id},{r},{t}\n"));
+    }
+    let list = dir.join("pairs.csv");
+    std::fs::write(&list, text).unwrap();
+    let without_time = |mut v: serde_json::Value| {
+        let o = v.as_object_mut().unwrap();
+        o.remove("elapsed_ms");
+        o.remove("case_id");
+        v
+    };
+    for jobs in ["1", "2"] {
+        let out = cli(&[
+            "estimate",
+            "--batch",
+            &list.to_string_lossy(),
+            "--seed",
+            "4",
+            "--json",
+            "--quiet",
+            "--jobs",
+            jobs,
+        ]);
+        assert!(out.status.success(), "{}", stderr(&out));
+        let lines: Vec<serde_json::Value> = stdout(&out)
+            .lines()
+            .map(|l| serde_json::from_str(l).unwrap())
+            .collect();
+        assert_eq!(lines.len(), pairs.len(), "{}", stdout(&out));
+        for ((id, r, t), line) in pairs.iter().zip(lines) {
+            assert_eq!(line["case_id"], *id);
+            let single = cli(&["estimate", r, t, "--seed", "4", "--json"]);
+            if id.starts_with("blank") {
+                assert_eq!(line["code"], "NO_OBJECT", "{id}: {line}");
+                let message = line["error"].as_str().unwrap();
+                assert!(
+                    stderr(&single).contains(message),
+                    "{id}: {message} vs {}",
+                    stderr(&single)
+                );
+            } else {
+                assert!(single.status.success(), "{id}: {}", stderr(&single));
+                let one_shot: serde_json::Value = serde_json::from_str(&stdout(&single)).unwrap();
+                assert_eq!(
+                    without_time(line),
+                    without_time(one_shot),
+                    "{id}, --jobs {jobs}"
+                );
+            }
+        }
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
 #[test]
 fn find_prints_each_copy_and_eval_scenes_scores_a_list_on_any_number_of_threads() {
     let (reference, scene) = (

@@ -6,7 +6,7 @@ use crate::args::EvalArgs;
 use crate::cases::{parse_cases, Case};
 use crate::{read_image, Fail};
 use ga_orient::geometry::angle_error;
-use ga_orient::{Error, Estimate, Estimator, Options, RgbaImage};
+use ga_orient::{Error, Estimate, Estimator, Options, Reference, RgbaImage};
 use rayon::prelude::*;
 use serde_json::{json, Map, Value};
 use std::collections::BTreeMap;
@@ -113,7 +113,9 @@ pub(crate) fn one_seed(mut options: Options) -> Result<Options, Fail> {
 }
 
 /// Every (reference, test) pair estimated on `jobs` threads (a progress bar on stderr if `show_progress`): the
-/// outcomes in the pairs' order, whatever the number of threads, and that number.
+/// outcomes in the pairs' order, whatever the number of threads, and that number. A reference that several pairs
+/// share is prepared once ([`Reference`]: the same bits as the one-shot call), and its preparation counts in the
+/// time of the first pair in the list that uses it.
 pub(crate) fn estimate_all(
     pairs: &[(&Path, &Path)],
     options: &Options,
@@ -124,10 +126,15 @@ pub(crate) fn estimate_all(
     let progress = Progress::new(pairs.len(), show_progress);
     let outcomes = pool.install(|| {
         let shared = decode_shared(pairs.iter().flat_map(|&(r, t)| [r, t]));
+        let prepared = prepare_shared(pairs, &shared, options);
         pairs
             .par_iter()
-            .map(|&(reference, test)| {
-                let outcome = run_case(reference, test, &shared, options);
+            .enumerate()
+            .map(|(i, &(reference, test))| {
+                let outcome = match prepared.get(reference) {
+                    Some(p) => run_prepared(p, i, test, &shared, reference, options),
+                    None => run_case(reference, test, &shared, options),
+                };
                 progress.tick();
                 outcome
             })
@@ -186,6 +193,72 @@ fn image<'a>(
         Some(Err(m)) => Err(Fail(m.clone())),
         None => Ok(own.insert(read_image(path)?)),
     }
+}
+
+/// A reference prepared once for the pairs that share it: the reference (or why it cannot be), the time that
+/// took, and the first pair that uses it.
+struct Prepared {
+    reference: Result<Reference, Error>,
+    ms: f64,
+    first: usize,
+}
+
+/// A [`Prepared`] reference for each reference image that more than one pair uses and that decoded, made in
+/// parallel.
+fn prepare_shared<'a>(
+    pairs: &[(&'a Path, &Path)],
+    shared: &Decoded,
+    options: &Options,
+) -> BTreeMap<&'a Path, Prepared> {
+    let mut first: BTreeMap<&Path, (usize, usize)> = BTreeMap::new();
+    for (i, &(r, _)) in pairs.iter().enumerate() {
+        first.entry(r).or_insert((i, 0)).1 += 1;
+    }
+    first
+        .into_iter()
+        .filter(|&(_, (_, uses))| uses > 1)
+        .filter_map(|(p, (i, _))| Some((p, shared.get(p)?.as_ref().ok()?, i)))
+        .collect::<Vec<_>>()
+        .into_par_iter()
+        .map(|(p, image, first)| {
+            let start = Instant::now();
+            let reference = Reference::new(image, options);
+            let ms = start.elapsed().as_secs_f64() * 1e3;
+            (
+                p,
+                Prepared {
+                    reference,
+                    ms,
+                    first,
+                },
+            )
+        })
+        .collect()
+}
+
+/// Estimates the `index`-th pair against its prepared reference; timed as [`run_case`], plus the preparation for
+/// the reference's first pair. A reference that could not be prepared is left to the one-shot call, so that the
+/// pair fails with the same error as on its own.
+fn run_prepared(
+    prepared: &Prepared,
+    index: usize,
+    test: &Path,
+    shared: &Decoded,
+    reference_path: &Path,
+    options: &Options,
+) -> Result<Outcome, Fail> {
+    let Ok(reference) = &prepared.reference else {
+        return run_case(reference_path, test, shared, options);
+    };
+    let mut own_test = None;
+    let test = image(test, shared, &mut own_test)?;
+    let start = Instant::now();
+    let result = reference.estimator(test).map(Estimator::finish);
+    let mut ms = start.elapsed().as_secs_f64() * 1e3;
+    if index == prepared.first {
+        ms += prepared.ms;
+    }
+    Ok(Outcome { result, ms })
 }
 
 /// Estimates one pair; only the estimate itself is timed.

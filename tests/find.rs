@@ -255,3 +255,52 @@ fn a_reference_too_thin_to_sample_inside_is_found_on_its_edges() {
         "{d:?}"
     );
 }
+
+/// A `w` × `h` bench with dark 80 × 14 px bars, each given by its centre and CCW turn; a bar may run out of the
+/// frame.
+fn bars(w: u32, h: u32, bars: &[(f64, f64, f64)]) -> RgbaImage {
+    let mut data = [205u8, 200, 190, 255].repeat((w * h) as usize);
+    for y in 0..h {
+        for x in 0..w {
+            let on = bars.iter().any(|&(cx, cy, deg)| {
+                let (s, c) = deg.to_radians().sin_cos();
+                let (dx, dy) = (x as f64 + 0.5 - cx, y as f64 + 0.5 - cy);
+                let (u, v) = (c * dx - s * dy, s * dx + c * dy);
+                u.abs() <= 40.0 && v.abs() <= 7.0
+            });
+            if on {
+                let i = ((y * w + x) * 4) as usize;
+                data[i..i + 3].copy_from_slice(&[45, 40, 40]);
+            }
+        }
+    }
+    RgbaImage::from_rgba(w, h, data).unwrap()
+}
+
+#[test]
+fn a_longer_bar_running_out_of_the_frame_is_not_a_copy_cut_off_by_the_border() {
+    let reference = Reference::new(&bars(160, 160, &[(80.0, 80.0, 0.0)]), &seeded()).unwrap();
+    // A copy turned 30° inside the frame, and a bar twice as long whose inner 80 px show at the right border: the
+    // border is where the frame ends, not where the bar does.
+    let scene = bars(
+        360,
+        240,
+        &[(110.0, 120.0, 30.0), (320.0, 60.0, 0.0), (400.0, 60.0, 0.0)],
+    );
+    let found = reference.find(&scene, &FindOptions::default()).unwrap();
+    let at = |d: &ga_orient::Detection| d.estimate.location.centroid;
+    let copy = found
+        .detections
+        .iter()
+        .find(|d| (at(d).0 - 110.0).hypot(at(d).1 - 120.0) < 10.0)
+        .expect("the copy inside the frame is found");
+    assert!(
+        angle_error(copy.estimate.angle_deg, 30.0, 180.0) <= 2.0,
+        "{copy:?}"
+    );
+    assert!(
+        found.detections.iter().all(|d| at(d).0 < 250.0),
+        "{:?}",
+        found.detections
+    );
+}

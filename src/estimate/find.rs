@@ -14,8 +14,9 @@
 //!    difference of a third's shade relative to the bench beside it ([`shade`]). A straight handle or a bench
 //!    edge fits one or two thirds of a tool, a copy all three; another tool lying along the outline has another
 //!    shade inside it. The points whose edges run across the long axis (the ends, a handle's shoulders) must fit
-//!    too, within [`ACROSS_MARGIN`]: a straight edge as long as a thin tool (a tape strip, a box's side, a blade)
-//!    fits all three thirds of its sides, never its ends. Inner edges are left out of the models, since another
+//!    too, within [`ACROSS_MARGIN`], and those of each end on their own: a straight edge as long as a thin tool (a
+//!    tape strip, a box's side, a blade) fits all three thirds of its sides, never its ends, and a bar running out
+//!    of the frame or on into another tool (a pair of pliers' handle) shows one end only. Inner edges are left out of the models, since another
 //!    unit of the same model may have another grip.
 //! 4. **Keep.** Detections closer than half the reference's radius to a better one are the same object.
 //!
@@ -114,9 +115,9 @@ impl OrientedBox {
 #[derive(Clone, Debug, PartialEq)]
 pub struct Detection {
     /// How well every part of the reference matches it, in [0, 1]: the mean edge-direction cosine of the worst
-    /// fitting third of the reference's outline (its edges across the long axis at most 0.15 below it) less 0.3 ×
-    /// the largest shade difference of a third (module documentation; the edges alone for an object too thin to
-    /// sample inside); in paper mode, the mean of the estimate's fitness and confidence. Detections are ranked by
+    /// fitting third of the reference's outline (its edges across the long axis, and those at each end, at most
+    /// 0.15 below it) less 0.3 × the largest shade difference of a third (module documentation; the edges alone for
+    /// an object too thin to sample inside); in paper mode, the mean of the estimate's fitness and confidence. Detections are ranked by
     /// it.
     pub score: f64,
     /// Its turn from the reference and the rest of its estimate; `location` is where it is in the scene.
@@ -221,7 +222,6 @@ impl<I: Borrow<RgbaImage>> Reference<I> {
         let symmetry =
             detect_symmetry(&self.cut_silhouette(self.options().working_size.max(MIN_SIDE))?);
         let ln_scale = crate::math::ln(find.scale_tolerance);
-        let fill = view.border_medians();
         let mut detections = Vec::new();
         for peak in peaks
             .into_iter()
@@ -234,7 +234,7 @@ impl<I: Borrow<RgbaImage>> Reference<I> {
             let Ok(copy) = turned(&rf, pr, peak.angle_deg, shift) else {
                 continue;
             };
-            let test_planes = cut(view, o, side, fill).resized(m, m);
+            let test_planes = cut(view, o, side).resized(m, m);
             let test = EdgeImage::new(&test_planes);
             let pair = EdgePair::of(
                 (&reference, &test),
@@ -371,7 +371,7 @@ const PARTS: usize = 3;
 /// 91.2 % of the copies, each at 0.02 false detections a frame (without the term 91.2 % at 0.04; docs/ACCURACY.md).
 const ACROSS_MARGIN: f64 = 0.15;
 /// The points across the axis count when they are at least one in this many (a disc's are most of its points, a
-/// wire's hardly any).
+/// wire's hardly any), and those at one end when they are one in twice as many.
 const ACROSS_LEAST: usize = 20;
 /// Smallest side of a square.
 const MIN_SIDE: usize = 16;
@@ -388,28 +388,37 @@ fn long_axis(s: &Silhouette) -> (f32, f32) {
 /// ([`crate::search::edges::EdgeLevel::point_scores`]).
 type PointScore = (f32, f32, f32, f32, f32);
 
-/// The mean score of the worst-fitting of [`PARTS`] equal parts of the points, split along `axis`, and at most
-/// [`ACROSS_MARGIN`] above the mean score of the points whose edges run across `axis`.
+/// The mean score of the worst-fitting of [`PARTS`] equal parts of the points, split along `axis`, at most
+/// [`ACROSS_MARGIN`] above the mean score of the points whose edges run across `axis`, and of those at either end.
 fn weakest_part(points: &[PointScore], axis: (f32, f32)) -> f64 {
     let mut along: Vec<(f32, f32)> = points
         .iter()
         .map(|p| (p.0 * axis.0 + p.1 * axis.1, p.4))
         .collect();
-    // The points whose edge normal lies within 45° of the axis: their edges run across it.
-    let (mut across, mut count) = (0f64, 0);
-    for p in points {
+    // The points whose edge normal lies within 45° of the axis: their edges run across it, at either end of it.
+    let (mut across, mut count) = ([0f64; 2], [0usize; 2]);
+    for (p, a) in points.iter().zip(&along) {
         if (p.2 * axis.0 + p.3 * axis.1).abs() >= std::f32::consts::FRAC_1_SQRT_2 {
-            across += p.4 as f64;
-            count += 1;
+            let end = usize::from(a.0 > 0.0);
+            across[end] += p.4 as f64;
+            count[end] += 1;
         }
     }
-    let across_bound = if count * ACROSS_LEAST >= points.len() {
-        across / count as f64 + ACROSS_MARGIN
+    let n = points.len();
+    let both = count[0] + count[1];
+    let mut across_bound = if both * ACROSS_LEAST >= n {
+        (across[0] + across[1]) / both as f64 + ACROSS_MARGIN
     } else {
         f64::INFINITY
     };
+    // Each end on its own too, when it holds half that share: a bar running out of the frame, or on into another
+    // tool, shows one end only.
+    for end in 0..2 {
+        if count[end] * 2 * ACROSS_LEAST >= n {
+            across_bound = across_bound.min(across[end] / count[end] as f64 + ACROSS_MARGIN);
+        }
+    }
     crate::order::sort_by_f64(&mut along, |p| p.0 as f64);
-    let n = along.len();
     if n < PARTS {
         return 0.0;
     }
@@ -421,23 +430,19 @@ fn weakest_part(points: &[PointScore], axis: (f32, f32)) -> f64 {
         .fold(across_bound, f64::min)
 }
 
-/// The `side` × `side` square of `view` from `origin` (input pixels), filled with `fill` beyond the view.
-fn cut(view: &ImageView, origin: (f64, f64), side: usize, fill: [f32; 3]) -> ColorPlanes {
+/// The `side` × `side` square of `view` from `origin` (input pixels). Beyond the view each pixel repeats the
+/// nearest one of the view: the scene's border is not an edge, so a dark bar running out of the frame shows no end
+/// there for an outline to fit (a flat fill drew one).
+fn cut(view: &ImageView, origin: (f64, f64), side: usize) -> ColorPlanes {
     let (w, h) = (view.width() as i64, view.height() as i64);
     let (x0, y0) = (origin.0 as i64, origin.1 as i64);
     let channels = [0, 1, 2].map(|c| {
-        let mut out = vec![fill[c]; side * side];
-        for j in 0..side {
-            let y = y0 + j as i64;
-            if y < 0 || y >= h {
-                continue;
-            }
-            for i in 0..side {
-                let x = x0 + i as i64;
-                if x >= 0 && x < w {
-                    out[j * side + i] = view.value(c, x as usize, y as usize);
-                }
-            }
+        let mut out = Vec::with_capacity(side * side);
+        for j in 0..side as i64 {
+            let y = (y0 + j).clamp(0, h - 1) as usize;
+            out.extend(
+                (0..side as i64).map(|i| view.value(c, (x0 + i).clamp(0, w - 1) as usize, y)),
+            );
         }
         out
     });
@@ -522,6 +527,21 @@ mod tests {
         // Too few points across the axis to judge by (4 of 204): the thirds alone.
         let thirds = (2.0 * 0.2 + 66.0 * 0.9) / 68.0;
         assert!((weakest_part(&stick(0.9, 0.2, 2), axis) - thirds).abs() < 1e-5);
+    }
+
+    #[test]
+    fn a_bar_that_shows_one_end_of_a_stick_scores_low() {
+        let axis = (1.0, 0.0);
+        // The sides and the left end fit; the right end runs on (out of the frame, into another tool's body).
+        let mut p = stick(0.9, 0.9, 8);
+        p.iter_mut().filter(|q| q.0 == 50.0).for_each(|q| q.4 = 0.0);
+        // Both ends together (0.45 + 0.15) would pass it at 0.6; the right end alone bounds it.
+        assert!((weakest_part(&p, axis) - 0.15).abs() < 1e-6);
+        // Ends of too few points each (2 of 204) are not judged on their own.
+        let mut p = stick(0.9, 0.9, 2);
+        p.iter_mut().filter(|q| q.0 == 50.0).for_each(|q| q.4 = 0.0);
+        let thirds = (2.0 * 0.0 + 66.0 * 0.9) / 68.0;
+        assert!((weakest_part(&p, axis) - thirds).abs() < 1e-5);
     }
 
     #[test]

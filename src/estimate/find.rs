@@ -9,15 +9,16 @@
 //!    cut at up to the refinement size; the pose is polished on the two-way edge-direction similarity of the two
 //!    squares (the estimate's last step for camera frames; the copy's silhouette there is the reference's, turned
 //!    onto it), the scale free within [`FindOptions::scale_tolerance`].
-//! 3. **Score.** The model's points are split into thirds along the reference's long axis (head, middle, end);
-//!    a detection's score is the mean cosine of its weakest third, less [`SHADE_WEIGHT`] times the largest
-//!    difference of a third's shade relative to the bench beside it ([`shade`]). A straight handle or a bench
-//!    edge fits one or two thirds of a tool, a copy all three; another tool lying along the outline has another
-//!    shade inside it. The points whose edges run across the long axis (the ends, a handle's shoulders) must fit
-//!    too, within [`ACROSS_MARGIN`], and those of each end on their own: a straight edge as long as a thin tool (a
-//!    tape strip, a box's side, a blade) fits all three thirds of its sides, never its ends, and a bar running out
-//!    of the frame or on into another tool (a pair of pliers' handle) shows one end only. Inner edges are left out of the models, since another
-//!    unit of the same model may have another grip.
+//! 3. **Score.** The model's points are split into thirds along the reference's long axis (head, middle, end); a
+//!    detection's score is the mean cosine of its weakest third, less [`SHADE_WEIGHT`] times the largest difference
+//!    of a third's shade relative to the bench beside it ([`shade`]). A straight handle or a bench edge fits one or
+//!    two thirds of a tool, a copy all three; another tool lying along the outline has another shade inside it. The
+//!    points whose edges run across the long axis (the ends, a handle's shoulders) must fit too, within
+//!    [`ACROSS_MARGIN`], and those of each end on their own (where they fit best within [`END_SLACK`] of the length
+//!    along the axis): a straight edge as long as a thin tool (a tape strip, a box's side, a blade) fits all three
+//!    thirds of its sides, never its ends, and a bar running out of the frame or on into another tool (a pair of
+//!    pliers' handle) shows one end only. Inner edges are left out of the models, since another unit of the same
+//!    model may have another grip.
 //! 4. **Keep.** Detections closer than half the reference's radius to a better one are the same object.
 //!
 //! The paper's mode searches one object, so there it is one estimate of the whole scene.
@@ -30,6 +31,7 @@ use crate::image::{check_dimensions, ColorPlanes, ImageView, RgbaImage};
 use crate::search::edges::{EdgeImage, EdgePair, Model};
 use crate::search::scan::{scan, ScanModel};
 use crate::search::symmetry::detect_symmetry;
+use crate::search::Genes;
 use crate::segment::locate::{Location, Roi};
 use crate::segment::object::region;
 use crate::segment::Silhouette;
@@ -257,7 +259,8 @@ impl<I: Borrow<RgbaImage>> Reference<I> {
                 },
                 None => 0.0,
             };
-            let score = (weakest_part(&pair.forward().point_scores(&g), axis)
+            let points = pair.forward().point_scores(&g);
+            let score = (weakest_part(&points, axis, &ends_moved(&pair, &g, &points, axis))
                 - SHADE_WEIGHT * mismatch)
                 .max(0.0);
             if score < find.min_score {
@@ -370,6 +373,8 @@ const PARTS: usize = 3;
 /// shadow, they fit less well on a copy too. On the shared scenes 0, 0.05, 0.1 and 0.15 find 87.2, 89.6, 90.6 and
 /// 91.2 % of the copies, each at 0.02 false detections a frame (without the term 91.2 % at 0.04; docs/ACCURACY.md).
 const ACROSS_MARGIN: f64 = 0.15;
+/// How far along the long axis, as a share of the reference's length, each end of a copy is looked for.
+const END_SLACK: f64 = 0.03;
 /// The points across the axis count when they are at least one in this many (a disc's are most of its points, a
 /// wire's hardly any), and those at one end when they are one in twice as many.
 const ACROSS_LEAST: usize = 20;
@@ -389,8 +394,9 @@ fn long_axis(s: &Silhouette) -> (f32, f32) {
 type PointScore = (f32, f32, f32, f32, f32);
 
 /// The mean score of the worst-fitting of [`PARTS`] equal parts of the points, split along `axis`, at most
-/// [`ACROSS_MARGIN`] above the mean score of the points whose edges run across `axis`, and of those at either end.
-fn weakest_part(points: &[PointScore], axis: (f32, f32)) -> f64 {
+/// [`ACROSS_MARGIN`] above the mean score of the points whose edges run across `axis`, and of those at either end
+/// where they fit best: as in `points` or in one of the `moved` scores of the same points ([`ends_moved`]).
+fn weakest_part(points: &[PointScore], axis: (f32, f32), moved: &[Vec<PointScore>]) -> f64 {
     let mut along: Vec<(f32, f32)> = points
         .iter()
         .map(|p| (p.0 * axis.0 + p.1 * axis.1, p.4))
@@ -413,9 +419,24 @@ fn weakest_part(points: &[PointScore], axis: (f32, f32)) -> f64 {
     };
     // Each end on its own too, when it holds half that share: a bar running out of the frame, or on into another
     // tool, shows one end only.
+    let mut best = [
+        across[0] / count[0].max(1) as f64,
+        across[1] / count[1].max(1) as f64,
+    ];
+    for m in moved {
+        let mut sum = [0f64; 2];
+        for (p, a) in m.iter().zip(&along) {
+            if (p.2 * axis.0 + p.3 * axis.1).abs() >= std::f32::consts::FRAC_1_SQRT_2 {
+                sum[usize::from(a.0 > 0.0)] += p.4 as f64;
+            }
+        }
+        for end in 0..2 {
+            best[end] = best[end].max(sum[end] / count[end].max(1) as f64);
+        }
+    }
     for end in 0..2 {
         if count[end] * 2 * ACROSS_LEAST >= n {
-            across_bound = across_bound.min(across[end] / count[end] as f64 + ACROSS_MARGIN);
+            across_bound = across_bound.min(best[end] + ACROSS_MARGIN);
         }
     }
     crate::order::sort_by_f64(&mut along, |p| p.0 as f64);
@@ -428,6 +449,34 @@ fn weakest_part(points: &[PointScore], axis: (f32, f32)) -> f64 {
             part.iter().map(|q| q.1 as f64).sum::<f64>() / part.len() as f64
         })
         .fold(across_bound, f64::min)
+}
+
+/// The model's point scores under `g` moved along the reference's long axis by each whole pixel up to
+/// [`END_SLACK`] of its length either way (`points` are those under `g`): each end is judged where it fits best,
+/// since another unit of a model, or the lens, makes a copy a few per cent longer or shorter than the reference.
+fn ends_moved(
+    pair: &EdgePair,
+    g: &Genes,
+    points: &[PointScore],
+    axis: (f32, f32),
+) -> Vec<Vec<PointScore>> {
+    let (lo, hi) = points.iter().fold((f32::MAX, f32::MIN), |(lo, hi), p| {
+        let a = p.0 * axis.0 + p.1 * axis.1;
+        (lo.min(a), hi.max(a))
+    });
+    let slack = (END_SLACK * (hi - lo).max(0.0) as f64).round() as i32;
+    // The axis as the pose turns it onto the test (counter-clockwise on screen).
+    let (sn, cs) = crate::math::sin_cos(g[0].to_radians());
+    let (ax, ay) = (axis.0 as f64, axis.1 as f64);
+    let along = (cs * ax + sn * ay, -sn * ax + cs * ay);
+    (-slack..=slack)
+        .filter(|&t| t != 0)
+        .map(|t| {
+            let t = t as f64;
+            pair.forward()
+                .point_scores(&[g[0], g[1], g[2] + t * along.0, g[3] + t * along.1])
+        })
+        .collect()
 }
 
 /// The `side` × `side` square of `view` from `origin` (input pixels). Beyond the view each pixel repeats the
@@ -517,16 +566,16 @@ mod tests {
     fn a_straight_edge_that_fits_a_sticks_sides_but_not_its_ends_scores_low() {
         let axis = (1.0, 0.0);
         // A copy: every part fits.
-        assert!((weakest_part(&stick(0.9, 0.9, 8), axis) - 0.9).abs() < 1e-6);
+        assert!((weakest_part(&stick(0.9, 0.9, 8), axis, &[]) - 0.9).abs() < 1e-6);
         // A straight edge along the sides: the thirds fit, the ends do not.
-        assert!((weakest_part(&stick(0.9, 0.2, 8), axis) - 0.35).abs() < 1e-6);
+        assert!((weakest_part(&stick(0.9, 0.2, 8), axis, &[]) - 0.35).abs() < 1e-6);
         // Ends a little worse than the sides (corners, shadow) pass within the margin: the end thirds (8 end
         // points and 64 of the sides' each) decide.
         let thirds = (8.0 * 0.8 + 64.0 * 0.9) / 72.0;
-        assert!((weakest_part(&stick(0.9, 0.8, 8), axis) - thirds).abs() < 1e-5);
+        assert!((weakest_part(&stick(0.9, 0.8, 8), axis, &[]) - thirds).abs() < 1e-5);
         // Too few points across the axis to judge by (4 of 204): the thirds alone.
         let thirds = (2.0 * 0.2 + 66.0 * 0.9) / 68.0;
-        assert!((weakest_part(&stick(0.9, 0.2, 2), axis) - thirds).abs() < 1e-5);
+        assert!((weakest_part(&stick(0.9, 0.2, 2), axis, &[]) - thirds).abs() < 1e-5);
     }
 
     #[test]
@@ -536,12 +585,15 @@ mod tests {
         let mut p = stick(0.9, 0.9, 8);
         p.iter_mut().filter(|q| q.0 == 50.0).for_each(|q| q.4 = 0.0);
         // Both ends together (0.45 + 0.15) would pass it at 0.6; the right end alone bounds it.
-        assert!((weakest_part(&p, axis) - 0.15).abs() < 1e-6);
+        assert!((weakest_part(&p, axis, &[]) - 0.15).abs() < 1e-6);
+        // The same end fitting a few pixels further along (a copy a little longer) is judged where it fits.
+        let longer = stick(0.9, 0.9, 8);
+        assert!((weakest_part(&p, axis, &[longer]) - (0.45 + 0.15)).abs() < 1e-6);
         // Ends of too few points each (2 of 204) are not judged on their own.
         let mut p = stick(0.9, 0.9, 2);
         p.iter_mut().filter(|q| q.0 == 50.0).for_each(|q| q.4 = 0.0);
         let thirds = (2.0 * 0.0 + 66.0 * 0.9) / 68.0;
-        assert!((weakest_part(&p, axis) - thirds).abs() < 1e-5);
+        assert!((weakest_part(&p, axis, &[]) - thirds).abs() < 1e-5);
     }
 
     #[test]

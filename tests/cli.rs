@@ -270,17 +270,28 @@ fn temp_dir(name: &str) -> PathBuf {
     dir
 }
 
+/// The path of a bundled sample image.
+fn sample_path(name: &str) -> String {
+    root()
+        .join("samples")
+        .join(name)
+        .to_string_lossy()
+        .into_owned()
+}
+
+/// A 64 × 64 even gray image in `dir`: no object in it.
+fn blank_png(dir: &Path) -> PathBuf {
+    let blank = dir.join("blank.png");
+    let white = ga_orient::RgbaImage::from_rgba(64, 64, vec![230; 64 * 64 * 4]).unwrap();
+    std::fs::write(&blank, ga_orient::image::encode_png(&white).unwrap()).unwrap();
+    blank
+}
+
 /// A case list over the bundled samples (licensed images): the six rotated pairs of the paper's Fig. 3, the
 /// reverse of two of them (so that files are shared between cases in both roles), a repeat, and a circular case
 /// that is not scored. Paths are absolute, so the list may live anywhere.
 fn sample_cases(dir: &Path, extra: &[&str]) -> PathBuf {
-    let s = |name: &str| {
-        root()
-            .join("samples")
-            .join(name)
-            .to_string_lossy()
-            .into_owned()
-    };
+    let s = sample_path;
     let pairs = [
         ("key", "sil_key_a.png", "sil_key_a_rot320.png", 320.0, 1),
         ("apple", "sil_apple.png", "sil_apple_rot320.png", 320.0, 1),
@@ -471,9 +482,7 @@ fn eval_stops_at_the_first_unreadable_image_in_list_order_on_any_number_of_threa
 #[test]
 fn a_batch_gives_each_pair_its_one_shot_estimate_on_any_number_of_threads() {
     let dir = temp_dir("batch");
-    let blank = dir.join("blank.png");
-    let white = ga_orient::RgbaImage::from_rgba(64, 64, vec![230; 64 * 64 * 4]).unwrap();
-    std::fs::write(&blank, ga_orient::image::encode_png(&white).unwrap()).unwrap();
+    let blank = blank_png(&dir);
     let cases = sample_cases(
         &dir,
         &[&format!("empty,{0},{0},0,plain,none,1", blank.display())],
@@ -563,16 +572,8 @@ fn a_batch_gives_each_pair_its_one_shot_estimate_on_any_number_of_threads() {
 #[test]
 fn a_batch_with_shared_references_gives_each_pair_the_one_shot_estimate_bit_for_bit() {
     let dir = temp_dir("batch_shared");
-    let blank = dir.join("blank.png");
-    let white = ga_orient::RgbaImage::from_rgba(64, 64, vec![230; 64 * 64 * 4]).unwrap();
-    std::fs::write(&blank, ga_orient::image::encode_png(&white).unwrap()).unwrap();
-    let s = |name: &str| {
-        root()
-            .join("samples")
-            .join(name)
-            .to_string_lossy()
-            .into_owned()
-    };
+    let blank = blank_png(&dir);
+    let s = sample_path;
     let blank = blank.to_string_lossy().into_owned();
     let pairs = [
         ("key", s("sil_key_a.png"), s("sil_key_a_rot320.png")),

@@ -223,24 +223,38 @@ fn shared_scenes_recall_and_false_detections_hold() {
     assert!(fpf <= 0.06, "false per frame {fpf}");
 }
 
-/// An L of 3-px strokes on `w` × `h` bench, its corner at (cx, cy), its 60-px and 30-px arms turned `deg` CCW.
-fn thin_l(w: u32, h: u32, cx: f64, cy: f64, deg: f64) -> RgbaImage {
-    let (s, c) = deg.to_radians().sin_cos();
+/// A `w` × `h` bench with a dark shape at each (centre x, centre y, CCW turn) of `at`: `inside(u, v)` in the shape's
+/// own frame (y up on screen: CCW on screen turns x towards −y).
+fn painted(
+    w: u32,
+    h: u32,
+    at: &[(f64, f64, f64)],
+    ink: [u8; 3],
+    inside: impl Fn(f64, f64) -> bool,
+) -> RgbaImage {
     let mut data = [205u8, 200, 190, 255].repeat((w * h) as usize);
     for y in 0..h {
         for x in 0..w {
-            // Back into the L's frame (y up on screen: CCW on screen turns x towards −y).
-            let (dx, dy) = (x as f64 + 0.5 - cx, y as f64 + 0.5 - cy);
-            let (u, v) = (c * dx - s * dy, s * dx + c * dy);
-            let on = ((0.0..60.0).contains(&u) && v.abs() <= 1.5)
-                || ((0.0..30.0).contains(&-v) && u.abs() <= 1.5);
+            let on = at.iter().any(|&(cx, cy, deg)| {
+                let (s, c) = deg.to_radians().sin_cos();
+                let (dx, dy) = (x as f64 + 0.5 - cx, y as f64 + 0.5 - cy);
+                inside(c * dx - s * dy, s * dx + c * dy)
+            });
             if on {
                 let i = ((y * w + x) * 4) as usize;
-                data[i..i + 3].copy_from_slice(&[40, 40, 45]);
+                data[i..i + 3].copy_from_slice(&ink);
             }
         }
     }
     RgbaImage::from_rgba(w, h, data).unwrap()
+}
+
+/// An L of 3-px strokes on `w` × `h` bench, its corner at (cx, cy), its 60-px and 30-px arms turned `deg` CCW.
+fn thin_l(w: u32, h: u32, cx: f64, cy: f64, deg: f64) -> RgbaImage {
+    painted(w, h, &[(cx, cy, deg)], [40, 40, 45], |u, v| {
+        ((0.0..60.0).contains(&u) && v.abs() <= 1.5)
+            || ((0.0..30.0).contains(&-v) && u.abs() <= 1.5)
+    })
 }
 
 #[test]
@@ -258,23 +272,10 @@ fn a_reference_too_thin_to_sample_inside_is_found_on_its_edges() {
 
 /// A `w` × `h` bench with dark 80 × 14 px bars, each given by its centre and CCW turn; a bar may run out of the
 /// frame.
-fn bars(w: u32, h: u32, bars: &[(f64, f64, f64)]) -> RgbaImage {
-    let mut data = [205u8, 200, 190, 255].repeat((w * h) as usize);
-    for y in 0..h {
-        for x in 0..w {
-            let on = bars.iter().any(|&(cx, cy, deg)| {
-                let (s, c) = deg.to_radians().sin_cos();
-                let (dx, dy) = (x as f64 + 0.5 - cx, y as f64 + 0.5 - cy);
-                let (u, v) = (c * dx - s * dy, s * dx + c * dy);
-                u.abs() <= 40.0 && v.abs() <= 7.0
-            });
-            if on {
-                let i = ((y * w + x) * 4) as usize;
-                data[i..i + 3].copy_from_slice(&[45, 40, 40]);
-            }
-        }
-    }
-    RgbaImage::from_rgba(w, h, data).unwrap()
+fn bars(w: u32, h: u32, at: &[(f64, f64, f64)]) -> RgbaImage {
+    painted(w, h, at, [45, 40, 40], |u, v| {
+        u.abs() <= 40.0 && v.abs() <= 7.0
+    })
 }
 
 #[test]

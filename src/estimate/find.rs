@@ -119,8 +119,8 @@ pub struct Detection {
     /// How well every part of the reference matches it, in [0, 1]: the mean edge-direction cosine of the worst
     /// fitting third of the reference's outline (its edges across the long axis, and those at each end, at most
     /// 0.15 below it) less 0.3 × the largest shade difference of a third (module documentation; the edges alone for
-    /// an object too thin to sample inside); in paper mode, the mean of the estimate's fitness and confidence. Detections are ranked by
-    /// it.
+    /// an object too thin to sample inside); in paper mode, the mean of the estimate's fitness and confidence.
+    /// Detections are ranked by it.
     pub score: f64,
     /// Its turn from the reference and the rest of its estimate; `location` is where it is in the scene.
     pub estimate: Estimate,

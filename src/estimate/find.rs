@@ -402,14 +402,27 @@ fn weakest_part(points: &[PointScore], axis: (f32, f32), moved: &[Vec<PointScore
         .map(|p| (p.0 * axis.0 + p.1 * axis.1, p.4))
         .collect();
     // The points whose edge normal lies within 45° of the axis: their edges run across it, at either end of it.
-    let (mut across, mut count) = ([0f64; 2], [0usize; 2]);
-    for (p, a) in points.iter().zip(&along) {
-        if (p.2 * axis.0 + p.3 * axis.1).abs() >= std::f32::consts::FRAC_1_SQRT_2 {
-            let end = usize::from(a.0 > 0.0);
-            across[end] += p.4 as f64;
-            count[end] += 1;
+    // `moved` holds the same points in the same order, so which end a point is at holds for every list.
+    let ends: Vec<Option<usize>> = points
+        .iter()
+        .zip(&along)
+        .map(|(p, a)| {
+            ((p.2 * axis.0 + p.3 * axis.1).abs() >= std::f32::consts::FRAC_1_SQRT_2)
+                .then_some(usize::from(a.0 > 0.0))
+        })
+        .collect();
+    let sums = |scores: &[PointScore]| {
+        let mut sum = [0f64; 2];
+        for (p, end) in scores.iter().zip(&ends) {
+            if let Some(e) = end {
+                sum[*e] += p.4 as f64;
+            }
         }
-    }
+        sum
+    };
+    let across = sums(points);
+    let mut count = [0usize; 2];
+    ends.iter().flatten().for_each(|&e| count[e] += 1);
     let n = points.len();
     let both = count[0] + count[1];
     let mut across_bound = if both * ACROSS_LEAST >= n {
@@ -419,21 +432,11 @@ fn weakest_part(points: &[PointScore], axis: (f32, f32), moved: &[Vec<PointScore
     };
     // Each end on its own too, when it holds half that share: a bar running out of the frame, or on into another
     // tool, shows one end only.
-    let mut best = [
-        across[0] / count[0].max(1) as f64,
-        across[1] / count[1].max(1) as f64,
-    ];
-    for m in moved {
-        let mut sum = [0f64; 2];
-        for (p, a) in m.iter().zip(&along) {
-            if (p.2 * axis.0 + p.3 * axis.1).abs() >= std::f32::consts::FRAC_1_SQRT_2 {
-                sum[usize::from(a.0 > 0.0)] += p.4 as f64;
-            }
-        }
-        for end in 0..2 {
-            best[end] = best[end].max(sum[end] / count[end].max(1) as f64);
-        }
-    }
+    let mean = |sum: [f64; 2]| [0, 1].map(|e| sum[e] / count[e].max(1) as f64);
+    let best = moved.iter().fold(mean(across), |best, m| {
+        let m = mean(sums(m));
+        [best[0].max(m[0]), best[1].max(m[1])]
+    });
     for end in 0..2 {
         if count[end] * 2 * ACROSS_LEAST >= n {
             across_bound = across_bound.min(best[end] + ACROSS_MARGIN);

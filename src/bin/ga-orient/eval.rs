@@ -132,7 +132,7 @@ pub(crate) fn estimate_all(
             .enumerate()
             .map(|(i, &(reference, test))| {
                 let outcome = match prepared.get(reference) {
-                    Some(p) => run_prepared(p, i, test, &shared, reference, options),
+                    Some(p) => run_prepared(p, i, test, &shared),
                     None => run_case(reference, test, &shared, options),
                 };
                 progress.tick();
@@ -195,16 +195,16 @@ fn image<'a>(
     }
 }
 
-/// A reference prepared once for the pairs that share it: the reference (or why it cannot be), the time that
-/// took, and the first pair that uses it.
+/// A reference prepared once for the pairs that share it, the time that took, and the first pair that uses it.
 struct Prepared {
-    reference: Result<Reference, Error>,
+    reference: Reference,
     ms: f64,
     first: usize,
 }
 
-/// A [`Prepared`] reference for each reference image that more than one pair uses and that decoded, made in
-/// parallel.
+/// A [`Prepared`] reference for each reference image that more than one pair uses, that decoded and that could be
+/// prepared, made in parallel. The pairs of a reference that could not be are left to the one-shot call, so that
+/// each fails with the same error as on its own.
 fn prepare_shared<'a>(
     pairs: &[(&'a Path, &Path)],
     shared: &Decoded,
@@ -220,40 +220,34 @@ fn prepare_shared<'a>(
         .filter_map(|(p, (i, _))| Some((p, shared.get(p)?.as_ref().ok()?, i)))
         .collect::<Vec<_>>()
         .into_par_iter()
-        .map(|(p, image, first)| {
+        .filter_map(|(p, image, first)| {
             let start = Instant::now();
-            let reference = Reference::new(image, options);
+            let reference = Reference::new(image, options).ok()?;
             let ms = start.elapsed().as_secs_f64() * 1e3;
-            (
+            Some((
                 p,
                 Prepared {
                     reference,
                     ms,
                     first,
                 },
-            )
+            ))
         })
         .collect()
 }
 
 /// Estimates the `index`-th pair against its prepared reference; timed as [`run_case`], plus the preparation for
-/// the reference's first pair. A reference that could not be prepared is left to the one-shot call, so that the
-/// pair fails with the same error as on its own.
+/// the reference's first pair.
 fn run_prepared(
     prepared: &Prepared,
     index: usize,
     test: &Path,
     shared: &Decoded,
-    reference_path: &Path,
-    options: &Options,
 ) -> Result<Outcome, Fail> {
-    let Ok(reference) = &prepared.reference else {
-        return run_case(reference_path, test, shared, options);
-    };
     let mut own_test = None;
     let test = image(test, shared, &mut own_test)?;
     let start = Instant::now();
-    let result = reference.estimator(test).map(Estimator::finish);
+    let result = prepared.reference.estimator(test).map(Estimator::finish);
     let mut ms = start.elapsed().as_secs_f64() * 1e3;
     if index == prepared.first {
         ms += prepared.ms;

@@ -225,6 +225,43 @@ fn a_hammer_is_found_head_and_handle_and_turned_in_frames_regions_and_crops() {
     }
 }
 
+/// A screwdriver whose thin chrome blade the levels miss in the test frame (its located object is the handle, 0.44
+/// of the reference's radius): the estimate looks for the reference's copy again, on the edges, and turns the
+/// whole tool, not the handle end for end (165° off before). Frames, the camera's region and crops.
+#[test]
+fn a_test_whose_located_object_lost_a_part_is_found_again_as_a_copy() {
+    let (ra, rb, truth) = (
+        "screwdriver_20231102150824.jpg",
+        "screwdriver_20231102150827.jpg",
+        169.05,
+    );
+    let (fa, fb) = (sample(ra), sample(rb));
+    let roi = Roi {
+        x: 0,
+        y: 110,
+        width: 853,
+        height: 370,
+    };
+    let in_roi = Options {
+        reference_roi: Some(roi),
+        test_roi: Some(roi),
+        ..seeded()
+    };
+    let crops = (cut(&fa, 296, 154, 260, 260), cut(&fb, 280, 117, 260, 260));
+    for (how, e) in [
+        ("frames", estimate(&fa, &fb, &seeded())),
+        ("region", estimate(&fa, &fb, &in_roi)),
+        ("crops", estimate(&crops.0, &crops.1, &seeded())),
+    ] {
+        let e = e.expect("estimates");
+        assert!(
+            angle_error(e.angle_deg, truth, 360.0) < 2.0,
+            "{ra} → {rb} ({how}): {} vs {truth}",
+            e.angle_deg
+        );
+    }
+}
+
 #[test]
 fn shared_real_cases_meet_their_floor_when_present() {
     let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/data/real");

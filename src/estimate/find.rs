@@ -32,7 +32,7 @@ use crate::search::edges::{EdgeImage, EdgePair, Model};
 use crate::search::scan::{scan, ScanModel};
 use crate::search::symmetry::detect_symmetry;
 use crate::search::Genes;
-use crate::segment::locate::{Location, Roi};
+use crate::segment::locate::{Located, Location, Roi};
 use crate::segment::object::region;
 use crate::segment::Silhouette;
 use std::borrow::Borrow;
@@ -157,7 +157,7 @@ impl<I: Borrow<RgbaImage>> Reference<I> {
                 .collect();
             return Ok(Findings { detections, seed });
         }
-        let mut detections = self.scanned(&view, offset, find, seed)?;
+        let mut detections = self.scanned(&view, offset, find, seed, SCAN_SIZE)?;
         crate::order::sort_by_f64(&mut detections, |d| -d.score);
         let apart = self.located().radius / 2.0;
         let mut kept: Vec<Detection> = Vec::new();
@@ -180,6 +180,45 @@ impl<I: Borrow<RgbaImage>> Reference<I> {
         })
     }
 
+    /// The object of a test's region `view` (at `offset` in the test) located again as the best copy of the
+    /// reference there, when locating found something else ([`Reference::estimator`]): centroid and box of the
+    /// copy, the reference's radius at the copy's scale, the background `at` was found against. None when no
+    /// copy scores [`FindOptions::min_score`], or the reference is too small to scan.
+    pub(super) fn relocated(
+        &self,
+        view: &ImageView,
+        offset: (f64, f64),
+        at: &Located,
+        seed: u64,
+    ) -> Option<Located> {
+        let find = FindOptions {
+            max_objects: 1,
+            ..FindOptions::default()
+        };
+        let copies = self
+            .scanned(view, offset, &find, seed, RELOCATE_SCAN_SIZE)
+            .ok()?;
+        let best = copies
+            .into_iter()
+            .max_by(|a, b| a.score.total_cmp(&b.score))?;
+        let c = best.estimate.location.centroid;
+        let corners = best.oriented_box.corners();
+        let (xs, ys) = (
+            corners.map(|p| p.0 - offset.0),
+            corners.map(|p| p.1 - offset.1),
+        );
+        let least = |v: [f64; 4]| v.into_iter().fold(f64::INFINITY, f64::min);
+        let most = |v: [f64; 4]| v.into_iter().fold(f64::NEG_INFINITY, f64::max);
+        Some(Located {
+            centroid: (c.0 - offset.0, c.1 - offset.1),
+            bbox: (least(xs), least(ys), most(xs), most(ys)),
+            radius: self.located().radius * best.estimate.scale,
+            background: at.background.clone(),
+            silhouette: None,
+            planes: None,
+        })
+    }
+
     /// Steps 1–3 of the module documentation: every verified peak scoring at least the minimum, in scan order.
     fn scanned(
         &self,
@@ -187,10 +226,11 @@ impl<I: Borrow<RgbaImage>> Reference<I> {
         offset: (f64, f64),
         find: &FindOptions,
         seed: u64,
+        scan_size: usize,
     ) -> Result<Vec<Detection>> {
         // 1. The scan, at a scale of the scene's input pixels that the reference's square shares.
         let fr = self.framed();
-        let fc = (SCAN_SIZE as f64 / view.width().max(view.height()) as f64).min(1.0);
+        let fc = (scan_size as f64 / view.width().max(view.height()) as f64).min(1.0);
         let side_c = ((fr.side() as f64 * fc).round() as usize).max(MIN_SIDE);
         let rs = self.scan_silhouette(side_c)?;
         let model = ScanModel::new(&fr.resized(side_c), &rs, rs.centroid(), SCAN_POINTS);
@@ -350,6 +390,9 @@ impl<I: Borrow<RgbaImage>> Reference<I> {
 /// Longest side of the copy of the scene the reference's outline is slid over: a tool a quarter of an 853-px
 /// frame long stays about 70 px long, enough for 3° turns to move its ends by a pixel or more.
 const SCAN_SIZE: usize = 300;
+/// Longest side of the scan's copy when an estimate looks for its one object again ([`Reference::relocated`]): what
+/// locating missed is often thin (a chrome blade under a pixel wide at 300 px of an 853-px frame), and it is rare.
+const RELOCATE_SCAN_SIZE: usize = 400;
 /// Points of the scan's model.
 const SCAN_POINTS: usize = 60;
 /// Turns the scan tries, degrees apart.

@@ -225,17 +225,16 @@ fn a_hammer_is_found_head_and_handle_and_turned_in_frames_regions_and_crops() {
     }
 }
 
-/// A screwdriver whose thin chrome blade the levels miss in the test frame (its located object is the handle, 0.44
-/// of the reference's radius): the estimate looks for the reference's copy again, on the edges, and turns the
-/// whole tool, not the handle end for end (165° off before). Frames, the camera's region and crops.
+/// A screwdriver whose thin chrome blade the levels miss in one frame (its located object is the handle, 0.44 of
+/// the other's radius): the smaller object is looked for again as a copy of the other's, on the edges, and the
+/// whole tool turns, not the handle end for end (165° off before). As the test, the test's object is found again;
+/// as the reference, the reference's. Frames, the camera's region and crops.
 #[test]
-fn a_test_whose_located_object_lost_a_part_is_found_again_as_a_copy() {
-    let (ra, rb, truth) = (
-        "screwdriver_20231102150824.jpg",
-        "screwdriver_20231102150827.jpg",
-        169.05,
+fn an_object_that_lost_a_part_is_found_again_as_a_copy_of_the_other() {
+    let (red, black) = (
+        sample("screwdriver_20231102150824.jpg"),
+        sample("screwdriver_20231102150827.jpg"),
     );
-    let (fa, fb) = (sample(ra), sample(rb));
     let roi = Roi {
         x: 0,
         y: 110,
@@ -247,18 +246,26 @@ fn a_test_whose_located_object_lost_a_part_is_found_again_as_a_copy() {
         test_roi: Some(roi),
         ..seeded()
     };
-    let crops = (cut(&fa, 296, 154, 260, 260), cut(&fb, 280, 117, 260, 260));
-    for (how, e) in [
-        ("frames", estimate(&fa, &fb, &seeded())),
-        ("region", estimate(&fa, &fb, &in_roi)),
-        ("crops", estimate(&crops.0, &crops.1, &seeded())),
+    let crops = (
+        cut(&red, 296, 154, 260, 260),
+        cut(&black, 280, 117, 260, 260),
+    );
+    for (a, b, truth) in [
+        ((&red, &crops.0), (&black, &crops.1), 169.05),
+        ((&black, &crops.1), (&red, &crops.0), 360.0 - 169.05),
     ] {
-        let e = e.expect("estimates");
-        assert!(
-            angle_error(e.angle_deg, truth, 360.0) < 2.0,
-            "{ra} → {rb} ({how}): {} vs {truth}",
-            e.angle_deg
-        );
+        for (how, e) in [
+            ("frames", estimate(a.0, b.0, &seeded())),
+            ("region", estimate(a.0, b.0, &in_roi)),
+            ("crops", estimate(a.1, b.1, &seeded())),
+        ] {
+            let e = e.expect("estimates");
+            assert!(
+                angle_error(e.angle_deg, truth, 360.0) < 2.0,
+                "({how}, truth {truth}): {}",
+                e.angle_deg
+            );
+        }
     }
 }
 

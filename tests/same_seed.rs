@@ -9,8 +9,9 @@ use ga_orient::{decode, estimate, Mode, Options};
 /// (reference, test) sample pairs; every mode runs on every pair with seed 0 and the default options. The last
 /// pair has a 400-px reference and a 100-px test: the test is brought to the reference's frame, and the final
 /// refinement runs at 400 px. The real pair (camera frames, CC BY 4.0, samples/README.md) takes the
-/// flattened-channel path of `locate` and the edge-direction polish.
-const PAIRS: [(&str, &str); 8] = [
+/// flattened-channel path of `locate` and the edge-direction polish; in the screwdriver pair (the same source) the
+/// two located objects disagree, and the robust estimate finds the test's object again as the reference's copy.
+const PAIRS: [(&str, &str); 9] = [
     ("ocv_pca_part_b.png", "ocv_pca_part_b_rot330.png"),
     ("ocv_stuff_pencil.png", "ocv_stuff_pencil_rot50.png"),
     ("sil_apple.png", "sil_apple_rot320.png"),
@@ -19,6 +20,10 @@ const PAIRS: [(&str, &str); 8] = [
     ("sil_key_a.png", "sil_key_a_rot320.png"),
     ("sil_key_a_400.png", "sil_key_a_rot320.png"),
     ("real_20231102150041.jpg", "real_20231102150047.jpg"),
+    (
+        "screwdriver_20231102150824.jpg",
+        "screwdriver_20231102150827.jpg",
+    ),
 ];
 
 fn fixture_path() -> String {

@@ -213,6 +213,7 @@ impl<I: Borrow<RgbaImage>> Reference<I> {
             centroid: (c.0 - offset.0, c.1 - offset.1),
             bbox: (least(xs), least(ys), most(xs), most(ys)),
             radius: self.located().radius * best.estimate.scale,
+            area: self.located().area * best.estimate.scale.powi(2),
             background: at.background.clone(),
             silhouette: None,
             planes: None,

@@ -49,8 +49,22 @@ pub struct Reference<I: Borrow<RgbaImage> = RgbaImage> {
 /// scale explains. Beyond it, one of them lost a part (a thin chrome blade the levels missed) or gained one (a
 /// stain fused to it): on the real pairs and the unseen tool types' pairs, 9 of the 11 estimates beyond it were
 /// more than 5° off, and every other pair lay within 0.75–1.10. The search's scale range (0.7–1.4) cannot bridge
-/// it.
+/// it. A copy is then looked for at the other object's size: one camera at one height.
 const SIZE_DISAGREEMENT: f64 = 1.5;
+
+/// The largest factor between the shares of their circles (area / radius²) that two located objects fill when
+/// they are one object at two scales: a crop against a frame twice as large gave 1.28, one ratchet turned
+/// between two frames 1.21. An object that lost or gained a part fills another share: 2.1–4.7 on the real and
+/// unseen pairs whose radii disagree.
+const FILL_DISAGREEMENT: f64 = 1.6;
+
+/// Whether two located objects can be one object at one scale or two: their radii within [`SIZE_DISAGREEMENT`],
+/// or the shares of their circles they fill (area / radius²) within [`FILL_DISAGREEMENT`].
+fn one_object(a: &Located, b: &Located) -> bool {
+    let within = |x: f64, y: f64, most: f64| (1.0 / most..=most).contains(&(x / y));
+    let fill = |l: &Located| l.area / (l.radius * l.radius);
+    within(a.radius, b.radius, SIZE_DISAGREEMENT) || within(fill(a), fill(b), FILL_DISAGREEMENT)
+}
 
 /// (Cut side or None for the whole frame, refinement side or None.)
 type FitKey = (Option<usize>, Option<usize>);
@@ -90,13 +104,28 @@ impl<I: Borrow<RgbaImage>> Reference<I> {
         check_dimensions(image_ref.width(), image_ref.height(), options.max_pixels)
             .map_err(|e| e.in_image("reference"))?;
         let (view, offset) = region(image_ref, options.reference_roi, "referenceRoi")?;
-        let mut located = locate(&view, options.thresholds).map_err(|e| e.in_image("reference"))?;
-        let (cut, size) = (needs_cut(&view, &located), (view.width(), view.height()));
+        let located = locate(&view, options.thresholds).map_err(|e| e.in_image("reference"))?;
+        let framing = (
+            needs_cut(&view, &located),
+            (view.width(), view.height()),
+            offset,
+        );
+        Ok(Reference::with_located(image, options, framing, located))
+    }
+
+    /// A reference over `image` whose object was found at `located`; `framing`: whether that asks for the square
+    /// cut about it, and the size of the region looked at and where it starts.
+    fn with_located(
+        image: I,
+        options: &Options,
+        (cut, size, offset): (bool, (usize, usize), (f64, f64)),
+        mut located: Located,
+    ) -> Self {
         let planes = located
             .planes
             .take()
             .map_or_else(OnceLock::new, OnceLock::from);
-        Ok(Reference {
+        Reference {
             cut,
             size,
             offset,
@@ -112,7 +141,7 @@ impl<I: Borrow<RgbaImage>> Reference<I> {
             symmetries: Mutex::default(),
             fits: Mutex::default(),
             edges: Mutex::default(),
-        })
+        }
     }
 
     /// The options every estimate against this reference runs with.
@@ -147,21 +176,48 @@ impl<I: Borrow<RgbaImage>> Reference<I> {
 
     /// The estimator with `options`, which differ from the reference's at most in the test's region and the seed.
     fn estimator_with(&self, test: &RgbaImage, options: &Options) -> Result<Estimator> {
+        self.estimator_as(test, options, true)
+    }
+
+    /// [`Reference::estimator_with`]; `relocate`: whether a disagreement of the two located objects' sizes may
+    /// send either image's object to be found again.
+    fn estimator_as(
+        &self,
+        test: &RgbaImage,
+        options: &Options,
+        relocate: bool,
+    ) -> Result<Estimator> {
         check_dimensions(test.width(), test.height(), options.max_pixels)
             .map_err(|e| e.in_image("test"))?;
         let (tv, t_off) = region(test, options.test_roi, "testRoi")?;
         let mut lt = locate(&tv, options.thresholds).map_err(|e| e.in_image("test"))?;
         let seeded;
-        let options = if self.sizes_disagree(&lt, options.mode) {
+        let options = if relocate && self.sizes_disagree(&tv, &lt, options.mode) {
             // The copy is found with the estimate's seed, so that a drawn seed still replays the estimate.
             let seed = options.seed.map_or_else(draw_seed, Ok)?;
-            if let Some(at) = self.relocated(&tv, t_off, &lt, seed) {
-                lt = at;
-            }
             seeded = Options {
                 seed: Some(seed),
                 ..options.clone()
             };
+            // The smaller object is more likely the one that lost a part (the levels miss a thin part more often
+            // than a stain fuses to a tool), so the larger one is looked for in the other image first.
+            let test_first = lt.radius < self.located.radius;
+            let mut moved = if test_first {
+                self.relocated(&tv, t_off, &lt, seed)
+            } else {
+                None
+            };
+            if moved.is_none() {
+                if let Some(r) = self.relocated_reference(test, &seeded) {
+                    return r.estimator_as(test, &seeded, false);
+                }
+                if !test_first {
+                    moved = self.relocated(&tv, t_off, &lt, seed);
+                }
+            }
+            if let Some(at) = moved {
+                lt = at;
+            }
             &seeded
         } else {
             options
@@ -287,15 +343,37 @@ impl<I: Borrow<RgbaImage>> Reference<I> {
         })
     }
 
-    /// Whether the test's located object `lt` and the reference's cannot be one object seen by one camera: both
-    /// found on flattened channels (camera frames), their radii more than [`SIZE_DISAGREEMENT`] apart. The robust
-    /// search then looks for the test's object again as [`Reference::find`] looks for a copy.
-    fn sizes_disagree(&self, lt: &Located, mode: Mode) -> bool {
-        let ratio = lt.radius / self.located.radius;
-        mode == Mode::Robust
-            && lt.background.is_some()
-            && self.located.background.is_some()
-            && !(1.0 / SIZE_DISAGREEMENT..=SIZE_DISAGREEMENT).contains(&ratio)
+    /// Whether the test's located object `lt` and the reference's cannot be one object ([`one_object`]), when the
+    /// square cut about the objects is taken (a camera frame, or an object small in its frame; a studio pair
+    /// filling both frames is left as the paper has it). The robust search then looks for one image's object
+    /// again as [`Reference::find`] looks for a copy.
+    fn sizes_disagree(&self, tv: &ImageView, lt: &Located, mode: Mode) -> bool {
+        mode == Mode::Robust && (self.cut || needs_cut(tv, lt)) && !one_object(lt, &self.located)
+    }
+
+    /// This reference over the same image with its object found again as the best copy of the test's located
+    /// object there (the test's region and `options`' seed): when the reference's located object is the one that
+    /// lost or gained a part. None when the test's object cannot be scanned for or no copy is found.
+    fn relocated_reference(
+        &self,
+        test: &RgbaImage,
+        options: &Options,
+    ) -> Option<Reference<&RgbaImage>> {
+        let swapped = Options {
+            reference_roi: options.test_roi,
+            test_roi: None,
+            ..options.clone()
+        };
+        let as_reference = Reference::of(test, &swapped).ok()?;
+        let view = self.view();
+        let at = as_reference.relocated(&view, self.offset, &self.located, options.seed?)?;
+        let framing = (needs_cut(&view, &at), self.size, self.offset);
+        Some(Reference::with_located(
+            self.image.borrow(),
+            &self.options,
+            framing,
+            at,
+        ))
     }
 
     pub(super) fn framed(&self) -> &Framed {
@@ -369,5 +447,46 @@ impl<I: Borrow<RgbaImage>> Reference<I> {
         cached(&self.edges, (side, n), || {
             Arc::new(EdgeModel::new(&framed.resized(n), at_level, pivot, factor))
         })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::segment::Thresholds;
+
+    /// The object located in a light `side` × `side` bench holding dark boxes (x0, y0, x1, y1), `k` times enlarged.
+    fn located(side: usize, boxes: &[(usize, usize, usize, usize)], k: usize) -> Located {
+        let n = side * k;
+        let mut p = vec![200f32; n * n];
+        for &(x0, y0, x1, y1) in boxes {
+            for y in y0 * k..y1 * k {
+                p[y * n + x0 * k..y * n + x1 * k].fill(40.0);
+            }
+        }
+        let planes = ColorPlanes {
+            width: n,
+            height: n,
+            channels: [p.clone(), p.clone(), p],
+        };
+        locate(&ImageView::Planes(planes), Thresholds::Otsu).expect("found")
+    }
+
+    #[test]
+    fn a_part_of_an_object_is_not_the_object_but_the_object_at_twice_its_size_is() {
+        // A screwdriver: a handle 12 × 40 px and a blade 4 × 80 px on from it.
+        let (handle, blade) = ((114, 40, 126, 80), (118, 80, 122, 160));
+        let tool = located(240, &[handle, blade], 1);
+        let closer = located(240, &[handle, blade], 2);
+        let handle_only = located(240, &[handle], 1);
+        assert!(one_object(&tool, &closer), "{tool:?} / {closer:?}");
+        assert!(
+            !one_object(&tool, &handle_only),
+            "{tool:?} / {handle_only:?}"
+        );
+        assert!(!one_object(&handle_only, &tool));
+        // Another turn of the same object is one object.
+        let turned = located(240, &[(80, 114, 120, 126), (120, 118, 200, 122)], 1);
+        assert!(one_object(&tool, &turned));
     }
 }

@@ -180,6 +180,8 @@ pub struct Located {
     /// Largest distance of an object pixel from the centroid: a square of side 2 × radius about the centroid holds
     /// the object at any turn.
     pub radius: f64,
+    /// Area in input pixels.
+    pub area: f64,
     /// The background the object was found against, when the flattened channels found it (None: the global
     /// thresholds did, as in the paper).
     pub background: Option<Background>,
@@ -533,6 +535,7 @@ fn from_pixels(
             bbox.3 * step.1,
         ),
         radius,
+        area: pixels.len() as f64 * step.0 * step.1,
         background,
         silhouette: None,
         planes: None,

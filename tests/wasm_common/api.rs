@@ -785,6 +785,12 @@ fn estimates_equal_the_native_ones_bit_for_bit() {
             "sil_key_a_400.png" => include_bytes!("../../samples/sil_key_a_400.png"),
             "real_20231102150041.jpg" => include_bytes!("../../samples/real_20231102150041.jpg"),
             "real_20231102150047.jpg" => include_bytes!("../../samples/real_20231102150047.jpg"),
+            "screwdriver_20231102150824.jpg" => {
+                include_bytes!("../../samples/screwdriver_20231102150824.jpg")
+            }
+            "screwdriver_20231102150827.jpg" => {
+                include_bytes!("../../samples/screwdriver_20231102150827.jpg")
+            }
             other => panic!("the fixture names an unknown sample {other}"),
         }
     };
@@ -805,7 +811,7 @@ fn estimates_equal_the_native_ones_bit_for_bit() {
         );
         checked += 1;
     }
-    assert_eq!(checked, 32);
+    assert_eq!(checked, 36);
 }
 
 #[wasm_bindgen_test]

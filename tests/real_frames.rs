@@ -41,6 +41,23 @@ fn enlarged(img: &RgbaImage, k: u32) -> RgbaImage {
     RgbaImage::from_rgba(w, h, data).expect("valid image")
 }
 
+/// The camera's region of interest: the bench, below the tape strip (the shared cases' `roi` variant).
+const BENCH: Roi = Roi {
+    x: 0,
+    y: 110,
+    width: 853,
+    height: 370,
+};
+
+/// Seeded options that look only at [`BENCH`] in both images.
+fn in_bench() -> Options {
+    Options {
+        reference_roi: Some(BENCH),
+        test_roi: Some(BENCH),
+        ..seeded()
+    }
+}
+
 /// A found box (x, y, width, height) against a hand-drawn polygon's: a few pixels either way.
 fn assert_near_box(got: (f64, f64, f64, f64), want: (f64, f64, f64, f64), what: &str) {
     let (x, y, w, h) = got;
@@ -86,17 +103,7 @@ fn whole_frames_give_the_angle_and_where_the_tool_is() {
 
 #[test]
 fn a_region_of_interest_is_honoured_and_locations_stay_in_frame_pixels() {
-    let roi = Roi {
-        x: 0,
-        y: 110,
-        width: 853,
-        height: 370,
-    };
-    let options = Options {
-        reference_roi: Some(roi),
-        test_roi: Some(roi),
-        ..seeded()
-    };
+    let (roi, options) = (BENCH, in_bench());
     let e = estimate(&sample(RATCHET.0), &sample(RATCHET.1), &options).expect("estimates");
     assert!(
         angle_error(e.angle_deg, RATCHET.2, 360.0) < 3.0,
@@ -187,23 +194,13 @@ const HAMMERS: [Framed; 3] = [
 /// whole frame, in the camera's region of interest and in the crop.
 #[test]
 fn a_hammer_is_found_head_and_handle_and_turned_in_frames_regions_and_crops() {
-    let roi = Roi {
-        x: 0,
-        y: 110,
-        width: 853,
-        height: 370,
-    };
     for (a, b, truth) in [(0, 1, 67.95), (0, 2, 202.00), (1, 2, 134.05)] {
         let ((ra, box_a, crop_a), (rb, box_b, crop_b)) = (HAMMERS[a], HAMMERS[b]);
         let (fa, fb) = (sample(ra), sample(rb));
         let e = estimate(&fa, &fb, &seeded()).expect("estimates");
         assert_near_box(e.reference_location.bbox, box_a, ra);
         assert_near_box(e.location.bbox, box_b, rb);
-        let in_roi = Options {
-            reference_roi: Some(roi),
-            test_roi: Some(roi),
-            ..seeded()
-        };
+        let in_roi = in_bench();
         let crops = (
             cut(&fa, crop_a.0, crop_a.1, 260, 260),
             cut(&fb, crop_b.0, crop_b.1, 260, 260),
@@ -235,17 +232,7 @@ fn an_object_that_lost_a_part_is_found_again_as_a_copy_of_the_other() {
         sample("screwdriver_20231102150824.jpg"),
         sample("screwdriver_20231102150827.jpg"),
     );
-    let roi = Roi {
-        x: 0,
-        y: 110,
-        width: 853,
-        height: 370,
-    };
-    let in_roi = Options {
-        reference_roi: Some(roi),
-        test_roi: Some(roi),
-        ..seeded()
-    };
+    let in_roi = in_bench();
     let crops = (
         cut(&red, 296, 154, 260, 260),
         cut(&black, 280, 117, 260, 260),

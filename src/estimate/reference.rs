@@ -66,6 +66,15 @@ fn one_object(a: &Located, b: &Located) -> bool {
     within(a.radius, b.radius, SIZE_DISAGREEMENT) || within(fill(a), fill(b), FILL_DISAGREEMENT)
 }
 
+/// An image's object found again ([`Reference::found_again`]): where the test's lies, or a reference over the same
+/// image whose object is the copy.
+// One value an estimate, returned at once: boxing the reference would only add an allocation.
+#[allow(clippy::large_enum_variant)]
+enum FoundAgain<'a> {
+    Test(Located),
+    Reference(Reference<&'a RgbaImage>),
+}
+
 /// (Cut side or None for the whole frame, refinement side or None.)
 type FitKey = (Option<usize>, Option<usize>);
 
@@ -199,24 +208,10 @@ impl<I: Borrow<RgbaImage>> Reference<I> {
                 seed: Some(seed),
                 ..options.clone()
             };
-            // The smaller object is more likely the one that lost a part (the levels miss a thin part more often
-            // than a stain fuses to a tool), so the larger one is looked for in the other image first.
-            let test_first = lt.radius < self.located.radius;
-            let mut moved = if test_first {
-                self.relocated(&tv, t_off, &lt, seed)
-            } else {
-                None
-            };
-            if moved.is_none() {
-                if let Some(r) = self.relocated_reference(test, &seeded) {
-                    return r.estimator_as(test, &seeded, false);
-                }
-                if !test_first {
-                    moved = self.relocated(&tv, t_off, &lt, seed);
-                }
-            }
-            if let Some(at) = moved {
-                lt = at;
+            match self.found_again(test, (&tv, t_off), &lt, &seeded) {
+                Some(FoundAgain::Test(at)) => lt = at,
+                Some(FoundAgain::Reference(r)) => return r.estimator_as(test, &seeded, false),
+                None => {}
             }
             &seeded
         } else {
@@ -351,22 +346,48 @@ impl<I: Borrow<RgbaImage>> Reference<I> {
         mode == Mode::Robust && (self.cut || needs_cut(tv, lt)) && !one_object(lt, &self.located)
     }
 
-    /// This reference over the same image with its object found again as the best copy of the test's located
-    /// object there (the test's region and `options`' seed): when the reference's located object is the one that
-    /// lost or gained a part. None when the test's object cannot be scanned for or no copy is found.
-    fn relocated_reference(
+    /// One image's object found again as the best copy of the other's located object there, with `options`'
+    /// seed, when [`Reference::sizes_disagree`]: the test's object (`lt`, located in the test's region `tv` at
+    /// `t_off`) as a copy of the reference's, or the reference's as a copy of the test's. The smaller object is
+    /// more likely the one that lost a part (the levels miss a thin part more often than a stain fuses to a tool),
+    /// so it is looked for first. None when neither is found.
+    fn found_again(
         &self,
         test: &RgbaImage,
+        (tv, t_off): (&ImageView, (f64, f64)),
+        lt: &Located,
         options: &Options,
-    ) -> Option<Reference<&RgbaImage>> {
-        let swapped = Options {
-            reference_roi: options.test_roi,
-            test_roi: None,
-            ..options.clone()
+    ) -> Option<FoundAgain<'_>> {
+        let seed = options.seed?;
+        let in_test = || self.relocated(tv, t_off, lt, seed).map(FoundAgain::Test);
+        let in_reference = || {
+            let swapped = Options {
+                reference_roi: options.test_roi,
+                test_roi: None,
+                ..options.clone()
+            };
+            let framing = (needs_cut(tv, lt), (tv.width(), tv.height()), t_off);
+            let as_reference = Reference::with_located(test, &swapped, framing, lt.clone());
+            self.relocated_reference(&as_reference, seed)
+                .map(FoundAgain::Reference)
         };
-        let as_reference = Reference::of(test, &swapped).ok()?;
+        if lt.radius < self.located.radius {
+            in_test().or_else(in_reference)
+        } else {
+            in_reference().or_else(in_test)
+        }
+    }
+
+    /// This reference over the same image with its object found again as the best copy of `other`'s object there
+    /// (the test's, as a reference): when the reference's located object is the one that lost or gained a part.
+    /// None when `other`'s object cannot be scanned for or no copy is found.
+    fn relocated_reference(
+        &self,
+        other: &Reference<&RgbaImage>,
+        seed: u64,
+    ) -> Option<Reference<&RgbaImage>> {
         let view = self.view();
-        let at = as_reference.relocated(&view, self.offset, &self.located, options.seed?)?;
+        let at = other.relocated(&view, self.offset, &self.located, seed)?;
         let framing = (needs_cut(&view, &at), self.size, self.offset);
         Some(Reference::with_located(
             self.image.borrow(),

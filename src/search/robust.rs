@@ -41,10 +41,13 @@ pub struct Niches {
 }
 
 /// Stop when the best coarse fitness gained less than `STALL_GAIN` over `STALL_WINDOW` generations (and at
-/// least `STALL_MIN_GENERATIONS` have run): the refinement, not the GA, supplies the last decimals.
+/// least `STALL_MIN_GENERATIONS` have run): the refinement, not the GA, supplies the last decimals. At least 8
+/// instead of 10 spends 11 % fewer evaluations on the synthetic cases and 6 % fewer on the real pairs, with every
+/// bound and real-pair figure the same over seeds 0–3; 7 or 6 take `occlude` to 95.2 % within 5° on seed 2, at
+/// its bound (docs/ACCURACY.md).
 const STALL_GAIN: f64 = 2e-4;
 const STALL_WINDOW: usize = 5;
-const STALL_MIN_GENERATIONS: usize = 10;
+const STALL_MIN_GENERATIONS: usize = 8;
 
 const SIGMA_MIN: Genes = [0.02, 2e-4, 0.01, 0.01];
 const SIGMA_MAX: Genes = [30.0, 0.08, 3.0, 3.0];

@@ -41,10 +41,9 @@ pub struct Niches {
 }
 
 /// Stop when the best coarse fitness gained less than `STALL_GAIN` over `STALL_WINDOW` generations (and at
-/// least `STALL_MIN_GENERATIONS` have run): the refinement, not the GA, supplies the last decimals. At least 8
-/// instead of 10 spends 11 % fewer evaluations on the synthetic cases and 6 % fewer on the real pairs, with every
-/// bound and real-pair figure the same over seeds 0–3; 7 or 6 take `occlude` to 95.2 % within 5° on seed 2, at
-/// its bound (docs/ACCURACY.md).
+/// least `STALL_MIN_GENERATIONS` have run): the refinement, not the GA, supplies the last decimals. 8 is the
+/// shortest least run that keeps `occlude` clear of its bound: 7 or 6 take it to 95.2 % within 5° on seed 2
+/// (docs/ACCURACY.md).
 const STALL_GAIN: f64 = 2e-4;
 const STALL_WINDOW: usize = 5;
 const STALL_MIN_GENERATIONS: usize = 8;

@@ -138,36 +138,54 @@ fn an_empty_bench_has_no_copies_and_the_same_seed_finds_the_same_bits() {
     assert_eq!(a, b);
 }
 
-/// A chrome combination wrench on the white bench (samples/README.md): the flattened frame's levels miss it, and
-/// the reference's object is a stain the scan shrinks away. The error says the reference, not the scene, is what
-/// cannot be searched.
+/// A chrome combination wrench on the white bench (samples/README.md): the flattened frame's levels miss it (a dark
+/// stain deviates from the bench far more), its outline does not. Its reference finds it, and the bundled scene,
+/// which holds no copy of it, gives no detection.
+#[test]
+fn a_chrome_wrench_as_pale_as_the_bench_is_found_by_its_outline() {
+    let wrench = sample("wrench_ref_20231102150625.jpg");
+    let reference = Reference::new(&wrench, &seeded()).unwrap();
+    // The wrench lies within x 90–175, y 40–215 of the crop; the stain the flattened levels took, at x 176–197,
+    // y 219–243, is left out.
+    let (x, y, bw, bh) = reference.estimate(&wrench).unwrap().reference_location.bbox;
+    assert!(
+        x >= 90.0 && y >= 40.0 && x + bw <= 175.0 && y + bh <= 215.0 && bh > 150.0,
+        "{:?}",
+        (x, y, bw, bh)
+    );
+    let found = reference
+        .find(&sample("scene_20231102150255.jpg"), &FindOptions::default())
+        .unwrap();
+    assert!(found.detections.is_empty(), "{:?}", found.detections);
+}
+
+/// A reference region of interest that holds a stain beside the wrench but not the wrench: the scan shrinks the
+/// stain with the scene until nothing is left. The error says the reference, not the scene, is what cannot be
+/// searched, where its object lies and what to do; a region about the wrench scans.
 #[test]
 fn a_reference_too_small_to_scan_for_is_named_in_the_error() {
-    let reference = Reference::new(&sample("wrench_ref_20231102150625.jpg"), &seeded())
-        .expect("something is found in the reference");
-    match reference.find(&sample("scene_20231102150255.jpg"), &FindOptions::default()) {
+    let roi = |x, y, width, height| ga_orient::Options {
+        reference_roi: Some(ga_orient::Roi {
+            x,
+            y,
+            width,
+            height,
+        }),
+        ..seeded()
+    };
+    let wrench = sample("wrench_ref_20231102150625.jpg");
+    let scene = sample("scene_20231102150255.jpg");
+    let stain = Reference::new(&wrench, &roi(160, 200, 60, 60)).expect("the stain is found");
+    match stain.find(&scene, &FindOptions::default()) {
         Err(ga_orient::Error::NoObject(m)) => {
             assert!(m.contains("in the reference image"), "{m}");
-            // Where the stain was taken, and what to do.
-            assert!(m.contains("21 x 24 px at x 176, y 219"), "{m}");
+            assert!(m.contains("20 x 21 px at x 176, y 222"), "{m}");
             assert!(m.contains("region of interest"), "{m}");
         }
         other => panic!("expected the reference named, got {other:?}"),
     }
-    // What the error advises: a region of interest about the wrench, clear of the stain, and the scan runs.
-    let options = ga_orient::Options {
-        reference_roi: Some(ga_orient::Roi {
-            x: 90,
-            y: 40,
-            width: 85,
-            height: 175,
-        }),
-        ..seeded()
-    };
-    let reference = Reference::new(&sample("wrench_ref_20231102150625.jpg"), &options).unwrap();
-    assert!(reference
-        .find(&sample("scene_20231102150255.jpg"), &FindOptions::default())
-        .is_ok());
+    let reference = Reference::new(&wrench, &roi(90, 40, 85, 175)).unwrap();
+    assert!(reference.find(&scene, &FindOptions::default()).is_ok());
 }
 
 /// The shared scene list (every fourth scene), seed 0: the recall and false detections measured when `find` was

@@ -217,6 +217,7 @@ impl<I: Borrow<RgbaImage>> Reference<I> {
             background: at.background.clone(),
             silhouette: None,
             planes: None,
+            outline: None,
         })
     }
 

@@ -2,7 +2,7 @@
 //!
 //! The paper's frame (§VI.B) holds one object on a plain background, so one global gray level per channel
 //! (§III.A) separates it. A camera frame over a workbench has a shadow band, vignetting, stains and clutter at the
-//! border, and the object may be a small part of it. Three steps make the paper's thresholding hold there:
+//! border, and the object may be a small part of it. Four steps make the paper's thresholding hold there:
 //!
 //! 1. **Flattening**: the background is estimated per channel by a median at a scale larger than the object
 //!    ([`Background`]); each channel becomes its absolute deviation from it, so uneven light drops out and an
@@ -13,6 +13,11 @@
 //!    band loses to a smaller sharp tool; regions touching the frame border (clutter cut by the frame) are
 //!    discounted. Parts of the tool that threshold apart (a hammer's head and handle, joined by a chrome shaft the
 //!    colour of the bench) are joined to the best region when they are near it, sharp and not specks.
+//! 4. **Outlines**: a chrome tool as pale as the bench deviates from it less than a dark stain does, so the
+//!    flattened levels may find only the stain. The image's strong edges (its gradient magnitude above their
+//!    Otsu level) outline such a tool whole: the best filled outline replaces the chosen region when it lies apart
+//!    from it and scores higher, and the object's silhouette then keeps within that outline ([`Outline`]), so that
+//!    a shadow fused to it is left out.
 //!
 //! The global (unflattened) thresholds are kept whenever they find the same object: a studio photo segments as it
 //! always did. When the frame's border is one even colour and their object keeps clear of it, the flattening is not
@@ -22,8 +27,8 @@
 use crate::error::{Error, Result};
 use crate::image::{ColorPlanes, ImageView};
 use crate::segment::field::{gap, grown, touches_border, union};
-use crate::segment::silhouette::{run_components, Silhouette};
-use crate::segment::threshold::{deviation_levels, object_side, Thresholds};
+use crate::segment::silhouette::{fill_holes_in, run_components, Silhouette};
+use crate::segment::threshold::{deviation_levels, object_side, otsu_level, Thresholds};
 use std::sync::{Arc, Mutex};
 
 /// Longest side at which an image is searched for its object.
@@ -190,6 +195,49 @@ pub struct Located {
     pub silhouette: Option<Silhouette>,
     /// The view's planes when it was located at its own size: the same ones `ImageView::to_planes` would make.
     pub planes: Option<ColorPlanes>,
+    /// When the object was found by its outline ([`edge_regions`]): that outline, filled, which its silhouette
+    /// keeps within.
+    pub outline: Option<Arc<Outline>>,
+}
+
+/// A filled outline on the grid the object was located on: the pixels an object found by its edges may cover.
+#[derive(Debug)]
+pub struct Outline {
+    mask: Vec<bool>,
+    width: usize,
+    height: usize,
+    /// Input pixels per grid pixel, x and y.
+    step: (f64, f64),
+}
+
+/// Grid pixels an outline is grown by: the silhouette's own edge lies just outside the strongest gradient.
+const OUTLINE_MARGIN: usize = 2;
+
+impl Outline {
+    /// The outline of `pixels` (of a `w` × `h` grid of `step` input pixels), grown by [`OUTLINE_MARGIN`].
+    fn of(pixels: &[usize], w: usize, h: usize, step: (f64, f64)) -> Self {
+        let mut mask = vec![false; w * h];
+        pixels.iter().for_each(|&i| mask[i] = true);
+        for _ in 0..OUTLINE_MARGIN {
+            mask = dilated(&mask, w, h);
+        }
+        Outline {
+            mask,
+            width: w,
+            height: h,
+            step,
+        }
+    }
+
+    /// Whether input position (x, y) lies within the outline.
+    pub fn holds(&self, x: f64, y: f64) -> bool {
+        let (i, j) = (x / self.step.0, y / self.step.1);
+        i >= 0.0
+            && j >= 0.0
+            && (i as usize) < self.width
+            && (j as usize) < self.height
+            && self.mask[j as usize * self.width + i as usize]
+    }
 }
 
 /// A candidate region of the flattened binary image.
@@ -267,7 +315,7 @@ fn locate_in(
                     step,
                 ))
             } else {
-                Ok(from_pixels(&r.pixels, coarse.width, step, Some(background)))
+                Ok(located_region(r, &edges, (coarse.width, coarse.height), step, background))
             }
         }
         (Ok(g), None) => Ok(with_global(
@@ -275,7 +323,7 @@ fn locate_in(
             g,
             step,
         )),
-        (Err(_), Some(r)) => Ok(from_pixels(&r.pixels, coarse.width, step, Some(background))),
+        (Err(_), Some(r)) => Ok(located_region(r, &edges, (coarse.width, coarse.height), step, background)),
         (Err(e), None) => Err(Error::NoObject(format!(
             "tried one gray level per colour channel on the whole image ({}) and on the image with its uneven \
              light flattened (no region with sharp edges stands out): set a region of interest around the \
@@ -293,6 +341,89 @@ fn locate_in(
 fn best_region(flat: &ColorPlanes, edges: &[f32]) -> Option<Region> {
     let (w, h) = (flat.width, flat.height);
     joined_parts(scored_regions(flat, edges), w, h)
+}
+
+/// The location of the best flattened `region`, or of the best region outlined by the image's strong edges
+/// ([`edge_regions`]) when that one lies apart from it and scores higher: a chrome tool as pale as the bench
+/// deviates from it less than a dark stain, so the flattened levels miss it, but its outline is long and sharp.
+/// `background`: what the flattened channels were found against.
+fn located_region(
+    region: Region,
+    edges: &[f32],
+    (w, h): (usize, usize),
+    step: (f64, f64),
+    background: Background,
+) -> Located {
+    let outlined = edge_regions(edges, w, h, region.score)
+        .into_iter()
+        .max_by(|a, b| a.score.total_cmp(&b.score));
+    match outlined {
+        Some(o) if o.score > region.score && box_iou(region.bbox, o.bbox) == 0.0 => {
+            let mut at = from_pixels(&o.pixels, w, step, Some(background));
+            at.outline = Some(Arc::new(Outline::of(&o.pixels, w, h, step)));
+            at
+        }
+        _ => from_pixels(&region.pixels, w, step, Some(background)),
+    }
+}
+
+/// Regions outlined by the strong edges of a `w` × `h` image (`edges`, its gradient magnitude): the pixels above
+/// the magnitudes' Otsu level, joined across a one-pixel gap, each connected outline filled. Outlines at the
+/// frame border (clutter) or across the frame are left out, as are specks. Scored as the flattened regions are,
+/// the sharpness being the mean magnitude of the outline's own strong pixels; only those that can score above
+/// `beat` (filling their whole box) are filled and returned.
+fn edge_regions(edges: &[f32], w: usize, h: usize, beat: f64) -> Vec<Region> {
+    let mut hist = [0u64; 256];
+    edges.iter().for_each(|&e| hist[e as u8 as usize] += 1);
+    let t = otsu_level(&hist).0 as f32 + 0.5;
+    let strong: Vec<bool> = edges.iter().map(|&e| e > t).collect();
+    let (runs, component) =
+        run_components(&dilated(&strong, w, h), w, (0, 0, w - 1, h - 1), true, true);
+    // Per component (indexed by its first run): box, size, and the strong pixels' count and summed magnitude.
+    let n = runs.len();
+    let (mut boxes, mut size) = (vec![(w, h, 0, 0); n], vec![0usize; n]);
+    let (mut support, mut count) = (vec![0f64; n], vec![0usize; n]);
+    for (r, &c) in runs.iter().zip(&component) {
+        let b = &mut boxes[c];
+        *b = (b.0.min(r.x0), b.1.min(r.y), b.2.max(r.x1), b.3.max(r.y));
+        size[c] += r.x1 + 1 - r.x0;
+        for i in r.y * w + r.x0..=r.y * w + r.x1 {
+            if strong[i] {
+                support[c] += edges[i] as f64;
+                count[c] += 1;
+            }
+        }
+    }
+    let mut out = Vec::new();
+    for c in 0..n {
+        let b = boxes[c];
+        if size[c] < MIN_REGION || touches_border(b, w, h) || spans_frame(b, w, h) {
+            continue;
+        }
+        let sharpness = support[c] / count[c].max(1) as f64;
+        let most = ((b.2 + 1 - b.0) * (b.3 + 1 - b.1)) as f64;
+        if sharpness * sharpness * most.sqrt() <= beat {
+            continue;
+        }
+        // The outline in its box with a pixel to spare, filled.
+        let (lw, lh) = (b.2 - b.0 + 3, b.3 - b.1 + 3);
+        let mut wall = vec![false; lw * lh];
+        for (r, _) in runs.iter().zip(&component).filter(|(_, &k)| k == c) {
+            let row = (r.y - b.1 + 1) * lw + 1 - b.0;
+            wall[row + r.x0..=row + r.x1].fill(true);
+        }
+        let filled = fill_holes_in(&wall, lw, (0, 0, lw - 1, lh - 1));
+        let pixels: Vec<usize> = (0..lw * lh)
+            .filter(|&i| filled[i])
+            .map(|i| (b.1 + i / lw - 1) * w + b.0 + i % lw - 1)
+            .collect();
+        out.push(Region {
+            score: sharpness * sharpness * (pixels.len() as f64).sqrt(),
+            bbox: b,
+            pixels,
+        });
+    }
+    out
 }
 
 /// A region scoring at least this share of the best one, beside it and at least [`PART_SIZE`] of its size, is
@@ -456,7 +587,14 @@ fn dilated(mask: &[bool], w: usize, h: usize) -> Vec<bool> {
     // Separable: each row's pixels OR their left and right neighbours, then each of those its upper and lower.
     let mut rows = vec![false; w * h];
     for (src, dst) in mask.chunks_exact(w).zip(rows.chunks_exact_mut(w)) {
-        for x in 0..w {
+        // The inner pixels as three shifted slices (which vectorises); the two border columns clamp.
+        if w > 2 {
+            let (l, c, r) = (&src[..w - 2], &src[1..w - 1], &src[2..]);
+            for (((o, &a), &b), &d) in dst[1..w - 1].iter_mut().zip(l).zip(c).zip(r) {
+                *o = a | b | d;
+            }
+        }
+        for x in [0, w - 1] {
             dst[x] = src[x.saturating_sub(1)] || src[x] || src[(x + 1).min(w - 1)];
         }
     }
@@ -539,6 +677,7 @@ fn from_pixels(
         background,
         silhouette: None,
         planes: None,
+        outline: None,
     }
 }
 
@@ -650,6 +789,8 @@ pub struct Framed {
     /// Input position of the square's corner (the region of interest's offset included).
     pub origin: (f64, f64),
     background: Option<Background>,
+    /// The located object's outline, when it was found by its edges.
+    outline: Option<Arc<Outline>>,
     /// Where `planes` sits in the planes the object was located in (for the background).
     local: (f64, f64),
     /// The located object's box in the square's pixels: x0, y0, x1, y1 (exclusive ends).
@@ -721,6 +862,7 @@ impl Framed {
             },
             origin: (offset.0 + x0 as f64, offset.1 + y0 as f64),
             background: at.background.clone(),
+            outline: at.outline.clone(),
             local: (x0 as f64, y0 as f64),
             object: (
                 at.bbox.0 - x0 as f64,
@@ -773,7 +915,18 @@ impl Framed {
                 let o = self.object;
                 let at = |v: f64| ((v * k) as usize).min(n - 1);
                 let object = grown((at(o.0), at(o.1), at(o.2 - 1.0), at(o.3 - 1.0)), 1, n, n);
-                Silhouette::from_planes_centred(flat, n as f64 / CROP_SIDE, object)
+                let step = self.side() as f64 / n as f64;
+                let within = |x: usize, y: usize| {
+                    self.outline.as_ref().is_none_or(|outline| {
+                        outline.holds(
+                            self.local.0 + (x as f64 + 0.5) * step,
+                            self.local.1 + (y as f64 + 0.5) * step,
+                        )
+                    })
+                };
+                let within: Option<&dyn Fn(usize, usize) -> bool> =
+                    self.outline.is_some().then_some(&within);
+                Silhouette::from_planes_centred(flat, n as f64 / CROP_SIDE, object, within)
             }
         }
     }
@@ -857,6 +1010,67 @@ mod tests {
         );
         let far = (70.0f64.powi(2) + 40.0f64.powi(2)).sqrt();
         assert!(l.radius < far, "radius {} of an object 70 × 40", l.radius);
+    }
+
+    #[test]
+    fn a_pale_tool_is_found_by_its_outline_over_a_dark_stain_and_keeps_within_it() {
+        let mut p = bench(240, 140);
+        // A chrome bar as pale as the bench, seen by its thin dark outline, below the band; a small dark stain,
+        // which deviates from the bench far more.
+        paint(&mut p, 90, 100, 170, 110, 150.0);
+        paint(&mut p, 91, 101, 169, 109, 212.0);
+        paint(&mut p, 205, 120, 209, 124, 100.0);
+        // A broad soft smudge fused to its lower edge, darker than the outline there and fading into the bench.
+        for y in 110..140 {
+            for x in 100..160 {
+                let fade = (x as f32 - 130.0).abs().max(10.0) - 10.0 + (y - 110) as f32;
+                for c in &mut p.channels {
+                    let v = &mut c[y * 240 + x];
+                    *v = v.min(130.0 + 2.5 * fade);
+                }
+            }
+        }
+        let view = ImageView::Planes(p.clone());
+        let l = locate(&view, Thresholds::Otsu).expect("found");
+        let (x0, y0, x1, y1) = l.bbox;
+        // (The smudge's darkest rows are sharp enough to join the outline.)
+        assert!(
+            [(x0, 90.0), (x1, 170.0), (y0, 100.0)]
+                .iter()
+                .all(|(v, want)| (v - want).abs() <= 2.0)
+                && (108.0..=116.0).contains(&y1),
+            "box {:?}",
+            l.bbox
+        );
+        assert!(l.outline.is_some(), "found by its outline");
+        // Its silhouette in the square cut about it keeps within the outline: nothing of the smudge.
+        let framed = Framed::around(&view, &l, (0.0, 0.0));
+        let s = framed.silhouette(100, Thresholds::Otsu).expect("segments");
+        let k = framed.side() as f64 / 100.0;
+        let cover = s.mask().iter().filter(|&&m| m).count() as f64 * k * k;
+        assert!(
+            cover > 0.5 * 80.0 * 10.0,
+            "the bar is covered: {cover:.0} px"
+        );
+        for (i, _) in s.mask().iter().enumerate().filter(|(_, &m)| m) {
+            let (x, y) = (
+                framed.origin.0 + ((i % 100) as f64 + 0.5) * k,
+                framed.origin.1 + ((i / 100) as f64 + 0.5) * k,
+            );
+            assert!(
+                (84.0..176.0).contains(&x) && (94.0..120.0).contains(&y),
+                "({x:.0}, {y:.0})"
+            );
+        }
+        // With the stain alone on the bench, the stain is the object, found as before.
+        let mut q = bench(240, 140);
+        paint(&mut q, 205, 120, 209, 124, 100.0);
+        let l = locate(&ImageView::Planes(q), Thresholds::Otsu).expect("found");
+        assert!(
+            l.outline.is_none() && (l.bbox.0 - 205.0).abs() <= 2.0,
+            "{:?}",
+            l.bbox
+        );
     }
 
     #[test]

@@ -39,9 +39,20 @@ impl Silhouette {
     /// frame may be larger), plus fragments of at least 12 % of it that overlap `object`, the box where locating
     /// found the object (`radius` pixels about the centre at most): a fragment beyond it is what locating, which saw
     /// the whole frame, left out (a shadow band the cut frame shows apart from the frame border).
-    pub fn from_planes_centred(planes: &ColorPlanes, radius: f64, object: BBox) -> Result<Self> {
+    pub fn from_planes_centred(
+        planes: &ColorPlanes,
+        radius: f64,
+        object: BBox,
+        within: Option<&dyn Fn(usize, usize) -> bool>,
+    ) -> Result<Self> {
         let levels = deviation_levels(planes)?;
-        let raw = object_side(planes, &levels);
+        let mut raw = object_side(planes, &levels);
+        if let Some(within) = within {
+            let w = planes.width;
+            for (i, r) in raw.iter_mut().enumerate() {
+                *r &= within(i % w, i / w);
+            }
+        }
         let focus = Focus {
             centre: (0.5 * planes.width as f64, 0.5 * planes.height as f64),
             core: 0.35 * radius,
@@ -608,7 +619,7 @@ fn fill_holes(mask: &[bool], w: usize, h: usize) -> Vec<bool> {
 /// [`fill_holes`] given the object's bounding box grown by one pixel (clipped to the frame). Every pixel outside
 /// the object's box reaches the frame border in a straight line, so the flood only has to run inside `grown`,
 /// from its border.
-fn fill_holes_in(mask: &[bool], w: usize, grown: BBox) -> Vec<bool> {
+pub(crate) fn fill_holes_in(mask: &[bool], w: usize, grown: BBox) -> Vec<bool> {
     let (x0, y0, x1, y1) = grown;
     let (runs, component) = run_components(mask, w, grown, false, false);
     // A background component that reaches the box's border is outside the object; the rest are holes.
@@ -696,8 +707,9 @@ mod tests {
                 (6, 58, 64, 62),
             ],
         );
-        let s = Silhouette::from_planes_centred(&planes, w as f64 / 2.3, (0, 0, w - 1, h - 1))
-            .expect("segments");
+        let s =
+            Silhouette::from_planes_centred(&planes, w as f64 / 2.3, (0, 0, w - 1, h - 1), None)
+                .expect("segments");
         let at = |x: usize, y: usize| s.mask()[y * w + x];
         assert!(at(32, 32) && at(50, 30), "the object and its fragment");
         assert!((0..w).all(|x| !at(x, 3)), "the band is background");
@@ -715,8 +727,8 @@ mod tests {
             &[(22, 22, 42, 42), (45, 25, 55, 35), (24, 12, 40, 17)],
         );
         let located = (21, 21, 55, 42);
-        let s =
-            Silhouette::from_planes_centred(&planes, w as f64 / 2.3, located).expect("segments");
+        let s = Silhouette::from_planes_centred(&planes, w as f64 / 2.3, located, None)
+            .expect("segments");
         let at = |x: usize, y: usize| s.mask()[y * w + x];
         assert!(
             at(32, 32) && at(50, 30),
@@ -724,7 +736,7 @@ mod tests {
         );
         assert!(!at(32, 14), "the piece of the band is not a fragment");
         // Had locating taken the piece in, it would be kept.
-        let s = Silhouette::from_planes_centred(&planes, w as f64 / 2.3, (21, 11, 55, 42))
+        let s = Silhouette::from_planes_centred(&planes, w as f64 / 2.3, (21, 11, 55, 42), None)
             .expect("segments");
         assert!(s.mask()[14 * w + 32]);
     }

@@ -42,8 +42,7 @@ impl ChannelLevel {
 }
 
 /// Otsu's threshold of a 256-bin histogram: returns (level, separability) where class 0 is `bin <= level`.
-#[cfg(test)]
-fn otsu_level(hist: &[u64; 256]) -> (u8, f32) {
+pub(crate) fn otsu_level(hist: &[u64; 256]) -> (u8, f32) {
     let h = hist.map(|h| h as f64);
     otsu_levels3(&[h, h, h])[0]
 }

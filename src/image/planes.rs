@@ -401,8 +401,11 @@ fn area_resize(
     }
     // Row by row: each output row accumulates its input rows in ascending order, which vectorises.
     let channels = tmp.each_ref().map(|tmp| {
-        let mut plane = vec![0f32; nw * nh];
-        for (oy, row) in plane.chunks_exact_mut(nw).enumerate() {
+        // Each row zeroed just before it is summed, while it is in cache, not the whole plane ahead.
+        let mut plane = Vec::with_capacity(nw * nh);
+        for oy in 0..nh {
+            plane.resize((oy + 1) * nw, 0f32);
+            let row = &mut plane[oy * nw..];
             let (first, weights) = ys.of(oy);
             for (k, &wgt) in weights.iter().enumerate() {
                 let src = &tmp[(first + k) * nw..(first + k + 1) * nw];

@@ -710,20 +710,24 @@ pub(crate) fn gradient(p: &ColorPlanes) -> Gradient {
         .zip(b)
         .map(|((r, g), b)| (r + g + b) / 3.0)
         .collect();
-    let mut blur = vec![0f32; w * h];
+    // Each output row is zeroed just before it is written, while it is in cache, not the whole plane ahead.
+    let mut blur = Vec::with_capacity(w * h);
     for y in 0..h {
         let rows = neighbour_rows(&gray, w, h, y);
-        three_by_three(&mut blur[y * w..(y + 1) * w], rows, |[u, m, d]| {
+        blur.resize((y + 1) * w, 0f32);
+        three_by_three(&mut blur[y * w..], rows, |[u, m, d]| {
             (0.0 + u[0] + u[1] + u[2] + m[0] + m[1] + m[2] + d[0] + d[1] + d[2]) / 9.0
         });
     }
-    let (mut gx, mut gy) = (vec![0f32; w * h], vec![0f32; w * h]);
+    let (mut gx, mut gy) = (Vec::with_capacity(w * h), Vec::with_capacity(w * h));
     for y in 0..h {
         let rows = neighbour_rows(&blur, w, h, y);
-        three_by_three(&mut gx[y * w..(y + 1) * w], rows, |[u, m, d]| {
+        gx.resize((y + 1) * w, 0f32);
+        gy.resize((y + 1) * w, 0f32);
+        three_by_three(&mut gx[y * w..], rows, |[u, m, d]| {
             (u[2] + 2.0 * m[2] + d[2] - u[0] - 2.0 * m[0] - d[0]) / 8.0
         });
-        three_by_three(&mut gy[y * w..(y + 1) * w], rows, |[u, _, d]| {
+        three_by_three(&mut gy[y * w..], rows, |[u, _, d]| {
             (d[0] + 2.0 * d[1] + d[2] - u[0] - 2.0 * u[1] - u[2]) / 8.0
         });
     }

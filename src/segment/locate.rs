@@ -816,11 +816,8 @@ impl Framed {
             Some(_) => [0.0; 3],
             None => view.border_medians(),
         };
-        let mut channels = [
-            vec![0f32; side * side],
-            vec![0f32; side * side],
-            vec![0f32; side * side],
-        ];
+        // Each row is zeroed just before it is filled, while it is in cache, not the whole square ahead.
+        let mut channels = [0, 1, 2].map(|_| Vec::with_capacity(side * side));
         let outside = |c: usize, x: i64, y: i64| match &at.background {
             Some(b) => b.sample(c, x as f64 + 0.5, y as f64 + 0.5),
             None => fill[c],
@@ -838,6 +835,7 @@ impl Framed {
                 (side, side)
             };
             for (c, out) in channels.iter_mut().enumerate() {
+                out.resize((j + 1) * side, 0f32);
                 let row = &mut out[j * side..(j + 1) * side];
                 let (before, rest) = row.split_at_mut(run.0);
                 for (i, v) in before.iter_mut().enumerate() {

@@ -914,16 +914,13 @@ impl Framed {
                 let at = |v: f64| ((v * k) as usize).min(n - 1);
                 let object = grown((at(o.0), at(o.1), at(o.2 - 1.0), at(o.3 - 1.0)), 1, n, n);
                 let step = self.side() as f64 / n as f64;
-                let within = |x: usize, y: usize| {
-                    self.outline.as_ref().is_none_or(|outline| {
-                        outline.holds(
-                            self.local.0 + (x as f64 + 0.5) * step,
-                            self.local.1 + (y as f64 + 0.5) * step,
-                        )
-                    })
-                };
-                let within: Option<&dyn Fn(usize, usize) -> bool> =
-                    self.outline.is_some().then_some(&within);
+                let within = self.outline.as_deref().map(|outline| {
+                    move |x: usize, y: usize| {
+                        let at = |i: usize, o: f64| o + (i as f64 + 0.5) * step;
+                        outline.holds(at(x, self.local.0), at(y, self.local.1))
+                    }
+                });
+                let within = within.as_ref().map(|f| f as &dyn Fn(usize, usize) -> bool);
                 Silhouette::from_planes_centred(flat, n as f64 / CROP_SIDE, object, within)
             }
         }

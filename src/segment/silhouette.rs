@@ -38,7 +38,8 @@ impl Silhouette {
     /// component with the most pixels near the frame centre (not the largest: a shadow band or a stain cut by the
     /// frame may be larger), plus fragments of at least 12 % of it that overlap `object`, the box where locating
     /// found the object (`radius` pixels about the centre at most): a fragment beyond it is what locating, which saw
-    /// the whole frame, left out (a shadow band the cut frame shows apart from the frame border).
+    /// the whole frame, left out (a shadow band the cut frame shows apart from the frame border). With `within`,
+    /// only the pixels (x, y) it holds can be object: an object found by its outline keeps within it.
     pub fn from_planes_centred(
         planes: &ColorPlanes,
         radius: f64,

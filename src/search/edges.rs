@@ -808,7 +808,11 @@ pub(crate) mod tests {
 
     /// A `w` × `h` image of dark shape on a light ground, each pixel covered to the share of its 4 × 4 sub-samples
     /// for which `inside(x, y)` holds, and the shape's mask (pixels at least half covered).
-    fn drawn(w: usize, h: usize, inside: impl Fn(f64, f64) -> bool) -> (ColorPlanes, Silhouette) {
+    pub(crate) fn drawn(
+        w: usize,
+        h: usize,
+        inside: impl Fn(f64, f64) -> bool,
+    ) -> (ColorPlanes, Silhouette) {
         let mut data = Vec::with_capacity(w * h * 4);
         let mut mask = Vec::with_capacity(w * h);
         for y in 0..h {

@@ -236,7 +236,7 @@ fn shared_scenes_recall_and_false_detections_hold() {
     let recall = found as f64 / targets as f64;
     let fpf = false_detections as f64 / frames as f64;
     eprintln!("{frames} scenes: recall {recall:.3} within 5°, {fpf:.3} false detections per frame");
-    // Measured: 0.924 and 0.014 on these 71 scenes (README: 91.2 % and 0.04 on all 281).
+    // Measured: 0.924 and 0.000 on these 71 scenes (README: 92.5 % and 0.025 on all 281).
     assert!(recall >= 0.90, "recall {recall}");
     assert!(fpf <= 0.06, "false per frame {fpf}");
 }
@@ -322,4 +322,41 @@ fn a_longer_bar_running_out_of_the_frame_is_not_a_copy_cut_off_by_the_border() {
         "{:?}",
         found.detections
     );
+}
+
+/// A `w` × `h` bench with screwdrivers, each given by its centre and CCW turn: a 60 × 16 px handle and a 70 × 3 px
+/// blade along its axis.
+fn screwdrivers(w: u32, h: u32, at: &[(f64, f64, f64)]) -> RgbaImage {
+    painted(w, h, at, [50, 45, 45], |u, v| {
+        ((0.0..60.0).contains(&u) && v.abs() <= 8.0)
+            || ((-70.0..0.0).contains(&u) && v.abs() <= 1.5)
+    })
+}
+
+#[test]
+fn copies_lying_side_by_side_are_each_found() {
+    let reference =
+        Reference::new(&screwdrivers(240, 120, &[(120.0, 60.0, 0.0)]), &seeded()).unwrap();
+    // The reference's radius is 85.5 px (its blade's tip from the centroid, which lies 15.3 px from the handle's
+    // end). Two copies head to tail, their centroids 50 px apart across their length: more than the half radius
+    // that makes two detections one, less than the scan's 0.7 radius that made two peaks one.
+    let centroids = [(200.0, 100.0, 0.0), (205.0, 150.0, 180.0)];
+    let at = centroids.map(|(x, y, deg): (f64, f64, f64)| {
+        let (s, c) = deg.to_radians().sin_cos();
+        (x - 15.3 * c, y + 15.3 * s, deg)
+    });
+    let found = reference
+        .find(&screwdrivers(400, 300, &at), &FindOptions::default())
+        .unwrap();
+    for (x, y, deg) in centroids {
+        let copy = found.detections.iter().find(|d| {
+            let c = d.estimate.location.centroid;
+            (c.0 - x).hypot(c.1 - y) < 5.0
+        });
+        let copy = copy.unwrap_or_else(|| panic!("no copy at ({x}, {y}): {:?}", found.detections));
+        assert!(
+            angle_error(copy.estimate.angle_deg, deg, 360.0) <= 2.0,
+            "{copy:?}"
+        );
+    }
 }

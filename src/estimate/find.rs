@@ -13,8 +13,9 @@
 //!    when it fits better.
 //! 3. **Score.** The model's points are split into thirds along the reference's long axis (head, middle, end); a
 //!    detection's score is the mean cosine of its weakest third, less [`SHADE_WEIGHT`] times the largest difference
-//!    of a third's shade relative to the bench beside it ([`shade`]). A straight handle or a bench edge fits one or
-//!    two thirds of a tool, a copy all three; another tool lying along the outline has another shade inside it. The
+//!    of a third's shade relative to the bench beside it ([`shade`]), less what the two-way fit falls short of
+//!    [`TWO_WAY_KNEE`]. A straight handle or a bench edge fits one or two thirds of a tool, a copy all three;
+//!    another tool lying along the outline has another shade inside it, and edges of its own. The
 //!    points whose edges run across the long axis (the ends, a handle's shoulders) must fit too, within
 //!    [`ACROSS_MARGIN`], and those of each end on their own (where they fit best within [`END_SLACK`] of the length
 //!    along the axis): a straight edge as long as a thin tool (a tape strip, a box's side, a blade) fits all three
@@ -120,8 +121,9 @@ impl OrientedBox {
 pub struct Detection {
     /// How well every part of the reference matches it, in [0, 1]: the mean edge-direction cosine of the worst
     /// fitting third of the reference's outline (its edges across the long axis, and those at each end, at most
-    /// 0.15 below it) less 0.3 × the largest shade difference of a third (module documentation; the edges alone for
-    /// an object too thin to sample inside); in paper mode, the mean of the estimate's fitness and confidence.
+    /// 0.15 below it) less 0.3 × the largest shade difference of a third (the edges alone for an object too thin to
+    /// sample inside), less what the two-way edge fit (`estimate.fitness`) falls short of 0.8 (module
+    /// documentation); in paper mode, the mean of the estimate's fitness and confidence.
     /// Detections are ranked by it.
     pub score: f64,
     /// Its turn from the reference and the rest of its estimate; `location` is where it is in the scene.
@@ -313,8 +315,9 @@ impl<I: Borrow<RgbaImage>> Reference<I> {
             };
             let points = pair.forward().point_scores(&g);
             let score = (weakest_part(&points, axis, &ends_moved(&pair, &g, &points, axis))
-                - SHADE_WEIGHT * mismatch)
-                .max(0.0);
+                - SHADE_WEIGHT * mismatch
+                - (TWO_WAY_KNEE - fitness).max(0.0))
+            .max(0.0);
             if score < find.min_score {
                 continue;
             }
@@ -411,8 +414,10 @@ const SCAN_POINTS: usize = 60;
 const SCAN_STEP_DEG: f64 = 3.0;
 /// A peak of the scan must score this to be verified: bench texture scores about 0.2–0.3.
 const SCAN_FLOOR: f64 = 0.35;
-/// Peaks closer than this many reference radii are one.
-const APART: f64 = 0.7;
+/// Peaks closer than this many reference radii are one: those of copies as far apart as step 4 keeps stand, so a
+/// copy lying beside a tool that fits the outline better is still verified. On the shared scenes 0.7 found 91.4 %
+/// of the copies.
+const APART: f64 = 0.5;
 /// Peaks verified a wanted object, and never fewer than [`MIN_PEAKS`]: the scan ranks a copy among other tools'
 /// parts, and verification sorts them.
 const PEAKS_PER_OBJECT: usize = 3;
@@ -422,6 +427,11 @@ const MIN_PEAKS: usize = 60;
 /// ones by 0.55 and more (median 1.1: another tool's grip, bench inside the outline). It lifts recall at 0.1
 /// false detections a frame from 79 to 92 %, weights 0.2–0.35 doing about as well.
 const SHADE_WEIGHT: f64 = 0.3;
+/// A score loses what the two-way edge fit of the copy's square and the reference's falls short of this: the
+/// other edges there (another tool lying on the copy, or the copy a part of a larger tool) fit no edge of the
+/// reference's. On the shared and the unseen tool types' scenes the two-way fit of the copies has a median of 0.89,
+/// that of false detections of 0.76–0.80.
+const TWO_WAY_KNEE: f64 = 0.8;
 /// Parts of the reference's outline, along its long axis, that must each fit.
 const PARTS: usize = 3;
 /// How far the points across the long axis may fall short of the score: fewer, at corners and often in a tool's

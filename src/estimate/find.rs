@@ -472,8 +472,7 @@ fn weakest_part(points: &[PointScore], axis: (f32, f32), moved: &[Vec<PointScore
         .collect();
     // `moved` holds the same points in the same order, so which end a point is at holds for every list.
     let ends = Ends::of(points, axis);
-    let sums = |scores: &[PointScore]| ends.sums(scores);
-    let across = sums(points);
+    let across = ends.sums(points);
     let count = ends.count;
     let n = points.len();
     let both = count[0] + count[1];
@@ -484,9 +483,8 @@ fn weakest_part(points: &[PointScore], axis: (f32, f32), moved: &[Vec<PointScore
     };
     // Each end on its own too, when it holds half that share: a bar running out of the frame, or on into another
     // tool, shows one end only.
-    let mean = |sum: [f64; 2]| [0, 1].map(|e| sum[e] / count[e].max(1) as f64);
-    let best = moved.iter().fold(mean(across), |best, m| {
-        let m = mean(sums(m));
+    let best = moved.iter().fold(ends.means(points), |best, m| {
+        let m = ends.means(m);
         [best[0].max(m[0]), best[1].max(m[1])]
     });
     for end in 0..2 {
@@ -534,8 +532,8 @@ fn slid(pair: &EdgePair, g: &Genes, axis: (f32, f32)) -> Option<Genes> {
         return None;
     }
     let fit = |scores: &[PointScore]| {
-        let sum = ends.sums(scores);
-        (sum[0] / ends.count[0] as f64 + sum[1] / ends.count[1] as f64) / 2.0
+        let mean = ends.means(scores);
+        (mean[0] + mean[1]) / 2.0
     };
     let reach = (SLIDE * length(&points, axis)).round() as i32;
     let (best, _) =
@@ -555,13 +553,13 @@ fn slid(pair: &EdgePair, g: &Genes, axis: (f32, f32)) -> Option<Genes> {
 /// Which end of the reference's long axis each model point's edge runs across (0: the negative end), for the
 /// points whose edge normal lies within 45° of the axis; `count` of each.
 struct Ends {
-    of: Vec<Option<usize>>,
+    end: Vec<Option<usize>>,
     count: [usize; 2],
 }
 
 impl Ends {
     fn of(points: &[PointScore], axis: (f32, f32)) -> Ends {
-        let of: Vec<Option<usize>> = points
+        let end: Vec<Option<usize>> = points
             .iter()
             .map(|p| {
                 ((p.2 * axis.0 + p.3 * axis.1).abs() >= std::f32::consts::FRAC_1_SQRT_2)
@@ -569,19 +567,25 @@ impl Ends {
             })
             .collect();
         let mut count = [0usize; 2];
-        of.iter().flatten().for_each(|&e| count[e] += 1);
-        Ends { of, count }
+        end.iter().flatten().for_each(|&e| count[e] += 1);
+        Ends { end, count }
     }
 
     /// Each end's sum of the scores, for `scores` of the same points in the same order.
     fn sums(&self, scores: &[PointScore]) -> [f64; 2] {
         let mut sum = [0f64; 2];
-        for (p, end) in scores.iter().zip(&self.of) {
+        for (p, end) in scores.iter().zip(&self.end) {
             if let Some(e) = end {
                 sum[*e] += p.4 as f64;
             }
         }
         sum
+    }
+
+    /// Each end's mean score (0 for an end without points).
+    fn means(&self, scores: &[PointScore]) -> [f64; 2] {
+        let sum = self.sums(scores);
+        [0, 1].map(|e| sum[e] / self.count[e].max(1) as f64)
     }
 }
 

@@ -266,15 +266,18 @@ impl Orientations {
         let kernel: Vec<f64> = (-radius..=radius)
             .map(|d| math::exp(-0.5 * (d as f64 / ORIENTATION_SMOOTHING).powi(2)))
             .collect();
-        let n = ORIENTATION_BINS as i64;
-        let bins = (0..n)
-            .map(|b| {
-                kernel
-                    .iter()
-                    .zip(-radius..)
-                    .map(|(k, d)| k * raw[(b + d).rem_euclid(n) as usize])
-                    .sum()
-            })
+        // The histogram with `radius` bins of the other end on either side, so that bin b's taps are the run
+        // from b on (wrapping indices per tap cost more than the smoothing's arithmetic).
+        let r = radius as usize;
+        let wrapped: Vec<f64> = raw[ORIENTATION_BINS - r..]
+            .iter()
+            .chain(&raw)
+            .chain(&raw[..r])
+            .copied()
+            .collect();
+        let bins = wrapped
+            .windows(kernel.len())
+            .map(|taps| kernel.iter().zip(taps).map(|(k, v)| k * v).sum())
             .collect();
         let concentration = if total > 0.0 {
             (doubled.0 * doubled.0 + doubled.1 * doubled.1).sqrt() / total
@@ -292,14 +295,26 @@ impl Orientations {
         self.concentration
     }
 
-    /// Σ_b self(b) · test(b + shift): how well these orientations, turned by `shift` bins, lie on `test`'s.
-    fn correlation(&self, test: &Orientations, shift: i64) -> f64 {
-        let n = ORIENTATION_BINS as i64;
-        self.bins
+    /// Σ_b self(b) · test(b + shift) for each of `shifts` consecutive shifts from `first`: how well these
+    /// orientations, turned by each shift in bins, lie on `test`'s. Each sum runs over b in order; the shifts are
+    /// summed side by side (one chain of additions per shift, which run in parallel and in vector lanes).
+    fn correlations(&self, test: &Orientations, first: i64, shifts: usize) -> Vec<f64> {
+        let n = ORIENTATION_BINS;
+        // wrapped[i] = test((first + i) mod n), so that bin b's terms are wrapped[b..b + shifts].
+        let s = first.rem_euclid(n as i64) as usize;
+        let wrapped: Vec<f64> = test.bins[s..]
             .iter()
-            .zip(0..)
-            .map(|(v, b)| v * test.bins[(b + shift).rem_euclid(n) as usize])
-            .sum()
+            .chain(test.bins.iter().cycle())
+            .take(n + shifts)
+            .copied()
+            .collect();
+        let mut sums = vec![0.0; shifts];
+        for (v, run) in self.bins.iter().zip(wrapped.windows(shifts)) {
+            for (sum, t) in sums.iter_mut().zip(run) {
+                *sum += v * t;
+            }
+        }
+        sums
     }
 
     /// The turn (degrees CCW) within [`ORIENTATION_REACH`] of `around` that lays these orientations best on
@@ -310,9 +325,11 @@ impl Orientations {
             return None;
         }
         let centre = (around * BINS_PER_DEGREE).round() as i64;
-        let scores: Vec<f64> = (-ORIENTATION_REACH..=ORIENTATION_REACH)
-            .map(|d| self.correlation(test, centre + d))
-            .collect();
+        let scores = self.correlations(
+            test,
+            centre - ORIENTATION_REACH,
+            2 * ORIENTATION_REACH as usize + 1,
+        );
         // The first best, and none at either end of the reach.
         let best = (0..scores.len()).fold(0, |b, i| if scores[i] > scores[b] { i } else { b });
         if best == 0 || best == scores.len() - 1 {
@@ -916,6 +933,22 @@ pub(crate) mod tests {
         // The reverse pair turns back; a start 180° away stays on its side of the half turn.
         assert!((b.align(&a, -9.0).unwrap() + 7.5).abs() < 0.3);
         assert!((a.align(&b, 185.0).unwrap() - 187.5).abs() < 0.3);
+    }
+
+    #[test]
+    fn correlations_are_their_sums_over_the_wrapped_bins_bit_for_bit() {
+        let (a, b) = (tool(20.0), tool(27.5));
+        let n = ORIENTATION_BINS as i64;
+        // Runs that wrap below bin 0, at it, in the middle and past the last bin.
+        for first in [-40, -3, 0, 300, n - 50, n + 7] {
+            let sums = a.correlations(&b, first, 81);
+            for (d, sum) in (0..).zip(sums) {
+                let direct: f64 = (0..n)
+                    .map(|k| a.bins[k as usize] * b.bins[(k + first + d).rem_euclid(n) as usize])
+                    .sum();
+                assert_eq!(sum.to_bits(), direct.to_bits(), "first {first}, shift {d}");
+            }
+        }
     }
 
     #[test]

@@ -108,7 +108,7 @@ pub struct OrientedBox {
 impl OrientedBox {
     /// The four corners, in order around the box.
     pub fn corners(&self) -> [(f64, f64); 4] {
-        let (s, c) = self.angle_deg.to_radians().sin_cos();
+        let (s, c) = crate::math::sin_cos(self.angle_deg.to_radians());
         let (hw, hh) = (self.size.0 / 2.0, self.size.1 / 2.0);
         // Counter-clockwise on screen (y down): (u, v) → (u cos + v sin, −u sin + v cos).
         [(-hw, -hh), (hw, -hh), (hw, hh), (-hw, hh)]
@@ -169,7 +169,9 @@ impl<I: Borrow<RgbaImage>> Reference<I> {
             let c = d.estimate.location.centroid;
             let near = |k: &Detection| {
                 let o = k.estimate.location.centroid;
-                (c.0 - o.0).hypot(c.1 - o.1) < apart
+                // Squared: `hypot` is the platform's libm (`crate::math`), and which copies are kept must not be.
+                let (dx, dy) = (c.0 - o.0, c.1 - o.1);
+                dx * dx + dy * dy < apart * apart
             };
             if !kept.iter().any(near) {
                 kept.push(d);

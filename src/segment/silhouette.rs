@@ -417,10 +417,13 @@ fn kept_components(
     // With a focus: pixels of each component within its core.
     let mut near = vec![0usize; runs.len()];
     if let Some(f) = focus {
+        // Squared distances: `hypot` is the platform's libm (see `crate::math`), products and sums are IEEE-exact.
+        let core2 = f.core * f.core;
         for (r, &c) in runs.iter().zip(&component) {
             let dy = r.y as f64 + 0.5 - f.centre.1;
             for x in r.x0..=r.x1 {
-                near[c] += usize::from((x as f64 + 0.5 - f.centre.0).hypot(dy) <= f.core);
+                let dx = x as f64 + 0.5 - f.centre.0;
+                near[c] += usize::from(dx * dx + dy * dy <= core2);
             }
         }
     }

@@ -269,13 +269,7 @@ impl Orientations {
         // The histogram with `radius` bins of the other end on either side, so that bin b's taps are the run
         // from b on (wrapping indices per tap cost more than the smoothing's arithmetic).
         let r = radius as usize;
-        let wrapped: Vec<f64> = raw[ORIENTATION_BINS - r..]
-            .iter()
-            .chain(&raw)
-            .chain(&raw[..r])
-            .copied()
-            .collect();
-        let bins = wrapped
+        let bins = wrapped(&raw, ORIENTATION_BINS - r, ORIENTATION_BINS + 2 * r)
             .windows(kernel.len())
             .map(|taps| kernel.iter().zip(taps).map(|(k, v)| k * v).sum())
             .collect();
@@ -299,17 +293,11 @@ impl Orientations {
     /// orientations, turned by each shift in bins, lie on `test`'s. Each sum runs over b in order; the shifts are
     /// summed side by side (one chain of additions per shift, which run in parallel and in vector lanes).
     fn correlations(&self, test: &Orientations, first: i64, shifts: usize) -> Vec<f64> {
-        let n = ORIENTATION_BINS;
-        // wrapped[i] = test((first + i) mod n), so that bin b's terms are wrapped[b..b + shifts].
-        let s = first.rem_euclid(n as i64) as usize;
-        let wrapped: Vec<f64> = test.bins[s..]
-            .iter()
-            .chain(test.bins.iter().cycle())
-            .take(n + shifts)
-            .copied()
-            .collect();
+        // Bin b's terms are the test's bins (first + b + d) mod n for d in 0..shifts: a run of the wrapped copy.
+        let from = first.rem_euclid(ORIENTATION_BINS as i64) as usize;
+        let turned = wrapped(&test.bins, from, ORIENTATION_BINS + shifts);
         let mut sums = vec![0.0; shifts];
-        for (v, run) in self.bins.iter().zip(wrapped.windows(shifts)) {
+        for (v, run) in self.bins.iter().zip(turned.windows(shifts)) {
             for (sum, t) in sums.iter_mut().zip(run) {
                 *sum += v * t;
             }
@@ -344,6 +332,16 @@ impl Orientations {
         };
         Some(((centre + best as i64 - ORIENTATION_REACH) as f64 + offset) / BINS_PER_DEGREE)
     }
+}
+
+/// `len` bins of the circular histogram `bins` from bin `first` on, round past the last one as often as needed.
+fn wrapped(bins: &[f64], first: usize, len: usize) -> Vec<f64> {
+    bins[first..]
+        .iter()
+        .chain(bins.iter().cycle())
+        .take(len)
+        .copied()
+        .collect()
 }
 
 /// The forward level (reference model onto the test) and the reverse one (test model onto the reference), so that

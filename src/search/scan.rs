@@ -96,34 +96,14 @@ pub fn scan(
         }
     }
     let n = model.points.len() as f32;
-    let (mut best, mut best_angle) = (vec![0f32; w * h], vec![0f32; w * h]);
-    let mut acc = vec![0f32; w * h];
     let steps = (360.0 / step_deg).round().max(1.0) as usize;
-    for k in 0..steps {
-        let angle = k as f64 * 360.0 / steps as f64;
-        let (s, c) = crate::math::sin_cos(angle.to_radians());
-        let (s, c) = (s as f32, c as f32);
-        acc.fill(0.0);
-        for &[u, v, dx, dy] in &model.points {
-            // Counter-clockwise on screen (y down): (u, v) → (u cos + v sin, −u sin + v cos).
-            let ox = (c * u + s * v).round() as isize;
-            let oy = (-s * u + c * v).round() as isize;
-            let (rx, ry) = (c * dx + s * dy, -s * dx + c * dy);
-            for y in 0..h {
-                let start = ((y + pad) as isize + oy) as usize * pw + (pad as isize + ox) as usize;
-                let (fx, fy) = (&ex[start..start + w], &ey[start..start + w]);
-                for ((a, &gx), &gy) in acc[y * w..(y + 1) * w].iter_mut().zip(fx).zip(fy) {
-                    *a += (rx * gx + ry * gy).abs();
-                }
-            }
-        }
-        for ((b, ba), &a) in best.iter_mut().zip(best_angle.iter_mut()).zip(&acc) {
-            if a > *b {
-                *b = a;
-                *ba = angle as f32;
-            }
-        }
-    }
+    let directions = Directions {
+        x: &ex,
+        y: &ey,
+        width: pw,
+        pad,
+    };
+    let (mut best, best_angle) = best_turns(&model.points, &directions, (w, h), steps);
     best.iter_mut().for_each(|b| *b /= n);
     let r = apart.round().max(1.0) as usize;
     let local = running_max(&best, w, h, r);
@@ -150,6 +130,102 @@ pub fn scan(
     kept
 }
 
+/// A scene's gradient directions, padded by `pad` zeros on every side to `width` columns.
+struct Directions<'a> {
+    x: &'a [f32],
+    y: &'a [f32],
+    width: usize,
+    pad: usize,
+}
+
+/// For each pixel of a `size` scene, the largest sum of the model's absolute cosines over the `steps` turns, and
+/// that turn. Natively on a processor with AVX2, the same loops in eight lanes instead of four: the same
+/// operations on each pixel in the same order, so the same bits, in about half the time (the scan is most of a
+/// `find`).
+fn best_turns(
+    points: &[[f32; 4]],
+    directions: &Directions,
+    size: (usize, usize),
+    steps: usize,
+) -> (Vec<f32>, Vec<f32>) {
+    #[cfg(target_arch = "x86_64")]
+    if std::arch::is_x86_feature_detected!("avx2") {
+        // SAFETY: the processor has AVX2, checked just above.
+        return unsafe { best_turns_avx2(points, directions, size, steps) };
+    }
+    best_turns_in(points, directions, size, steps)
+}
+
+/// [`best_turns_in`] compiled for AVX2.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn best_turns_avx2(
+    points: &[[f32; 4]],
+    directions: &Directions,
+    size: (usize, usize),
+    steps: usize,
+) -> (Vec<f32>, Vec<f32>) {
+    best_turns_in(points, directions, size, steps)
+}
+
+/// [`best_turns`]' loops.
+#[inline(always)]
+fn best_turns_in(
+    points: &[[f32; 4]],
+    directions: &Directions,
+    (w, h): (usize, usize),
+    steps: usize,
+) -> (Vec<f32>, Vec<f32>) {
+    let Directions {
+        x: ex,
+        y: ey,
+        width: pw,
+        pad,
+    } = *directions;
+    let (mut best, mut best_angle) = (vec![0f32; w * h], vec![0f32; w * h]);
+    // One row of sums at a time, every point added to it before the next row: the row stays in the nearest cache
+    // and the rows of directions it reads in the next, where a pass of each point over the whole frame streamed
+    // them from memory (the scan was bound by that, not by its arithmetic). Each pixel still sums its points in
+    // their order.
+    let mut acc = vec![0f32; w];
+    let mut turned = Vec::with_capacity(points.len());
+    for k in 0..steps {
+        let angle = k as f64 * 360.0 / steps as f64;
+        let (s, c) = crate::math::sin_cos(angle.to_radians());
+        let (s, c) = (s as f32, c as f32);
+        turned.clear();
+        for &[u, v, dx, dy] in points {
+            // Counter-clockwise on screen (y down): (u, v) → (u cos + v sin, −u sin + v cos).
+            let ox = (c * u + s * v).round() as isize;
+            let oy = (-s * u + c * v).round() as isize;
+            let start = (pad as isize + oy) as usize * pw + (pad as isize + ox) as usize;
+            turned.push((start, c * dx + s * dy, -s * dx + c * dy));
+        }
+        for y in 0..h {
+            acc.fill(0.0);
+            for &(start, rx, ry) in &turned {
+                let start = start + y * pw;
+                let (fx, fy) = (&ex[start..start + w], &ey[start..start + w]);
+                for ((a, &gx), &gy) in acc.iter_mut().zip(fx).zip(fy) {
+                    *a += (rx * gx + ry * gy).abs();
+                }
+            }
+            let row = y * w..(y + 1) * w;
+            for ((b, ba), &a) in best[row.clone()]
+                .iter_mut()
+                .zip(&mut best_angle[row])
+                .zip(&acc)
+            {
+                if a > *b {
+                    *b = a;
+                    *ba = angle as f32;
+                }
+            }
+        }
+    }
+    (best, best_angle)
+}
+
 /// The maximum of `v` (`w` × `h`) over the square of radius `r` about each pixel (rows, then columns).
 fn running_max(v: &[f32], w: usize, h: usize, r: usize) -> Vec<f32> {
     let mut rows = vec![0f32; w * h];
@@ -170,4 +246,94 @@ fn running_max(v: &[f32], w: usize, h: usize, r: usize) -> Vec<f32> {
         }
     }
     out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::search::edges::tests::drawn_tool;
+
+    /// [`best_turns`] as it was written first: each point's cosines added over the whole frame before the next
+    /// point's, in the baseline's four lanes.
+    fn frame_at_a_time(
+        points: &[[f32; 4]],
+        d: &Directions,
+        (w, h): (usize, usize),
+        steps: usize,
+    ) -> (Vec<f32>, Vec<f32>) {
+        let (mut best, mut best_angle) = (vec![0f32; w * h], vec![0f32; w * h]);
+        let mut acc = vec![0f32; w * h];
+        for k in 0..steps {
+            let angle = k as f64 * 360.0 / steps as f64;
+            let (s, c) = crate::math::sin_cos(angle.to_radians());
+            let (s, c) = (s as f32, c as f32);
+            acc.fill(0.0);
+            for &[u, v, dx, dy] in points {
+                let ox = (c * u + s * v).round() as isize;
+                let oy = (-s * u + c * v).round() as isize;
+                let (rx, ry) = (c * dx + s * dy, -s * dx + c * dy);
+                for y in 0..h {
+                    for x in 0..w {
+                        let j = ((y + d.pad) as isize + oy) as usize * d.width
+                            + (x as isize + d.pad as isize + ox) as usize;
+                        acc[y * w + x] += (rx * d.x[j] + ry * d.y[j]).abs();
+                    }
+                }
+            }
+            for i in 0..w * h {
+                if acc[i] > best[i] {
+                    best[i] = acc[i];
+                    best_angle[i] = angle as f32;
+                }
+            }
+        }
+        (best, best_angle)
+    }
+
+    #[test]
+    fn the_row_at_a_time_sums_and_their_wide_lanes_give_the_frame_at_a_time_bits() {
+        // Directions of no pattern, points reaching up to the padding, a width that is no multiple of 8 or 16.
+        let (w, h, pad) = (37usize, 11usize, 6usize);
+        let pw = w + 2 * pad;
+        let n = pw * (h + 2 * pad);
+        let noise = |i: usize, m: usize| ((i * m) % 97) as f32 / 48.5 - 1.0;
+        let (x, y): (Vec<f32>, Vec<f32>) = (0..n).map(|i| (noise(i, 31), noise(i, 57))).unzip();
+        let points: Vec<[f32; 4]> = (0..9)
+            .map(|i| {
+                let a = i as f32 * 0.7;
+                [5.0 * a.cos(), 4.0 * a.sin(), a.sin(), -a.cos()]
+            })
+            .collect();
+        let d = Directions {
+            x: &x,
+            y: &y,
+            width: pw,
+            pad,
+        };
+        let want = frame_at_a_time(&points, &d, (w, h), 40);
+        let bits = |(b, a): &(Vec<f32>, Vec<f32>)| {
+            let f = |v: &Vec<f32>| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+            (f(b), f(a))
+        };
+        // The dispatch (AVX2 where the processor has it) and the baseline loops alike.
+        assert_eq!(bits(&best_turns(&points, &d, (w, h), 40)), bits(&want));
+        assert_eq!(bits(&best_turns_in(&points, &d, (w, h), 40)), bits(&want));
+    }
+
+    #[test]
+    fn a_drawn_tool_peaks_where_its_turned_copy_lies_at_its_turn() {
+        let ((pa, sa), (pb, sb)) = (drawn_tool(20.0), drawn_tool(62.0));
+        let model = ScanModel::new(&pa, &sa, sa.centroid(), 60);
+        let peaks = scan(&model, &pb, 3.0, 0.35, 10.0);
+        let best = peaks[0];
+        let c = sb.centroid();
+        assert!(
+            (best.position.0 - c.0).abs() <= 1.5 && (best.position.1 - c.1).abs() <= 1.5,
+            "{best:?} against {c:?}"
+        );
+        // 42° is a multiple of the step.
+        assert_eq!(best.angle_deg, 42.0, "{best:?}");
+        assert!(best.score > 0.6, "{best:?}");
+        assert!(peaks.windows(2).all(|p| p[0].score >= p[1].score));
+    }
 }

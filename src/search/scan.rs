@@ -85,7 +85,7 @@ pub fn scan(
     let pad = model.reach().ceil() as usize + 1;
     let (pw, ph) = (w + 2 * pad, h + 2 * pad);
     let t2 = model.contrast * model.contrast;
-    let (mut ex, mut ey) = (vec![0f32; pw * ph], vec![0f32; pw * ph]);
+    let (mut ex, mut ey) = (vec![0f32; pw * ph + CHUNK], vec![0f32; pw * ph + CHUNK]);
     for y in 0..h {
         for x in 0..w {
             let (gx, gy) = (g.x[y * w + x], g.y[y * w + x]);
@@ -130,7 +130,12 @@ pub fn scan(
     kept
 }
 
-/// A scene's gradient directions, padded by `pad` zeros on every side to `width` columns.
+/// Pixels of a row whose sums [`best_turns`] holds at once: sixteen lanes fill four SIMD registers (two with
+/// AVX2), and a scene row holds few more.
+const CHUNK: usize = 16;
+
+/// A scene's gradient directions, padded by `pad` zeros on every side to `width` columns, and by [`CHUNK`] more
+/// values after the last row.
 struct Directions<'a> {
     x: &'a [f32],
     y: &'a [f32],
@@ -183,11 +188,10 @@ fn best_turns_in(
         pad,
     } = *directions;
     let (mut best, mut best_angle) = (vec![0f32; w * h], vec![0f32; w * h]);
-    // One row of sums at a time, every point added to it before the next row: the row stays in the nearest cache
-    // and the rows of directions it reads in the next, where a pass of each point over the whole frame streamed
-    // them from memory (the scan was bound by that, not by its arithmetic). Each pixel still sums its points in
-    // their order.
-    let mut acc = vec![0f32; w];
+    // CHUNK pixels of a row at a time, their sums held in registers while every point is added: a pass of each
+    // point over the whole frame streamed the sums and the direction rows from memory, and the scan was bound by
+    // that, not by its arithmetic. Each pixel still sums its points in their order. The last chunk of a row runs
+    // on into the padding (the planes end CHUNK values beyond it), and only the row's own pixels are kept.
     let mut turned = Vec::with_capacity(points.len());
     for k in 0..steps {
         let angle = k as f64 * 360.0 / steps as f64;
@@ -202,23 +206,25 @@ fn best_turns_in(
             turned.push((start, c * dx + s * dy, -s * dx + c * dy));
         }
         for y in 0..h {
-            acc.fill(0.0);
-            for &(start, rx, ry) in &turned {
-                let start = start + y * pw;
-                let (fx, fy) = (&ex[start..start + w], &ey[start..start + w]);
-                for ((a, &gx), &gy) in acc.iter_mut().zip(fx).zip(fy) {
-                    *a += (rx * gx + ry * gy).abs();
+            for x0 in (0..w).step_by(CHUNK) {
+                let mut sums = [0f32; CHUNK];
+                for &(start, rx, ry) in &turned {
+                    let i = start + y * pw + x0;
+                    let (fx, fy) = (&ex[i..i + CHUNK], &ey[i..i + CHUNK]);
+                    for ((a, &gx), &gy) in sums.iter_mut().zip(fx).zip(fy) {
+                        *a += (rx * gx + ry * gy).abs();
+                    }
                 }
-            }
-            let row = y * w..(y + 1) * w;
-            for ((b, ba), &a) in best[row.clone()]
-                .iter_mut()
-                .zip(&mut best_angle[row])
-                .zip(&acc)
-            {
-                if a > *b {
-                    *b = a;
-                    *ba = angle as f32;
+                let row = y * w + x0..y * w + (x0 + CHUNK).min(w);
+                for ((b, ba), &a) in best[row.clone()]
+                    .iter_mut()
+                    .zip(&mut best_angle[row])
+                    .zip(&sums)
+                {
+                    if a > *b {
+                        *b = a;
+                        *ba = angle as f32;
+                    }
                 }
             }
         }
@@ -295,7 +301,7 @@ mod tests {
         // Directions of no pattern, points reaching up to the padding, a width that is no multiple of 8 or 16.
         let (w, h, pad) = (37usize, 11usize, 6usize);
         let pw = w + 2 * pad;
-        let n = pw * (h + 2 * pad);
+        let n = pw * (h + 2 * pad) + CHUNK;
         let noise = |i: usize, m: usize| ((i * m) % 97) as f32 / 48.5 - 1.0;
         let (x, y): (Vec<f32>, Vec<f32>) = (0..n).map(|i| (noise(i, 31), noise(i, 57))).unzip();
         let points: Vec<[f32; 4]> = (0..9)

@@ -5,7 +5,7 @@
 //! thresholded scene, a peak needs no clean silhouette, so a copy touching another tool, or broken up by chrome,
 //! still gives one.
 
-use super::edges::{gradient, model_points, Model};
+use super::edges::{gradient, model_points, Gradient, Model};
 use crate::image::ColorPlanes;
 use crate::segment::Silhouette;
 
@@ -79,30 +79,9 @@ pub fn scan(
     if model.is_empty() || w == 0 || h == 0 {
         return Vec::new();
     }
-    let g = gradient(scene);
-    // Directions, about unit length where an edge is as strong as the model's typical one, small on the bench's
-    // texture and soft shadows; zero beyond the border.
-    let pad = model.reach().ceil() as usize + 1;
-    let (pw, ph) = (w + 2 * pad, h + 2 * pad);
-    let t2 = model.contrast * model.contrast;
-    let (mut ex, mut ey) = (vec![0f32; pw * ph + CHUNK], vec![0f32; pw * ph + CHUNK]);
-    for y in 0..h {
-        for x in 0..w {
-            let (gx, gy) = (g.x[y * w + x], g.y[y * w + x]);
-            let d = (gx * gx + gy * gy + t2).sqrt();
-            let j = (y + pad) * pw + x + pad;
-            ex[j] = gx / d;
-            ey[j] = gy / d;
-        }
-    }
+    let directions = Directions::of(&gradient(scene), model);
     let n = model.points.len() as f32;
     let steps = (360.0 / step_deg).round().max(1.0) as usize;
-    let directions = Directions {
-        x: &ex,
-        y: &ey,
-        width: pw,
-        pad,
-    };
     let (mut best, best_angle) = best_turns(&model.points, &directions, (w, h), steps);
     best.iter_mut().for_each(|b| *b /= n);
     let r = apart.round().max(1.0) as usize;
@@ -135,12 +114,39 @@ pub fn scan(
 const CHUNK: usize = 16;
 
 /// A scene's gradient directions, padded by `pad` zeros on every side to `width` columns, and by [`CHUNK`] more
-/// values after the last row.
-struct Directions<'a> {
-    x: &'a [f32],
-    y: &'a [f32],
+/// values after the last row (where the last chunk of a row reads on).
+struct Directions {
+    x: Vec<f32>,
+    y: Vec<f32>,
     width: usize,
     pad: usize,
+}
+
+impl Directions {
+    /// The directions of `g`, about unit length where an edge is as strong as `model`'s typical one, small on the
+    /// bench's texture and soft shadows, padded by the model's reach.
+    fn of(g: &Gradient, model: &ScanModel) -> Self {
+        let (w, h) = (g.width, g.height);
+        let pad = model.reach().ceil() as usize + 1;
+        let pw = w + 2 * pad;
+        let len = pw * (h + 2 * pad) + CHUNK;
+        let t2 = model.contrast * model.contrast;
+        let (mut x, mut y) = (vec![0f32; len], vec![0f32; len]);
+        for (row, (gx, gy)) in g.x.chunks_exact(w).zip(g.y.chunks_exact(w)).enumerate() {
+            let start = (row + pad) * pw + pad;
+            for (i, (&gx, &gy)) in gx.iter().zip(gy).enumerate() {
+                let d = (gx * gx + gy * gy + t2).sqrt();
+                x[start + i] = gx / d;
+                y[start + i] = gy / d;
+            }
+        }
+        Directions {
+            x,
+            y,
+            width: pw,
+            pad,
+        }
+    }
 }
 
 /// For each pixel of a `size` scene, the largest sum of the model's absolute cosines over the `steps` turns, and
@@ -186,7 +192,8 @@ fn best_turns_in(
         y: ey,
         width: pw,
         pad,
-    } = *directions;
+    } = directions;
+    let (pw, pad) = (*pw, *pad);
     let (mut best, mut best_angle) = (vec![0f32; w * h], vec![0f32; w * h]);
     // CHUNK pixels of a row at a time, their sums held in registers while every point is added: a pass of each
     // point over the whole frame streamed the sums and the direction rows from memory, and the scan was bound by
@@ -311,8 +318,8 @@ mod tests {
             })
             .collect();
         let d = Directions {
-            x: &x,
-            y: &y,
+            x,
+            y,
             width: pw,
             pad,
         };

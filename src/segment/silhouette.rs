@@ -417,7 +417,8 @@ fn kept_components(
     // With a focus: pixels of each component within its core.
     let mut near = vec![0usize; runs.len()];
     if let Some(f) = focus {
-        // Squared distances: `hypot` is the platform's libm (see `crate::math`), products and sums are IEEE-exact.
+        // Squared distances: `hypot` is the platform's libm (see `crate::math`); products and sums round alike
+        // everywhere.
         let core2 = f.core * f.core;
         for (r, &c) in runs.iter().zip(&component) {
             let dy = r.y as f64 + 0.5 - f.centre.1;

@@ -689,9 +689,9 @@ fn find_prints_each_copy_and_eval_scenes_scores_a_list_on_any_number_of_threads(
     std::fs::write(
         &list,
         format!(
-            "case_id,reference_file,scene_file,targets,dont_care\n\
-             one,{r},{s},\"[{{\"\"angle_ccw_deg\"\": 315.96, \"\"x\"\": 502.9, \"\"y\"\": 266.1, \"\"length\"\": 197.8}}]\",[]\n\
-             two,{r},{s},[],[]\n"
+            "case_id,reference_file,scene_file,targets,dont_care,class\n\
+             one,{r},{s},\"[{{\"\"angle_ccw_deg\"\": 315.96, \"\"x\"\": 502.9, \"\"y\"\": 266.1, \"\"length\"\": 197.8}}]\",[],Ratchet\n\
+             two,{r},{s},[],[],Spanner\n"
         ),
     )
     .unwrap();
@@ -719,8 +719,47 @@ fn find_prints_each_copy_and_eval_scenes_scores_a_list_on_any_number_of_threads(
         );
         assert_eq!(v["recall_5deg"].as_f64(), Some(1.0), "{v}");
         assert_eq!(v["false_per_frame"].as_f64(), Some(0.5), "{v}");
+        // And per class: the `class` column splits the two scenes.
+        let (ratchet, spanner) = (&v["by_class"]["Ratchet"], &v["by_class"]["Spanner"]);
+        assert_eq!(
+            (
+                ratchet["recall_5deg"].as_f64(),
+                ratchet["false_per_frame"].as_f64()
+            ),
+            (Some(1.0), Some(0.0)),
+            "{v}"
+        );
+        assert_eq!(
+            (
+                spanner["targets"].as_u64(),
+                spanner["false_per_frame"].as_f64()
+            ),
+            (Some(0), Some(1.0)),
+            "{v}"
+        );
         predictions.push(std::fs::read_to_string(&p).unwrap());
     }
+    // The text form: the whole list's line, then one a class.
+    let text = stdout(&cli(&[
+        "eval-scenes",
+        &list.to_string_lossy(),
+        "--seed",
+        "0",
+    ]));
+    let lines: Vec<&str> = text.lines().collect();
+    assert_eq!(lines.len(), 3, "{text}");
+    assert!(
+        lines[0].starts_with("2 scenes, 1 targets: recall 100.0 % within 5°"),
+        "{text}"
+    );
+    assert!(
+        lines[1].starts_with("  Ratchet: 1 scenes, 1 targets: recall 100.0 %"),
+        "{text}"
+    );
+    assert!(
+        lines[2].contains("Spanner: 1 scenes, 0 targets") && lines[2].contains("1.00 false"),
+        "{text}"
+    );
     assert_eq!(predictions[0], predictions[1]);
     assert!(
         predictions[0].starts_with("case_id,angle_deg,x,y,score\none,"),

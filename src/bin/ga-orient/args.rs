@@ -294,7 +294,7 @@ pub struct FindArgs {
 #[derive(Args)]
 pub struct EvalScenesArgs {
     /// Scene list: case_id, reference_file, scene_file, targets, dont_care (JSON lists of {angle_ccw_deg, x, y,
-    /// length}; paths relative to the list)
+    /// length}; paths relative to the list), optionally class (the figures are then given per class too)
     #[arg(value_name = "SCENES.csv")]
     pub scenes: PathBuf,
     #[command(flatten)]

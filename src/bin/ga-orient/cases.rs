@@ -140,10 +140,13 @@ pub struct SceneCase {
     pub scene: PathBuf,
     pub targets: Vec<Target>,
     pub dont_care: Vec<Target>,
+    /// The reference object's class (the optional `class` column), for the results per class.
+    pub class: Option<String>,
 }
 
 /// Parses a scene list: `case_id`, `reference_file`, `scene_file`, `targets` and `dont_care` (JSON lists of
-/// `{angle_ccw_deg, x, y, length}`; `dont_care` without the angle); file paths are joined to `base`.
+/// `{angle_ccw_deg, x, y, length}`; `dont_care` without the angle) and, optionally, `class`; file paths are joined
+/// to `base`.
 pub fn parse_scenes(text: &str, base: &Path) -> Result<Vec<SceneCase>, String> {
     let (header, rows) = records(text)?;
     let col = |name: &str| column(&header, name);
@@ -154,6 +157,7 @@ pub fn parse_scenes(text: &str, base: &Path) -> Result<Vec<SceneCase>, String> {
         col("targets")?,
         col("dont_care")?,
     );
+    let class = col("class").ok();
     let instances = |json: &str, line: u64, with_angle: bool| -> Result<Vec<Target>, String> {
         let bad = |what: &str| format!("line {line}: {what}");
         let v: serde_json::Value =
@@ -188,6 +192,7 @@ pub fn parse_scenes(text: &str, base: &Path) -> Result<Vec<SceneCase>, String> {
                 scene: base.join(field(f, cs)?),
                 targets: instances(&field(f, ct)?, line, true)?,
                 dont_care: instances(&field(f, cd)?, line, false)?,
+                class: class.map(|c| field(f, c)).transpose()?,
             })
         })
         .collect()
@@ -256,6 +261,7 @@ s1,refs/a.jpg,scenes/b.jpg,\"[{\"\"angle_ccw_deg\"\": 315.5, \"\"x\"\": 50.0, \"
             }]
         );
         assert!(scenes[0].dont_care.is_empty());
+        assert_eq!(scenes[0].class.as_deref(), Some("Ratchet"));
         let bad =
             "case_id,reference_file,scene_file,targets,dont_care\ns,r,s,\"[{\"\"x\"\": 1}]\",[]\n";
         assert!(parse_scenes(bad, Path::new("."))

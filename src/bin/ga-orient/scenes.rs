@@ -153,10 +153,12 @@ pub fn cmd_eval_scenes(args: &EvalScenesArgs) -> Result<(), Fail> {
             .collect()
     });
     let mut predictions = String::from("case_id,angle_deg,x,y,score\n");
-    let (mut errors, mut targets, mut false_detections, mut failed) = (Vec::new(), 0, 0, 0);
+    let mut all = Tally::default();
+    // Which tool types a method misses, or mistakes other tools for, is what a scene list is read for.
+    let mut by_class: BTreeMap<&str, Tally> = BTreeMap::new();
     let mut ms = Vec::new();
     for (c, outcome) in cases.iter().zip(&outcomes) {
-        match outcome {
+        let scored = match outcome {
             Ok((found, t)) => {
                 for d in &found.detections {
                     let p = d.estimate.location.centroid;
@@ -169,59 +171,117 @@ pub fn cmd_eval_scenes(args: &EvalScenesArgs) -> Result<(), Fail> {
                         d.score
                     ));
                 }
-                let s = score_scene(c, &found.detections);
-                errors.extend(s.errors);
-                targets += s.targets;
-                false_detections += s.false_detections;
                 ms.push(*t);
+                Some(score_scene(c, &found.detections))
             }
             Err(m) => {
-                failed += 1;
-                targets += c.targets.len();
                 if !args.quiet {
                     eprintln!("{}: {m}", c.id);
                 }
+                None
             }
+        };
+        all.add(c, scored.as_ref());
+        if let Some(class) = &c.class {
+            by_class.entry(class).or_default().add(c, scored.as_ref());
         }
     }
     if let Some(p) = &args.predictions {
         std::fs::write(p, predictions)
             .map_err(|e| Fail(format!("cannot write {}: {e}", p.display())))?;
     }
-    let share =
-        |limit: f64| errors.iter().filter(|&&e| e <= limit).count() as f64 / targets.max(1) as f64;
-    let frames = cases.len().max(1) as f64;
-    let mut sorted = errors.clone();
-    sorted.sort_by(f64::total_cmp);
-    let median = (!sorted.is_empty()).then(|| sorted[sorted.len() / 2]);
     let mean_ms = ms.iter().sum::<f64>() / ms.len().max(1) as f64;
-    let summary = json!({
-        "scenes": cases.len(),
-        "targets": targets,
-        "recall_5deg": share(5.0),
-        "recall_2deg": share(2.0),
-        "false_per_frame": false_detections as f64 / frames,
-        "median_error_deg": median,
-        "failed": failed,
-        "mean_ms": mean_ms,
-        "jobs": jobs,
-        "seed": options.seed,
-    });
     if args.json {
+        let mut summary = all.json();
+        let extra = json!({"mean_ms": mean_ms, "jobs": jobs, "seed": options.seed});
+        if let (Value::Object(s), Value::Object(e)) = (&mut summary, extra) {
+            s.extend(e);
+            if !by_class.is_empty() {
+                let classes = by_class.iter().map(|(k, t)| (k.to_string(), t.json()));
+                s.insert("by_class".into(), Value::Object(classes.collect()));
+            }
+        }
         println!("{summary}");
     } else {
         let mut out = std::io::stdout().lock();
         let _ = writeln!(
             out,
-            "{} scenes, {targets} targets: recall {:.1} % within 5° ({:.1} % within 2°), {:.2} false \
-             detections per frame, median error {}; {failed} failed; {mean_ms:.0} ms a scene (seed {})",
-            cases.len(),
-            100.0 * share(5.0),
-            100.0 * share(2.0),
-            false_detections as f64 / frames,
-            median.map_or("-".into(), |m| format!("{m:.2}°")),
+            "{}; {mean_ms:.0} ms a scene (seed {})",
+            all.line(),
             options.seed.unwrap_or_default(),
         );
+        for (class, t) in &by_class {
+            let _ = writeln!(out, "  {class}: {}", t.line());
+        }
     }
     Ok(())
+}
+
+/// The scores of a set of scenes: every target's angle error where it was found, the false detections, the scenes
+/// that failed (their targets count as missed).
+#[derive(Default)]
+struct Tally {
+    scenes: usize,
+    targets: usize,
+    errors: Vec<f64>,
+    false_detections: usize,
+    failed: usize,
+}
+
+impl Tally {
+    fn add(&mut self, case: &SceneCase, scored: Option<&Scored>) {
+        self.scenes += 1;
+        match scored {
+            Some(s) => {
+                self.errors.extend(&s.errors);
+                self.targets += s.targets;
+                self.false_detections += s.false_detections;
+            }
+            None => {
+                self.failed += 1;
+                self.targets += case.targets.len();
+            }
+        }
+    }
+
+    /// The share of the targets found within `limit` degrees.
+    fn share(&self, limit: f64) -> f64 {
+        self.errors.iter().filter(|&&e| e <= limit).count() as f64 / self.targets.max(1) as f64
+    }
+
+    fn false_per_frame(&self) -> f64 {
+        self.false_detections as f64 / self.scenes.max(1) as f64
+    }
+
+    fn median(&self) -> Option<f64> {
+        let mut sorted = self.errors.clone();
+        sorted.sort_by(f64::total_cmp);
+        (!sorted.is_empty()).then(|| sorted[sorted.len() / 2])
+    }
+
+    fn json(&self) -> Value {
+        json!({
+            "scenes": self.scenes,
+            "targets": self.targets,
+            "recall_5deg": self.share(5.0),
+            "recall_2deg": self.share(2.0),
+            "false_per_frame": self.false_per_frame(),
+            "median_error_deg": self.median(),
+            "failed": self.failed,
+        })
+    }
+
+    fn line(&self) -> String {
+        format!(
+            "{} scenes, {} targets: recall {:.1} % within 5° ({:.1} % within 2°), {:.2} false detections per \
+             frame, median error {}; {} failed",
+            self.scenes,
+            self.targets,
+            100.0 * self.share(5.0),
+            100.0 * self.share(2.0),
+            self.false_per_frame(),
+            self.median().map_or("-".into(), |m| format!("{m:.2}°")),
+            self.failed,
+        )
+    }
 }

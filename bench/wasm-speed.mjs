@@ -1,6 +1,6 @@
 // Speed of the WebAssembly build against the native CLI on the same shared cases, plus module init times.
 //   node bench/wasm-speed.mjs [--cases N] [--mode robust|paper|exhaustive|moments] [--seed S] [--pkg DIR]
-//                             [--csv PATH] [--rounds R] [--no-chromium]
+//                             [--csv PATH] [--rounds R] [--no-chromium] [--per-case]
 // Needs pkg/ (bash scripts/build-wasm.sh) and target/release/ga-orient (cargo build --release); the cases come from
 // ../shared/data/cases/cases.csv beside the checkout. Per-estimate times exclude decoding on both sides: the CLI's
 // `estimate --json` reports elapsed_ms for Estimator::new + finish; this script times estimate() on decoded images.
@@ -95,6 +95,9 @@ let exitCode = 0;
   var w = stat(best.map((b) => b.wasm));
   var nat = stat(best.map((b) => b.native));
   var perCase = stat(best.map((b) => b.wasm / b.native));
+  if (process.argv.includes("--per-case")) {
+    cases.forEach((c, i) => console.log(`${c.case_id} wasm ${best[i].wasm.toFixed(2)} native ${best[i].native.toFixed(2)} ms`));
+  }
 }
 {
   // Init: a fresh Node process importing the package (read + compile + instantiate), median of 5.

@@ -71,7 +71,6 @@ pub fn cmd_find(args: &FindArgs) -> Result<(), Fail> {
 #[derive(Default)]
 struct Scored {
     errors: Vec<f64>,
-    targets: usize,
     false_detections: usize,
 }
 
@@ -87,10 +86,7 @@ fn score_scene(case: &SceneCase, detections: &[Detection]) -> Scored {
     let mut taken = vec![false; instances.len()];
     let mut order: Vec<&Detection> = detections.iter().collect();
     order.sort_by(|a, b| b.score.total_cmp(&a.score));
-    let mut out = Scored {
-        targets: case.targets.len(),
-        ..Scored::default()
-    };
+    let mut out = Scored::default();
     for d in order {
         let (x, y) = d.estimate.location.centroid;
         let nearest = instances
@@ -231,16 +227,13 @@ struct Tally {
 impl Tally {
     fn add(&mut self, case: &SceneCase, scored: Option<&Scored>) {
         self.scenes += 1;
+        self.targets += case.targets.len();
         match scored {
             Some(s) => {
                 self.errors.extend(&s.errors);
-                self.targets += s.targets;
                 self.false_detections += s.false_detections;
             }
-            None => {
-                self.failed += 1;
-                self.targets += case.targets.len();
-            }
+            None => self.failed += 1,
         }
     }
 

@@ -236,7 +236,7 @@ fn shared_scenes_recall_and_false_detections_hold() {
     let recall = found as f64 / targets as f64;
     let fpf = false_detections as f64 / frames as f64;
     eprintln!("{frames} scenes: recall {recall:.3} within 5°, {fpf:.3} false detections per frame");
-    // Measured: 0.924 and 0.000 on these 71 scenes (README: 92.5 % and 0.025 on all 281).
+    // Measured: 0.946 and 0.028 on these 71 scenes (README: 94.4 % and 0.043 on all 281).
     assert!(recall >= 0.90, "recall {recall}");
     assert!(fpf <= 0.06, "false per frame {fpf}");
 }

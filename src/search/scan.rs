@@ -14,7 +14,8 @@ use crate::segment::Silhouette;
 pub struct ScanModel {
     /// Offset from the pivot (x, y) and unit gradient direction (x, y).
     points: Vec<[f32; 4]>,
-    /// Median gradient magnitude of the model's points: the contrast a scene edge needs to count fully.
+    /// [`CONTRAST_SHARE`] of the median gradient magnitude of the model's points: weaker scene edges (the bench's
+    /// texture, soft shadows) count for less.
     contrast: f32,
 }
 
@@ -36,7 +37,7 @@ impl ScanModel {
             1.0
         } else {
             let mid = mags.len() / 2;
-            mags.select_nth_unstable_by(mid, f32::total_cmp).1.max(1.0)
+            (*mags.select_nth_unstable_by(mid, f32::total_cmp).1 * CONTRAST_SHARE).max(1.0)
         };
         ScanModel { points, contrast }
     }
@@ -54,6 +55,13 @@ impl ScanModel {
             .fold(0.0, f32::max)
     }
 }
+
+/// The share of the reference's typical edge contrast from which a scene's edge counts about fully. A copy may
+/// have weaker edges than the reference: another colour of the same model (a yellow grip where the reference's is
+/// red) or a copy in a shadow band. At the whole contrast the scan gave such copies no peak. At a quarter, 98.1 and
+/// 88.1 % of the copies on the shared and the unseen tool types' scenes have a verified candidate within 5°
+/// (96.0 and 85.5 % at the whole; docs/ACCURACY.md).
+const CONTRAST_SHARE: f32 = 0.25;
 
 /// A place and turn where the model fits the scene better than anywhere near it.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -123,7 +131,7 @@ struct Directions {
 }
 
 impl Directions {
-    /// The directions of `g`, about unit length where an edge is as strong as `model`'s typical one, small on the
+    /// The directions of `g`, about unit length where an edge is well above `model`'s contrast, small on the
     /// bench's texture and soft shadows, padded by the model's reach.
     fn of(g: &Gradient, model: &ScanModel) -> Self {
         let (w, h) = (g.width, g.height);

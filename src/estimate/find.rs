@@ -414,8 +414,11 @@ const RELOCATE_SCAN_SIZE: usize = 400;
 const SCAN_POINTS: usize = 60;
 /// Turns the scan tries, degrees apart.
 const SCAN_STEP_DEG: f64 = 3.0;
-/// A peak of the scan must score this to be verified: bench texture scores about 0.2–0.3.
-const SCAN_FLOOR: f64 = 0.35;
+/// A peak of the scan must score this to be verified. Since the scan counts an edge fully from a quarter of the
+/// reference's contrast, the bench's texture peaks at about 0.55: floors of 0.35–0.65 give the same detections on
+/// the shared and the unseen tool types' scenes and the same estimates on the real pairs, 0.72 loses a copy. 0.6
+/// verifies fewer peaks (the 40-tool scene: 1.39 G instructions against 1.47 G at 0.35).
+const SCAN_FLOOR: f64 = 0.6;
 /// Peaks closer than this many reference radii are one: those of copies as far apart as step 4 keeps stand, so a
 /// copy lying beside a tool that fits the outline better is still verified. On the shared scenes 0.7 found 91.4 %
 /// of the copies.

@@ -189,13 +189,12 @@ pub fn cmd_eval_scenes(args: &EvalScenesArgs) -> Result<(), Fail> {
     let mean_ms = ms.iter().sum::<f64>() / ms.len().max(1) as f64;
     if args.json {
         let mut summary = all.json();
-        let extra = json!({"mean_ms": mean_ms, "jobs": jobs, "seed": options.seed});
-        if let (Value::Object(s), Value::Object(e)) = (&mut summary, extra) {
-            s.extend(e);
-            if !by_class.is_empty() {
-                let classes = by_class.iter().map(|(k, t)| (k.to_string(), t.json()));
-                s.insert("by_class".into(), Value::Object(classes.collect()));
-            }
+        summary["mean_ms"] = json!(mean_ms);
+        summary["jobs"] = json!(jobs);
+        summary["seed"] = json!(options.seed);
+        if !by_class.is_empty() {
+            let classes = by_class.iter().map(|(k, t)| (k.to_string(), t.json()));
+            summary["by_class"] = Value::Object(classes.collect());
         }
         println!("{summary}");
     } else {

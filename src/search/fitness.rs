@@ -48,6 +48,8 @@ pub struct Level {
 
 /// Reference points of the GA's (coarse) fitness: the cost of one evaluation is proportional to it.
 const COARSE_POINTS: usize = 128;
+/// Groups of four points between the checks of [`Level::score_above`].
+const BOUND_GROUPS: usize = 8;
 /// Reference points of the working-level polish.
 const WORK_POINTS: usize = 500;
 /// Reference points of the soft-mask refinement.
@@ -139,6 +141,36 @@ impl Level {
             sum = sum + t2v.pmin(d * d) * q.live;
         }
         1.0 - (sum.sum() / (self.points.len() as f32 * t2)) as f64
+    }
+
+    /// [`Level::score`] where only a score above `bound` matters: the residual sum only grows, so the points
+    /// stop once the score of the sum so far is no more than `bound`, and that score (≤ `bound`) is returned.
+    /// A score above `bound` is the same bits as [`Level::score`]'s.
+    pub fn score_above(&self, g: &Genes, bound: f64) -> f64 {
+        let (a, b, tx, ty) = self.coefficients(g);
+        let t2 = self.tau * self.tau;
+        let (a, b, tx, ty, t2v) = (
+            F4::splat(a),
+            F4::splat(b),
+            F4::splat(tx),
+            F4::splat(ty),
+            F4::splat(t2),
+        );
+        let norm = self.points.len() as f32 * t2;
+        let mut sum = F4::splat(0.0);
+        for chunk in self.points.groups().chunks(BOUND_GROUPS) {
+            for q in chunk {
+                let x = tx + a * q.x + b * q.y;
+                let y = ty - b * q.x + a * q.y;
+                let d = self.test_sdf.sample_lanes(x, y) - q.value;
+                sum = sum + t2v.pmin(d * d) * q.live;
+            }
+            let s = 1.0 - (sum.sum() / norm) as f64;
+            if s <= bound {
+                return s;
+            }
+        }
+        1.0 - (sum.sum() / norm) as f64
     }
 
     /// Gauss–Newton (Levenberg–Marquardt damped) on the signed-distance residuals with Tukey weights,
@@ -616,6 +648,44 @@ impl Problem {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// A soft disc (1 inside, 0 outside, anti-aliased over a pixel) of radius `r` about `c` on a 40 × 40 grid.
+    fn disc(c: (f32, f32), r: f32) -> Vec<f32> {
+        (0..40 * 40)
+            .map(|i| {
+                let (x, y) = ((i % 40) as f32 + 0.5 - c.0, (i / 40) as f32 + 0.5 - c.1);
+                (r + 0.5 - (x * x + y * y).sqrt()).clamp(0.0, 1.0)
+            })
+            .collect()
+    }
+
+    #[test]
+    fn a_bounded_score_is_the_score_above_its_bound_and_at_most_the_bound_below_it() {
+        let sdf = |soft: Vec<f32>| signed_distance(&soft, 40, 40, SDF_CAP);
+        let reference = sdf(disc((20.0, 20.0), 9.0));
+        let test = Arc::new(sdf(disc((23.0, 18.0), 9.0)));
+        let level = Level::new(&reference, test, (20.0, 20.0), 1.0, 2.5, 128, 3.0);
+        for g in [
+            [0.0, 0.0, 3.0, -2.0],
+            [0.0, 0.0, 0.0, 0.0],
+            [0.0, 0.2, 6.0, 4.0],
+        ] {
+            let exact = level.score(&g);
+            for bound in [-1.0, exact - 0.3, exact - 1e-6] {
+                assert_eq!(
+                    level.score_above(&g, bound).to_bits(),
+                    exact.to_bits(),
+                    "{g:?} {bound}"
+                );
+            }
+            for bound in [exact, exact + 0.05, 1.0] {
+                let s = level.score_above(&g, bound);
+                assert!(s <= bound && s >= exact, "{g:?} {bound}: {s} vs {exact}");
+            }
+        }
+        // The test disc's own pose scores best.
+        assert!(level.score(&[0.0, 0.0, 3.0, -2.0]) > level.score(&[0.0, 0.2, 6.0, 4.0]));
+    }
 
     #[test]
     fn solve4_solves() {

@@ -115,25 +115,21 @@ impl Niches {
                 }
                 clamp_genes(c, problem);
             }
-            let m1 = Member {
-                genes: c1,
-                fitness: problem.coarse.score(&c1),
-            };
-            let m2 = Member {
-                genes: c2,
-                fitness: problem.coarse.score(&c2),
-            };
-            self.evaluations += 2;
             let d = |a: &Genes, b: &Genes| angle_error(a[0], b[0], 360.0);
-            let (first, second) =
+            let slots =
                 if d(&p1.genes, &c1) + d(&p2.genes, &c2) <= d(&p1.genes, &c2) + d(&p2.genes, &c1) {
-                    ((pair[0], m1), (pair[1], m2))
+                    [(pair[0], c1), (pair[1], c2)]
                 } else {
-                    ((pair[0], m2), (pair[1], m1))
+                    [(pair[0], c2), (pair[1], c1)]
                 };
-            for (slot, child) in [first, second] {
-                if child.fitness > self.population[slot].fitness {
-                    self.population[slot] = child;
+            self.evaluations += 2;
+            // A child only matters when it beats the parent it competes with (the slots differ, so neither
+            // replacement changes the other's bound).
+            for (slot, genes) in slots {
+                let bound = self.population[slot].fitness;
+                let fitness = problem.coarse.score_above(&genes, bound);
+                if fitness > bound {
+                    self.population[slot] = Member { genes, fitness };
                     replaced += 1;
                 }
             }

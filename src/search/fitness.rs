@@ -123,29 +123,12 @@ impl Level {
 
     /// Fitness in [0, 1]: 1 − mean truncated squared signed-distance residual / τ².
     pub fn score(&self, g: &Genes) -> f64 {
-        let (a, b, tx, ty) = self.coefficients(g);
-        let t2 = self.tau * self.tau;
-        let (a, b, tx, ty, t2v) = (
-            F4::splat(a),
-            F4::splat(b),
-            F4::splat(tx),
-            F4::splat(ty),
-            F4::splat(t2),
-        );
-        // Four points per step, one partial sum per lane (the padding lanes weigh 0).
-        let mut sum = F4::splat(0.0);
-        for q in self.points.groups() {
-            let x = tx + a * q.x + b * q.y;
-            let y = ty - b * q.x + a * q.y;
-            let d = self.test_sdf.sample_lanes(x, y) - q.value;
-            sum = sum + t2v.pmin(d * d) * q.live;
-        }
-        1.0 - (sum.sum() / (self.points.len() as f32 * t2)) as f64
+        self.score_above(g, f64::NEG_INFINITY)
     }
 
     /// [`Level::score`] where only a score above `bound` matters: the residual sum only grows, so the points
     /// stop once the score of the sum so far is no more than `bound`, and that score (≤ `bound`) is returned.
-    /// A score above `bound` is the same bits as [`Level::score`]'s.
+    /// A score above `bound` is exact: it is the same sum in the same order.
     pub fn score_above(&self, g: &Genes, bound: f64) -> f64 {
         let (a, b, tx, ty) = self.coefficients(g);
         let t2 = self.tau * self.tau;
@@ -157,6 +140,7 @@ impl Level {
             F4::splat(t2),
         );
         let norm = self.points.len() as f32 * t2;
+        // Four points per step, one partial sum per lane (the padding lanes weigh 0).
         let mut sum = F4::splat(0.0);
         for chunk in self.points.groups().chunks(BOUND_GROUPS) {
             for q in chunk {

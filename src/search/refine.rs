@@ -12,8 +12,8 @@ const WORK_POLISHED: usize = 2;
 const SETTLE_MARGIN: f64 = 0.1;
 
 /// Polishes each leader on the signed distance (at the GA level, then the best [`WORK_POLISHED`] at the working
-/// level), keeps the best by two-way agreement, refines it on the soft masks at the refinement level. Returns the best candidate, the best non-equivalent rival's score, and the
-/// number of evaluations spent.
+/// level), keeps the best by two-way agreement, refines it on the soft masks at the refinement level. Returns the best
+/// candidate, the best non-equivalent rival's score, and the number of evaluations spent.
 pub(crate) fn refine_leaders(
     problem: &Problem,
     leaders: &[Genes],

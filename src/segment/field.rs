@@ -496,8 +496,8 @@ fn chamfer_saturated(seed: impl Fn(usize) -> bool, w: usize, h: usize) -> Vec<u8
 }
 
 /// Signed distance (pixels; negative inside) to the 0.5 level of a soft mask, capped at ±`cap` (at most
-/// 50 px, below the chamfer saturation). Away from the boundary it is the distance between pixel centres, minus half a pixel; on the
-/// one-pixel band it is refined by the soft value, which carries the sub-pixel position of the edge.
+/// 50 px, below the chamfer saturation). Away from the boundary it is the distance between pixel centres, minus half a
+/// pixel; on the one-pixel band it is refined by the soft value, which carries the sub-pixel position of the edge.
 pub fn signed_distance(soft: &[f32], w: usize, h: usize, cap: f32) -> Field {
     let cap = cap.min(MAX_SDF_CAP);
     // Only a box around the object can be closer than `cap` to it: transform that box; the rest is `cap`.

@@ -21,8 +21,9 @@
 //!
 //! The global (unflattened) thresholds are kept whenever they find the same object: a studio photo segments as it
 //! always did. When the frame's border is one even colour and their object keeps clear of it, the flattening is not
-//! even tried: it would find the same object, at a third of the cost of locating. [`locate`] returns where the object is ([`Located`]), so that the working frame can be cut around
-//! it and resolution follows the object rather than the frame.
+//! even tried: it would find the same object, at a third of the cost of locating. [`locate`] returns where the object
+//! is ([`Located`]), so that the working frame can be cut around it and resolution follows the object rather than
+//! the frame.
 
 use crate::error::{Error, Result};
 use crate::image::{ColorPlanes, ImageView};

@@ -442,8 +442,8 @@ pub struct Problem {
     pub reverse: Level,
     /// Reference and test centroids (pivots of the forward and reverse levels).
     pub pivots: ((f64, f64), (f64, f64)),
-    /// Edge-direction similarity on the images ([`crate::search::edges`]), when the silhouettes came from camera frames:
-    /// it ranks the leaders and gives the last polish.
+    /// Edge-direction similarity on the images ([`crate::search::edges`]), when the silhouettes came from camera
+    /// frames: it ranks the leaders and gives the last polish.
     pub edges: Option<EdgePair>,
 }
 

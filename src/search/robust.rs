@@ -250,7 +250,8 @@ impl Search for RobustGa {
     fn symmetry(&self, reference: &Silhouette) -> Symmetry {
         symmetry_from_sdf(&self.problem.reference_sdf, reference)
     }
-    /// The leaders of the four best niches, 15° apart at least, refined (polished on the signed distance or the edge directions).
+    /// The leaders of the four best niches, 15° apart at least, refined (polished on the signed distance or the edge
+    /// directions).
     fn conclude(&self, symmetry: &Symmetry) -> Conclusion {
         let leaders: Vec<Genes> = self
             .niches

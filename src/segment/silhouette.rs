@@ -63,8 +63,8 @@ impl Silhouette {
     }
 
     /// [`Silhouette::from_planes`] for planes made from an opaque `image` unchanged: the levels and the raw binary
-    /// image come from its bytes ([`crate::segment::threshold::binarize`], the same values), which is cheaper than from the
-    /// planes; other images take the planes path.
+    /// image come from its bytes ([`crate::segment::threshold::binarize`], the same values), which is cheaper than from
+    /// the planes; other images take the planes path.
     pub(crate) fn from_image_and_planes(
         image: &RgbaImage,
         planes: &ColorPlanes,

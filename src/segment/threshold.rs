@@ -105,6 +105,25 @@ fn bin(v: f32) -> usize {
     v as u8 as usize
 }
 
+/// [`bin`] of four values: in wasm in one 128-bit lane group, since its scalar float-to-integer conversion is
+/// several instructions (the histograms were 2.9× their native time; 2.6× the whole frame pair's 1.6×).
+#[cfg(target_arch = "wasm32")]
+#[inline(always)]
+fn bins4(v: &[f32]) -> [usize; 4] {
+    use crate::lanes::F4;
+    let v = F4::new([v[0], v[1], v[2], v[3]]);
+    // NaN and negatives to 0 (`0 < NaN` is false), then at most 255: the saturation of `as u8`, then truncation.
+    let clamped = F4::splat(255.0).pmin(F4::splat(0.0).pmax(v));
+    clamped.grid_index().to_array().map(|i| i as usize)
+}
+
+/// [`bin`] of four values (natively the scalar conversion is one instruction and the clamps two).
+#[cfg(not(target_arch = "wasm32"))]
+#[inline(always)]
+fn bins4(v: &[f32]) -> [usize; 4] {
+    [bin(v[0]), bin(v[1]), bin(v[2]), bin(v[3])]
+}
+
 /// The three channels' histograms in one pass: three independent counters per pixel, and two sub-histograms per
 /// channel (even and odd pixels), because a flat background hits one bin and a single counter would serialise
 /// every increment on the previous one.
@@ -112,20 +131,22 @@ fn histograms(planes: [&[f32]; 3]) -> [[u64; 256]; 3] {
     let n = planes.iter().map(|p| p.len()).min().unwrap_or(0);
     let [r, g, b] = planes.map(|p| &p[..n]);
     let mut sub = [[0u32; 256]; 6];
-    let pairs = n / 2;
-    for k in 0..pairs {
-        let (i, j) = (2 * k, 2 * k + 1);
+    // Four pixels' bins at a time in lanes (wasm's scalar float-to-integer conversion is several instructions).
+    let quads = n / 4;
+    for q in 0..quads {
+        let [r4, g4, b4] = [r, g, b].map(|p| bins4(&p[4 * q..4 * q + 4]));
+        // Even pixels in the first three tables, odd ones in the other three.
+        for lane in 0..4 {
+            let t = 3 * (lane % 2);
+            sub[t][r4[lane]] += 1;
+            sub[t + 1][g4[lane]] += 1;
+            sub[t + 2][b4[lane]] += 1;
+        }
+    }
+    for i in 4 * quads..n {
         sub[0][bin(r[i])] += 1;
         sub[1][bin(g[i])] += 1;
         sub[2][bin(b[i])] += 1;
-        sub[3][bin(r[j])] += 1;
-        sub[4][bin(g[j])] += 1;
-        sub[5][bin(b[j])] += 1;
-    }
-    if n % 2 == 1 {
-        sub[0][bin(r[n - 1])] += 1;
-        sub[1][bin(g[n - 1])] += 1;
-        sub[2][bin(b[n - 1])] += 1;
     }
     let mut h = [[0u64; 256]; 3];
     for (c, hc) in h.iter_mut().enumerate() {
@@ -657,6 +678,29 @@ mod tests {
                 );
             }
         }
+    }
+
+    #[test]
+    fn four_bins_at_once_saturate_as_one_bin_does() {
+        let values = [
+            f32::NAN,
+            -3.0,
+            -0.5,
+            0.0,
+            0.99,
+            127.5,
+            254.999,
+            255.0,
+            300.0,
+            f32::INFINITY,
+            f32::NEG_INFINITY,
+            -0.0,
+        ];
+        for v in values.chunks_exact(4) {
+            let expected = [0, 1, 2, 3].map(|k| bin(v[k]));
+            assert_eq!(bins4(v), expected, "{v:?}");
+        }
+        assert_eq!(bins4(&values[4..8]), [0, 127, 254, 255]);
     }
 
     #[test]

@@ -133,7 +133,7 @@ mod imp {
         /// Per lane `if self < o { o } else { self }` (wasm's `pmax`).
         #[inline(always)]
         pub fn pmax(self, o: Self) -> Self {
-            self.zip(o, |a, b| if a < b { b } else { a })
+            self.zip(o, super::pmax)
         }
         /// Per lane `|v|`.
         #[inline(always)]
@@ -196,6 +196,17 @@ mod imp {
 }
 
 pub use imp::F4;
+
+/// `if a < b { b } else { a }`: one lane of [`F4::pmax`], wasm's `pmax`. For values that are never NaN nor −0 it is
+/// `f32::max`, whose NaN rule costs wasm several instructions (a lane or a scalar).
+#[inline(always)]
+pub fn pmax(a: f32, b: f32) -> f32 {
+    if a < b {
+        b
+    } else {
+        a
+    }
+}
 
 impl F4 {
     /// The sum of the lanes, ((l0 + l1) + l2) + l3, in double precision.

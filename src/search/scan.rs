@@ -7,6 +7,7 @@
 
 use super::edges::{gradient, model_points, Gradient, Model};
 use crate::image::ColorPlanes;
+use crate::lanes::pmax;
 use crate::segment::Silhouette;
 
 /// The reference's edge model at the scan's resolution.
@@ -247,18 +248,8 @@ fn best_turns_in(
     (best, best_angle)
 }
 
-/// The larger of two scores, by a plain comparison: scores are never NaN nor −0, and `f32::max`'s NaN rule costs wasm
-/// several instructions.
-#[inline(always)]
-fn larger(a: f32, b: f32) -> f32 {
-    if a < b {
-        b
-    } else {
-        a
-    }
-}
-
-/// The maximum of `v` (`w` × `h`) over the square of radius `r` about each pixel (rows, then columns).
+/// The maximum of `v` (`w` × `h`) over the square of radius `r` about each pixel (rows, then columns); scores are
+/// never NaN nor −0, so [`pmax`] is their maximum.
 fn running_max(v: &[f32], w: usize, h: usize, r: usize) -> Vec<f32> {
     let mut rows = vec![0f32; w * h];
     for y in 0..h {
@@ -267,14 +258,14 @@ fn running_max(v: &[f32], w: usize, h: usize, r: usize) -> Vec<f32> {
             rows[y * w + x] = v[y * w + a..=y * w + b]
                 .iter()
                 .copied()
-                .fold(f32::MIN, larger);
+                .fold(f32::MIN, pmax);
         }
     }
     let mut out = vec![0f32; w * h];
     for y in 0..h {
         let (a, b) = (y.saturating_sub(r), (y + r).min(h - 1));
         for x in 0..w {
-            out[y * w + x] = (a..=b).map(|yy| rows[yy * w + x]).fold(f32::MIN, larger);
+            out[y * w + x] = (a..=b).map(|yy| rows[yy * w + x]).fold(f32::MIN, pmax);
         }
     }
     out

@@ -569,11 +569,9 @@ fn gradient_magnitude(p: &ColorPlanes) -> Vec<f32> {
             if w > 2 {
                 let gxs = row[2..].iter().zip(&row[..w - 2]).map(|(r, l)| r - l);
                 let gys = down[1..w - 1].iter().zip(&up[1..w - 1]).map(|(d, u)| d - u);
-                // `f32::max`'s NaN rule costs wasm several instructions a lane; a magnitude is never NaN nor −0, so
-                // a plain comparison keeps the same values (wasm's `pmax`, one instruction).
+                // A magnitude is never NaN nor −0, so `pmax` is its maximum (and one wasm instruction a lane).
                 for ((o, gx), gy) in line[1..w - 1].iter_mut().zip(gxs).zip(gys) {
-                    let m = magnitude(gx, gy);
-                    *o = if *o < m { m } else { *o };
+                    *o = crate::lanes::pmax(*o, magnitude(gx, gy));
                 }
             }
             for x in [0, w - 1] {

@@ -188,15 +188,16 @@ impl<I: Borrow<RgbaImage>> Reference<I> {
 
     /// The object of a test's region `view` (at `offset` in the test) located again as the best copy of the
     /// reference there, when locating found something else ([`Reference::estimator`]): centroid and box of the
-    /// copy, the reference's radius at the copy's scale, the background `at` was found against. None when no
-    /// copy scores [`FindOptions::min_score`], or the reference is too small to scan.
+    /// copy, the reference's radius at the copy's scale, the background `at` was found against; and the copy's
+    /// turn (degrees CCW). None when no copy scores [`FindOptions::min_score`], or the reference is too small to
+    /// scan.
     pub(super) fn relocated(
         &self,
         view: &ImageView,
         offset: (f64, f64),
         at: &Located,
         seed: u64,
-    ) -> Option<Located> {
+    ) -> Option<(Located, f64)> {
         let find = FindOptions {
             max_objects: 1,
             ..FindOptions::default()
@@ -215,7 +216,7 @@ impl<I: Borrow<RgbaImage>> Reference<I> {
         );
         let least = |v: [f64; 4]| v.into_iter().fold(f64::INFINITY, f64::min);
         let most = |v: [f64; 4]| v.into_iter().fold(f64::NEG_INFINITY, f64::max);
-        Some(Located {
+        let copy = Located {
             centroid: (c.0 - offset.0, c.1 - offset.1),
             bbox: (least(xs), least(ys), most(xs), most(ys)),
             radius: self.located().radius * best.estimate.scale,
@@ -224,7 +225,8 @@ impl<I: Borrow<RgbaImage>> Reference<I> {
             silhouette: None,
             planes: None,
             outline: None,
-        })
+        };
+        Some((copy, best.estimate.angle_deg))
     }
 
     /// Steps 1–3 of the module documentation: every verified peak scoring at least the minimum, in scan order.

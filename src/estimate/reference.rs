@@ -66,6 +66,22 @@ fn one_object(a: &Located, b: &Located) -> bool {
     within(a.radius, b.radius, SIZE_DISAGREEMENT) || within(fill(a), fill(b), FILL_DISAGREEMENT)
 }
 
+/// A copy this close to where the object it copies lies in the other frame, as a share of its radius, …
+const STILL_SHIFT: f64 = 0.25;
+/// … and turned by at most this many degrees, has not moved between the frames.
+const STILL_TURN: f64 = 2.0;
+
+/// Whether a copy at input position `moved.0`, turned by `turn` degrees from an object of `radius` at input
+/// position `moved.1` in the other frame, lies where that object lies. One fixed camera sees the bench's stains
+/// and marks where they were in every frame; when the reference's own object lies apart from such a copy, the
+/// copy is a mark that stayed, not the tool, which the test's locating missed (a test region holding only bench
+/// would otherwise match its stain to the same stain in the reference, confidently).
+fn still(moved: ((f64, f64), (f64, f64)), turn: f64, radius: f64) -> bool {
+    let ((a, b), (x, y)) = moved;
+    (a - x).hypot(b - y) <= STILL_SHIFT * radius
+        && crate::geometry::angle_error(turn, 0.0, 360.0) <= STILL_TURN
+}
+
 /// An image's object found again ([`Reference::found_again`]): where the test's lies, or a reference over the same
 /// image whose object is the copy.
 // One value an estimate, returned at once: boxing the reference would only add an allocation.
@@ -359,7 +375,10 @@ impl<I: Borrow<RgbaImage>> Reference<I> {
         options: &Options,
     ) -> Option<FoundAgain<'_>> {
         let seed = options.seed?;
-        let in_test = || self.relocated(tv, t_off, lt, seed).map(FoundAgain::Test);
+        let in_test = || {
+            self.relocated(tv, t_off, lt, seed)
+                .map(|(at, _)| FoundAgain::Test(at))
+        };
         let in_reference = || {
             let swapped = Options {
                 reference_roi: options.test_roi,
@@ -380,14 +399,28 @@ impl<I: Borrow<RgbaImage>> Reference<I> {
 
     /// This reference over the same image with its object found again as the best copy of `other`'s object there
     /// (the test's, as a reference): when the reference's located object is the one that lost or gained a part.
-    /// None when `other`'s object cannot be scanned for or no copy is found.
+    /// None when `other`'s object cannot be scanned for or no copy is found, or when the copy is a mark of the
+    /// bench ([`still`]).
     fn relocated_reference(
         &self,
         other: &Reference<&RgbaImage>,
         seed: u64,
     ) -> Option<Reference<&RgbaImage>> {
         let view = self.view();
-        let at = other.relocated(&view, self.offset, &self.located, seed)?;
+        let (at, turn) = other.relocated(&view, self.offset, &self.located, seed)?;
+        let input =
+            |l: &Located, offset: (f64, f64)| (l.centroid.0 + offset.0, l.centroid.1 + offset.1);
+        let apart = at.bbox.0 > self.located.bbox.2
+            || at.bbox.2 < self.located.bbox.0
+            || at.bbox.1 > self.located.bbox.3
+            || at.bbox.3 < self.located.bbox.1;
+        let moved = (
+            input(&at, self.offset),
+            input(other.located(), other.offset),
+        );
+        if apart && still(moved, turn, other.located().radius) {
+            return None;
+        }
         let framing = (needs_cut(&view, &at), self.size, self.offset);
         Some(Reference::with_located(
             self.image.borrow(),

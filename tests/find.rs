@@ -145,11 +145,11 @@ fn an_empty_bench_has_no_copies_and_the_same_seed_finds_the_same_bits() {
 fn a_chrome_wrench_as_pale_as_the_bench_is_found_by_its_outline() {
     let wrench = sample("wrench_ref_20231102150625.jpg");
     let reference = Reference::new(&wrench, &seeded()).unwrap();
-    // The wrench lies within x 90–175, y 40–215 of the crop; the stain the flattened levels took, at x 176–197,
-    // y 219–243, is left out.
+    // The wrench lies within x 90–175, y 40–217 of the crop (its ring's shadow included); the stain the flattened
+    // levels took, at x 176–197, y 219–243, is left out.
     let (x, y, bw, bh) = reference.estimate(&wrench).unwrap().reference_location.bbox;
     assert!(
-        x >= 90.0 && y >= 40.0 && x + bw <= 175.0 && y + bh <= 215.0 && bh > 150.0,
+        x >= 90.0 && y >= 40.0 && x + bw <= 175.0 && y + bh <= 218.0 && bh > 150.0,
         "{:?}",
         (x, y, bw, bh)
     );

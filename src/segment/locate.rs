@@ -12,7 +12,8 @@
 //!    stain has a soft or weak boundary, a tool a sharp one) times the root of its size, so that a large soft shadow
 //!    band loses to a smaller sharp tool; regions touching the frame border (clutter cut by the frame) are
 //!    discounted. Parts of the tool that threshold apart (a hammer's head and handle, joined by a chrome shaft the
-//!    colour of the bench) are joined to the best region when they are near it, sharp and not specks.
+//!    colour of the bench) are joined to the best region when they are near it, sharp and not specks; a fragment
+//!    far softer than the region's main one (the residue of a shadow's edge touching a handle) is left out of it.
 //! 4. **Outlines**: a chrome tool as pale as the bench deviates from it less than a dark stain does, so the
 //!    flattened levels may find only the stain. The image's strong edges (its gradient magnitude above their
 //!    Otsu level) outline such a tool whole: the best filled outline replaces the chosen region when it lies apart
@@ -472,11 +473,78 @@ fn scored_regions(flat: &ColorPlanes, edges: &[f32]) -> Vec<Region> {
         let row = r.y * w;
         members[c].extend((r.x0..=r.x1).map(|x| row + x).filter(|&i| raw[i]));
     }
+    let fragment = fragments(&raw, edges, w, h);
     members
         .into_iter()
         .filter(|p| p.len() >= MIN_REGION)
+        .map(|pixels| without_soft_fragments(pixels, &fragment))
+        .filter(|p| p.len() >= MIN_REGION)
         .map(|pixels| scored(pixels, &raw, edges, w, h))
         .filter(|r| !spans_frame(r.bbox, w, h))
+        .collect()
+}
+
+/// A fragment joined to a region across the one-pixel gap is a part of the tool only when its boundary is at least
+/// this share as sharp as the region's main fragment's: the residual edge of a shadow band or a soft stain that
+/// touches a handle is several times softer than the handle (3 against 33 on a screwdriver's reference), a chrome
+/// shaft between a head and a handle nearly as sharp as they are.
+const SOFT_FRAGMENT: f64 = 0.25;
+
+/// The 8-connected fragments of a raw binary image.
+struct Fragments {
+    /// Each set pixel's fragment (the index of its first run).
+    of: Vec<usize>,
+    /// Pixels of each fragment.
+    size: Vec<usize>,
+    /// Each fragment's boundary sharpness: the mean of the gradient magnitude over its boundary, as [`scored`]
+    /// takes a region's.
+    sharpness: Vec<f64>,
+}
+
+/// The fragments of `raw` (`w` × `h`), `edges` its image's gradient magnitude.
+fn fragments(raw: &[bool], edges: &[f32], w: usize, h: usize) -> Fragments {
+    let (runs, component) = run_components(raw, w, (0, 0, w - 1, h - 1), true, true);
+    let n = runs.len();
+    let mut of = vec![usize::MAX; w * h];
+    let (mut size, mut boundary, mut support) = (vec![0usize; n], vec![0usize; n], vec![0f64; n]);
+    for (r, &c) in runs.iter().zip(&component) {
+        for x in r.x0..=r.x1 {
+            let i = r.y * w + x;
+            of[i] = c;
+            size[c] += 1;
+            if on_boundary(i, raw, w, h) {
+                boundary[c] += 1;
+                support[c] += edges[i] as f64;
+            }
+        }
+    }
+    let sharpness = support
+        .iter()
+        .zip(&boundary)
+        .map(|(&s, &b)| s / b.max(1) as f64)
+        .collect();
+    Fragments {
+        of,
+        size,
+        sharpness,
+    }
+}
+
+/// A region's `pixels` without the fragments far softer than its main one (the fragment that scores highest,
+/// sharpness² × √size, as regions score): [`SOFT_FRAGMENT`].
+fn without_soft_fragments(pixels: Vec<usize>, f: &Fragments) -> Vec<usize> {
+    let score = |c: usize| f.sharpness[c] * f.sharpness[c] * (f.size[c] as f64).sqrt();
+    let Some(main) = pixels
+        .iter()
+        .map(|&i| f.of[i])
+        .max_by(|&a, &b| score(a).total_cmp(&score(b)))
+    else {
+        return pixels;
+    };
+    let least = SOFT_FRAGMENT * f.sharpness[main];
+    pixels
+        .into_iter()
+        .filter(|&i| f.sharpness[f.of[i]] >= least)
         .collect()
 }
 
@@ -488,16 +556,7 @@ fn scored(pixels: Vec<usize>, inside: &[bool], edges: &[f32], w: usize, h: usize
     for &i in &pixels {
         let (x, y) = (i % w, i / w);
         bbox = (bbox.0.min(x), bbox.1.min(y), bbox.2.max(x), bbox.3.max(y));
-        let out = |j: usize| !inside[j];
-        if x == 0
-            || y == 0
-            || x + 1 == w
-            || y + 1 == h
-            || out(i - 1)
-            || out(i + 1)
-            || out(i - w)
-            || out(i + w)
-        {
+        if on_boundary(i, inside, w, h) {
             boundary += 1;
             support += edges[i] as f64;
         }
@@ -513,6 +572,21 @@ fn scored(pixels: Vec<usize>, inside: &[bool], edges: &[f32], w: usize, h: usize
         bbox,
         pixels,
     }
+}
+
+/// Whether pixel `i` of a `w` × `h` mask `inside` (set there) is on its boundary: at the frame border, or beside an
+/// unset pixel (4-neighbours).
+fn on_boundary(i: usize, inside: &[bool], w: usize, h: usize) -> bool {
+    let (x, y) = (i % w, i / w);
+    let out = |j: usize| !inside[j];
+    x == 0
+        || y == 0
+        || x + 1 == w
+        || y + 1 == h
+        || out(i - 1)
+        || out(i + 1)
+        || out(i - w)
+        || out(i + w)
 }
 
 /// Whether a region's inclusive box runs from one side of a `w` × `h` frame to the other: a band across the
@@ -1089,6 +1163,40 @@ mod tests {
         assert!(
             (y0 - 78.0).abs() <= 2.0 && (y1 - 112.0).abs() <= 2.0,
             "neither the speck nor the strip: box {:?}",
+            l.bbox
+        );
+    }
+
+    #[test]
+    fn a_soft_ridge_across_a_gap_from_a_tool_is_not_a_part_of_it_and_a_sharp_blade_is() {
+        let mut p = bench(240, 140);
+        // A dark handle with a pointed top and, across a one-pixel gap below it, a grey blade; above the tip, a
+        // broad soft ridge (what flattening leaves of a shadow's edge), whose lower edge comes within the gap.
+        for y in 40..140 {
+            for x in 0..240 {
+                let (dx, dy) = ((x as f32 - 110.0) / 25.0, (y as f32 - 55.0) / 6.0);
+                let ridge = 120.0 * (-0.5 * (dx * dx + dy * dy)).exp();
+                let v = if (104..116).contains(&x)
+                    && y as f32 >= 62.0 + 1.2 * (x as f32 - 110.0).abs()
+                    && y < 112
+                {
+                    40.0
+                } else if (108..112).contains(&x) && (113..130).contains(&y) {
+                    120.0
+                } else {
+                    p.channels[0][y * 240 + x] - ridge
+                };
+                p.channels.iter_mut().for_each(|c| c[y * 240 + x] = v);
+            }
+        }
+        let l = locate(&ImageView::Planes(p), Thresholds::Otsu).expect("found");
+        assert!(l.background.is_some(), "found on the flattened channels");
+        let (x0, y0, x1, y1) = l.bbox;
+        assert!(
+            [(x0, 104.0), (y0, 62.0), (x1, 116.0), (y1, 130.0)]
+                .iter()
+                .all(|(v, want)| (v - want).abs() <= 2.0),
+            "the handle and its blade, not the ridge: box {:?}",
             l.bbox
         );
     }

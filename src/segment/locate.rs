@@ -16,9 +16,10 @@
 //!    far softer than the region's main one (the residue of a shadow's edge touching a handle) is left out of it.
 //! 4. **Outlines**: a chrome tool as pale as the bench deviates from it less than a dark stain does, so the
 //!    flattened levels may find only the stain. The image's strong edges (its gradient magnitude above their
-//!    Otsu level) outline such a tool whole: the best filled outline replaces the chosen region when it lies apart
-//!    from it and scores higher, and the object's silhouette then keeps within that outline ([`Outline`]), so that
-//!    a shadow fused to it is left out.
+//!    Otsu level) outline such a tool whole: the best filled outline, joined by its other parts' outlines as
+//!    regions are, replaces the chosen region when that region does not lie along it (a stain in the box of a
+//!    diagonal wrench does not) and it scores higher, and the object's silhouette then keeps within that outline
+//!    ([`Outline`]), so that a shadow fused to it is left out.
 //!
 //! The global (unflattened) thresholds are kept whenever they find the same object: a studio photo segments as it
 //! always did. When the frame's border is one even colour and their object keeps clear of it, the flattening is not
@@ -346,9 +347,10 @@ fn best_region(flat: &ColorPlanes, edges: &[f32]) -> Option<Region> {
 }
 
 /// The location of the best flattened `region`, or of the best region outlined by the image's strong edges
-/// ([`edge_regions`]) when that one lies apart from it and scores higher: a chrome tool as pale as the bench
-/// deviates from it less than a dark stain, so the flattened levels miss it, but its outline is long and sharp.
-/// `background`: what the flattened channels were found against.
+/// ([`edge_regions`]) with its parts ([`joined_parts`]) when `region` does not lie along it ([`holds`]) and it
+/// scores higher: a chrome tool as pale as the bench deviates from it less than a dark stain, so the flattened
+/// levels miss it, but its outline is long and sharp. `background`: what the flattened channels were found
+/// against.
 fn located_region(
     region: Region,
     edges: &[f32],
@@ -356,17 +358,26 @@ fn located_region(
     step: (f64, f64),
     background: Background,
 ) -> Located {
-    let outlined = edge_regions(edges, w, h, region.score)
-        .into_iter()
-        .max_by(|a, b| a.score.total_cmp(&b.score));
+    let outlined = joined_parts(edge_regions(edges, w, h, PART_SHARE * region.score), w, h);
     match outlined {
-        Some(o) if o.score > region.score && box_iou(region.bbox, o.bbox) == 0.0 => {
+        Some(o) if o.score > region.score && !holds(&o, &region, w, h) => {
             let mut at = from_pixels(&o.pixels, w, step, Some(background));
             at.outline = Some(Arc::new(Outline::of(&o.pixels, w, h, step)));
             at
         }
         _ => from_pixels(&region.pixels, w, step, Some(background)),
     }
+}
+
+/// Whether most of `inner`'s pixels lie within [`OUTLINE_MARGIN`] pixels of `outer`'s (in a `w` × `h` frame): the
+/// two are one object. (An outline that does not close is its wall alone, which a filled region lies along.)
+fn holds(outer: &Region, inner: &Region, w: usize, h: usize) -> bool {
+    let mut mask = vec![false; w * h];
+    outer.pixels.iter().for_each(|&i| mask[i] = true);
+    for _ in 0..OUTLINE_MARGIN {
+        mask = dilated(&mask, w, h);
+    }
+    2 * inner.pixels.iter().filter(|&&i| mask[i]).count() > inner.pixels.len()
 }
 
 /// Regions outlined by the strong edges of a `w` × `h` image (`edges`, its gradient magnitude): the pixels above
@@ -1140,6 +1151,29 @@ mod tests {
         assert!(
             l.outline.is_none() && (l.bbox.0 - 205.0).abs() <= 2.0,
             "{:?}",
+            l.bbox
+        );
+    }
+
+    #[test]
+    fn a_pale_tool_in_two_outlined_parts_is_found_whole_about_a_stain_in_its_box() {
+        let mut p = bench(240, 140);
+        // A chrome tool bent like an L, as pale as the bench, seen by the thin dark outlines of its two arms (a
+        // shaft and, 6 px on, a head); a small dark stain in the corner of the L, inside the box of the two but on
+        // neither, which deviates from the bench far more.
+        for (x0, y0, x1, y1) in [(60, 110, 170, 120), (176, 50, 186, 120)] {
+            paint(&mut p, x0, y0, x1, y1, 150.0);
+            paint(&mut p, x0 + 1, y0 + 1, x1 - 1, y1 - 1, 212.0);
+        }
+        paint(&mut p, 150, 80, 154, 84, 100.0);
+        let l = locate(&ImageView::Planes(p), Thresholds::Otsu).expect("found");
+        assert!(l.outline.is_some(), "found by its outline");
+        let (x0, y0, x1, y1) = l.bbox;
+        assert!(
+            [(x0, 60.0), (y0, 50.0), (x1, 186.0), (y1, 120.0)]
+                .iter()
+                .all(|(v, want)| (v - want).abs() <= 3.0),
+            "both arms, not the stain: box {:?}",
             l.bbox
         );
     }

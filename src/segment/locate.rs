@@ -343,7 +343,7 @@ fn locate_in(
 /// same tool beside it ([`joined_parts`]); `edges` is the image's gradient magnitude.
 fn best_region(flat: &ColorPlanes, edges: &[f32]) -> Option<Region> {
     let (w, h) = (flat.width, flat.height);
-    joined_parts(scored_regions(flat, edges), w, h)
+    joined_parts(scored_regions(flat, edges), w, h, PART_REACH)
 }
 
 /// The location of the best flattened `region`, or of the best region outlined by the image's strong edges
@@ -358,7 +358,15 @@ fn located_region(
     step: (f64, f64),
     background: Background,
 ) -> Located {
-    let outlined = joined_parts(edge_regions(edges, w, h, PART_SHARE * region.score), w, h);
+    // An outline's parts are joined only when their boxes meet (a diagonal wrench's head and shaft, whose outlines
+    // part at a reflection): the silhouette keeps within the outline, and the gap between parts further apart
+    // would cut it.
+    let outlined = joined_parts(
+        edge_regions(edges, w, h, PART_SHARE * region.score),
+        w,
+        h,
+        0.0,
+    );
     match outlined {
         Some(o) if o.score > region.score && !holds(&o, &region, w, h) => {
             let mut at = from_pixels(&o.pixels, w, step, Some(background));
@@ -444,18 +452,21 @@ fn edge_regions(edges: &[f32], w: usize, h: usize, beat: f64) -> Vec<Region> {
 const PART_SHARE: f64 = 0.25;
 /// The least size of a part, as a share of the best region's (a silhouette's fragments are held to the same).
 const PART_SIZE: f64 = 0.12;
+/// The farthest a part lies from the best region: the gap between their boxes, as a share of the best box's diagonal.
+const PART_REACH: f64 = 0.5;
 
 /// The best of `regions` (of a `w` × `h` frame) joined by the other parts of its tool. A tool is often made of
 /// parts that threshold apart: a hammer's dark head and handle on a chrome shaft that matches the bench, a
 /// screwdriver's handle and blade. A part has edges nearly as sharp as the best region's and lies within its
-/// reach (the gap between their boxes at most half the best box's diagonal); a stain or a speck is small or scores a
-/// few per cent of a tool, and clutter cut by the frame border is not a part. The joined region keeps the best's score.
-fn joined_parts(mut regions: Vec<Region>, w: usize, h: usize) -> Option<Region> {
+/// reach (the gap between their boxes at most `reach` × the best box's diagonal); a stain or a speck is small or
+/// scores a few per cent of a tool, and clutter cut by the frame border is not a part. The joined region keeps the
+/// best's score.
+fn joined_parts(mut regions: Vec<Region>, w: usize, h: usize, reach: f64) -> Option<Region> {
     let best = (0..regions.len()).max_by(|&a, &b| regions[a].score.total_cmp(&regions[b].score))?;
     let mut joined = regions.swap_remove(best);
     let (b, size) = (joined.bbox, joined.pixels.len() as f64);
     let (bw, bh) = ((b.2 - b.0 + 1) as f64, (b.3 - b.1 + 1) as f64);
-    let reach = 0.5 * (bw * bw + bh * bh).sqrt();
+    let reach = reach * (bw * bw + bh * bh).sqrt();
     for r in regions {
         if r.score >= PART_SHARE * joined.score
             && r.pixels.len() as f64 >= PART_SIZE * size
@@ -1158,23 +1169,34 @@ mod tests {
     #[test]
     fn a_pale_tool_in_two_outlined_parts_is_found_whole_about_a_stain_in_its_box() {
         let mut p = bench(240, 140);
-        // A chrome tool bent like an L, as pale as the bench, seen by the thin dark outlines of its two arms (a
-        // shaft and, 6 px on, a head); a small dark stain in the corner of the L, inside the box of the two but on
-        // neither, which deviates from the bench far more.
-        for (x0, y0, x1, y1) in [(60, 110, 170, 120), (176, 50, 186, 120)] {
+        // A chrome tool as pale as the bench, seen by the thin dark outlines of its two parts: an L-shaped body,
+        // and a bar lying in the L's corner 20 px from it (their boxes meet, their outlines do not); a small dark
+        // stain in the L's box but on neither part, which deviates from the bench far more.
+        let (body, bar) = ([(60, 110, 170, 120), (60, 60, 70, 120)], (90, 80, 160, 90));
+        for (x0, y0, x1, y1) in body.into_iter().chain([bar]) {
             paint(&mut p, x0, y0, x1, y1, 150.0);
+        }
+        for (x0, y0, x1, y1) in body.into_iter().chain([bar]) {
             paint(&mut p, x0 + 1, y0 + 1, x1 - 1, y1 - 1, 212.0);
         }
-        paint(&mut p, 150, 80, 154, 84, 100.0);
+        paint(&mut p, 140, 62, 144, 66, 100.0);
         let l = locate(&ImageView::Planes(p), Thresholds::Otsu).expect("found");
         assert!(l.outline.is_some(), "found by its outline");
         let (x0, y0, x1, y1) = l.bbox;
         assert!(
-            [(x0, 60.0), (y0, 50.0), (x1, 186.0), (y1, 120.0)]
+            [(x0, 60.0), (y0, 60.0), (x1, 170.0), (y1, 120.0)]
                 .iter()
                 .all(|(v, want)| (v - want).abs() <= 3.0),
-            "both arms, not the stain: box {:?}",
+            "the tool, not the stain: box {:?}",
             l.bbox
+        );
+        // The L's filled outline, its walls' strong band included, is at most 114 × 14 + 14 × 50 px; the bar adds
+        // 70 × 10 inside its own.
+        let (body_area, bar_area) = (114.0 * 14.0 + 14.0 * 50.0, 70.0 * 10.0);
+        assert!(
+            l.area > body_area + 0.5 * bar_area,
+            "both parts: area {}",
+            l.area
         );
     }
 

@@ -654,7 +654,8 @@ fn turned(
     let mut mask = vec![false; w * h];
     for y in 0..h {
         for x in 0..w {
-            // Back from the turned frame: q = pivot + shift + R(θ)(p − pivot), so p = pivot + R(−θ)(q − pivot − shift).
+            // Back from the turned frame: q = pivot + shift + R(θ)(p − pivot),
+            // so p = pivot + R(−θ)(q − pivot − shift).
             let (dx, dy) = (
                 x as f64 + 0.5 - pivot.0 - shift.0,
                 y as f64 + 0.5 - pivot.1 - shift.1,

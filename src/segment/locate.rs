@@ -1068,6 +1068,17 @@ mod tests {
         }
     }
 
+    /// Asserts that the located box is `want` (x0, y0, x1, y1) within `tolerance` pixels on each side.
+    fn assert_box(l: &Located, want: (f64, f64, f64, f64), tolerance: f64, what: &str) {
+        let (b, w) = (l.bbox, want);
+        assert!(
+            [(b.0, w.0), (b.1, w.1), (b.2, w.2), (b.3, w.3)]
+                .iter()
+                .all(|(v, want)| (v - want).abs() <= tolerance),
+            "{what}: box {b:?}"
+        );
+    }
+
     fn paint(p: &mut ColorPlanes, x0: usize, y0: usize, x1: usize, y1: usize, v: f32) {
         for y in y0..y1 {
             for x in x0..x1 {
@@ -1182,13 +1193,11 @@ mod tests {
         paint(&mut p, 140, 62, 144, 66, 100.0);
         let l = locate(&ImageView::Planes(p), Thresholds::Otsu).expect("found");
         assert!(l.outline.is_some(), "found by its outline");
-        let (x0, y0, x1, y1) = l.bbox;
-        assert!(
-            [(x0, 60.0), (y0, 60.0), (x1, 170.0), (y1, 120.0)]
-                .iter()
-                .all(|(v, want)| (v - want).abs() <= 3.0),
-            "the tool, not the stain: box {:?}",
-            l.bbox
+        assert_box(
+            &l,
+            (60.0, 60.0, 170.0, 120.0),
+            3.0,
+            "the tool, not the stain",
         );
         // The L's filled outline, its walls' strong band included, is at most 114 × 14 + 14 × 50 px; the bar adds
         // 70 × 10 inside its own.
@@ -1247,13 +1256,11 @@ mod tests {
         }
         let l = locate(&ImageView::Planes(p), Thresholds::Otsu).expect("found");
         assert!(l.background.is_some(), "found on the flattened channels");
-        let (x0, y0, x1, y1) = l.bbox;
-        assert!(
-            [(x0, 104.0), (y0, 62.0), (x1, 116.0), (y1, 130.0)]
-                .iter()
-                .all(|(v, want)| (v - want).abs() <= 2.0),
-            "the handle and its blade, not the ridge: box {:?}",
-            l.bbox
+        assert_box(
+            &l,
+            (104.0, 62.0, 116.0, 130.0),
+            2.0,
+            "the handle and its blade, not the ridge",
         );
     }
 

@@ -232,6 +232,12 @@ impl Outline {
         }
     }
 
+    /// Whether most of `pixels` (indices of its grid) lie within the outline: a region found otherwise is then the
+    /// same object. (An outline that does not close is its wall alone, which a filled region lies along.)
+    fn holds_most(&self, pixels: &[usize]) -> bool {
+        2 * pixels.iter().filter(|&&i| self.mask[i]).count() > pixels.len()
+    }
+
     /// Whether input position (x, y) lies within the outline.
     pub fn holds(&self, x: f64, y: f64) -> bool {
         let (i, j) = (x / self.step.0, y / self.step.1);
@@ -347,7 +353,8 @@ fn best_region(flat: &ColorPlanes, edges: &[f32]) -> Option<Region> {
 }
 
 /// The location of the best flattened `region`, or of the best region outlined by the image's strong edges
-/// ([`edge_regions`]) with its parts ([`joined_parts`]) when `region` does not lie along it ([`holds`]) and it
+/// ([`edge_regions`]) with its parts ([`joined_parts`]) when `region` does not lie along it
+/// ([`Outline::holds_most`]) and it
 /// scores higher: a chrome tool as pale as the bench deviates from it less than a dark stain, so the flattened
 /// levels miss it, but its outline is long and sharp. `background`: what the flattened channels were found
 /// against.
@@ -367,25 +374,15 @@ fn located_region(
         h,
         0.0,
     );
-    match outlined {
-        Some(o) if o.score > region.score && !holds(&o, &region, w, h) => {
+    if let Some(o) = outlined.filter(|o| o.score > region.score) {
+        let outline = Outline::of(&o.pixels, w, h, step);
+        if !outline.holds_most(&region.pixels) {
             let mut at = from_pixels(&o.pixels, w, step, Some(background));
-            at.outline = Some(Arc::new(Outline::of(&o.pixels, w, h, step)));
-            at
+            at.outline = Some(Arc::new(outline));
+            return at;
         }
-        _ => from_pixels(&region.pixels, w, step, Some(background)),
     }
-}
-
-/// Whether most of `inner`'s pixels lie within [`OUTLINE_MARGIN`] pixels of `outer`'s (in a `w` × `h` frame): the
-/// two are one object. (An outline that does not close is its wall alone, which a filled region lies along.)
-fn holds(outer: &Region, inner: &Region, w: usize, h: usize) -> bool {
-    let mut mask = vec![false; w * h];
-    outer.pixels.iter().for_each(|&i| mask[i] = true);
-    for _ in 0..OUTLINE_MARGIN {
-        mask = dilated(&mask, w, h);
-    }
-    2 * inner.pixels.iter().filter(|&&i| mask[i]).count() > inner.pixels.len()
+    from_pixels(&region.pixels, w, step, Some(background))
 }
 
 /// Regions outlined by the strong edges of a `w` × `h` image (`edges`, its gradient magnitude): the pixels above
@@ -423,7 +420,7 @@ fn edge_regions(edges: &[f32], w: usize, h: usize, beat: f64) -> Vec<Region> {
         }
         let sharpness = support[c] / count[c].max(1) as f64;
         let most = ((b.2 + 1 - b.0) * (b.3 + 1 - b.1)) as f64;
-        if sharpness * sharpness * most.sqrt() <= beat {
+        if region_score(sharpness, most) <= beat {
             continue;
         }
         // The outline in its box with a pixel to spare, filled.
@@ -439,7 +436,7 @@ fn edge_regions(edges: &[f32], w: usize, h: usize, beat: f64) -> Vec<Region> {
             .map(|i| (b.1 + i / lw - 1) * w + b.0 + i % lw - 1)
             .collect();
         out.push(Region {
-            score: sharpness * sharpness * (pixels.len() as f64).sqrt(),
+            score: region_score(sharpness, pixels.len() as f64),
             bbox: b,
             pixels,
         });
@@ -555,7 +552,7 @@ fn fragments(raw: &[bool], edges: &[f32], w: usize, h: usize) -> Fragments {
 /// A region's `pixels` without the fragments far softer than its main one (the fragment that scores highest,
 /// sharpness² × √size, as regions score): [`SOFT_FRAGMENT`].
 fn without_soft_fragments(pixels: Vec<usize>, f: &Fragments) -> Vec<usize> {
-    let score = |c: usize| f.sharpness[c] * f.sharpness[c] * (f.size[c] as f64).sqrt();
+    let score = |c: usize| region_score(f.sharpness[c], f.size[c] as f64);
     let Some(main) = pixels
         .iter()
         .map(|&i| f.of[i])
@@ -568,6 +565,11 @@ fn without_soft_fragments(pixels: Vec<usize>, f: &Fragments) -> Vec<usize> {
         .into_iter()
         .filter(|&i| f.sharpness[f.of[i]] >= least)
         .collect()
+}
+
+/// A region's score from the mean gradient along its boundary and its size (pixels): sharpness² × √size.
+fn region_score(sharpness: f64, size: f64) -> f64 {
+    sharpness * sharpness * size.sqrt()
 }
 
 /// Scores a region (its `pixels`, all set in `inside`): the mean gradient along its boundary, squared, times the
@@ -585,10 +587,8 @@ fn scored(pixels: Vec<usize>, inside: &[bool], edges: &[f32], w: usize, h: usize
     }
     let sharpness = support / boundary.max(1) as f64;
     let touches = bbox.0 == 0 || bbox.1 == 0 || bbox.2 == w - 1 || bbox.3 == h - 1;
-    let score = sharpness
-        * sharpness
-        * (pixels.len() as f64).sqrt()
-        * if touches { BORDER_DISCOUNT } else { 1.0 };
+    let score =
+        region_score(sharpness, pixels.len() as f64) * if touches { BORDER_DISCOUNT } else { 1.0 };
     Region {
         score,
         bbox,

@@ -269,7 +269,8 @@ impl<I: Borrow<RgbaImage>> Reference<I> {
         let pr = rf.centroid();
         let axis = long_axis(&rf);
         // An object too thin to sample inside (a wire at this size) is scored on its edges alone.
-        let shade = Shade::new(&ref_planes, &rf, pr, axis);
+        let shade = Shade::new(&ref_planes, &rf, pr, axis, self.view().is_monochrome());
+        let monochrome = view.is_monochrome();
         let reference_location = fr.framing(m).locate(&rf);
         let symmetry =
             detect_symmetry(&self.cut_silhouette(self.options().working_size.max(MIN_SIDE))?);
@@ -311,7 +312,7 @@ impl<I: Borrow<RgbaImage>> Reference<I> {
             // 3. The weakest third of the outline and of the shade, and how much better this turn fits than the
             // most different one.
             let mismatch = match &shade {
-                Some(shade) => match shade.mismatch(&test_planes, &g) {
+                Some(shade) => match shade.mismatch(&test_planes, &g, monochrome) {
                     Some(m) => m,
                     None => continue,
                 },

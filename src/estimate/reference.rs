@@ -316,7 +316,7 @@ impl<I: Borrow<RgbaImage>> Reference<I> {
         Ok(self.estimator(test)?.finish())
     }
 
-    fn view(&self) -> ImageView<'_> {
+    pub(super) fn view(&self) -> ImageView<'_> {
         ImageView::new(
             self.image.borrow(),
             self.options.reference_roi.map(|r| r.rect()),

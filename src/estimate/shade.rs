@@ -5,6 +5,9 @@
 //! bench just outside its outline. A copy of the same tool under the same camera has the same relative colour in
 //! each third; a handle of another tool lying along the outline, or bench inside it, does not. Dividing by the
 //! local background makes the check indifferent to the light's level (a copy in a shadow band or under a lamp).
+//!
+//! When either image has no colour (a monochrome camera, or a reference taught from a grey photo), the thirds are
+//! compared by brightness alone: a colour frame's luma is what a monochrome camera records of it.
 
 use crate::image::ColorPlanes;
 use crate::search::Genes;
@@ -21,7 +24,14 @@ pub(crate) struct Shade {
     ring: Vec<(f64, f64)>,
     /// Each third's mean colour over the ring's, per channel.
     relative: [[f64; 3]; PARTS],
+    /// Each third's mean luma over the ring's.
+    brightness: [f64; PARTS],
+    /// Whether the reference image is monochrome.
+    monochrome: bool,
 }
+
+/// Rec. 601 luma weights: a colour image's grey as monochrome sensors and the common conversions record it.
+const LUMA: [f64; 3] = [0.299, 0.587, 0.114];
 
 /// Parts along the long axis (as find's edge score splits its outline).
 const PARTS: usize = 3;
@@ -35,12 +45,14 @@ const RING: i64 = 4;
 
 impl Shade {
     /// Samples the reference's object `silhouette` in `planes` (the same size), about `pivot`; `axis` is its long
-    /// axis (unit x, y). `None` when the object is too thin to sample inside, or has no ring.
+    /// axis (unit x, y); `monochrome`: whether the reference image has no colour. `None` when the object is too
+    /// thin to sample inside, or has no ring.
     pub fn new(
         planes: &ColorPlanes,
         silhouette: &Silhouette,
         pivot: (f64, f64),
         axis: (f32, f32),
+        monochrome: bool,
     ) -> Option<Self> {
         let (w, h) = (silhouette.width() as i64, silhouette.height() as i64);
         let on = |x: i64, y: i64| silhouette.get(x, y);
@@ -71,18 +83,27 @@ impl Shade {
             inner,
             ring,
             relative: [[0.0; 3]; PARTS],
+            brightness: [0.0; PARTS],
+            monochrome,
         };
         let identity = [0.0, 0.0, 0.0, 0.0];
-        shade.relative = shade.relative_colours(planes, &identity)?;
+        (shade.relative, shade.brightness) = shade.relative_colours(planes, &identity)?;
         Some(shade)
     }
 
     /// The largest difference, over the thirds, between the copy's relative colour in `planes` at pose `g` and
     /// the reference's (Euclidean over the three channels' ratios: 0 for the same shade; a copy in a real frame
-    /// differs by about 0.3, a dark grip where the reference is bright by 1 or more). `None` when the pose puts
-    /// the samples outside `planes`.
-    pub fn mismatch(&self, planes: &ColorPlanes, g: &Genes) -> Option<f64> {
-        let copy = self.relative_colours(planes, g)?;
+    /// differs by about 0.3, a dark grip where the reference is bright by 1 or more). When either image is
+    /// monochrome (`monochrome`: the scene's `planes` are), by luma: √3 × the difference, as a grey shift of every
+    /// channel counts in colour. `None` when the pose puts the samples outside `planes`.
+    pub fn mismatch(&self, planes: &ColorPlanes, g: &Genes, monochrome: bool) -> Option<f64> {
+        let (copy, brightness) = self.relative_colours(planes, g)?;
+        if self.monochrome || monochrome {
+            let d = (0..PARTS)
+                .map(|p| (brightness[p] - self.brightness[p]).abs())
+                .fold(0.0, f64::max);
+            return Some(d * 3f64.sqrt());
+        }
         Some(
             (0..PARTS)
                 .map(|p| {
@@ -99,9 +120,13 @@ impl Shade {
         )
     }
 
-    /// Each third's mean colour over the ring's, the samples mapped by pose `g` (turn CCW on screen, ln scale,
-    /// shift) into `planes`.
-    fn relative_colours(&self, planes: &ColorPlanes, g: &Genes) -> Option<[[f64; 3]; PARTS]> {
+    /// Each third's mean colour over the ring's, per channel and as luma, the samples mapped by pose `g` (turn CCW
+    /// on screen, ln scale, shift) into `planes`.
+    fn relative_colours(
+        &self,
+        planes: &ColorPlanes,
+        g: &Genes,
+    ) -> Option<([[f64; 3]; PARTS], [f64; PARTS])> {
         let (s, c) = crate::math::sin_cos(g[0].to_radians());
         let k = crate::math::exp(g[1]);
         let (a, b) = (c * k, s * k);
@@ -146,7 +171,11 @@ impl Shade {
                 out[p][ch] = sums[p][ch] / counts[p] as f64 / background;
             }
         }
-        Some(out)
+        let luma =
+            |sum: &[f64; 3], n: usize| (0..3).map(|ch| LUMA[ch] * sum[ch]).sum::<f64>() / n as f64;
+        let background = luma(&ring, ring_count).max(1.0);
+        let brightness = std::array::from_fn(|p| luma(&sums[p], counts[p]) / background);
+        Some((out, brightness))
     }
 }
 
@@ -155,56 +184,101 @@ mod tests {
     use super::*;
 
     /// A `side`-px square image of background `bench` with a bar from x0 to x1 (rows 12..20) whose left half is
-    /// `left` and right half `right`.
+    /// `left` and right half `right`, grey.
     fn bar(side: usize, bench: f32, left: f32, right: f32) -> (ColorPlanes, Silhouette) {
+        coloured_bar(side, [bench; 3], [left; 3], [right; 3])
+    }
+
+    /// [`bar`] in colour (R, G, B).
+    fn coloured_bar(
+        side: usize,
+        bench: [f32; 3],
+        left: [f32; 3],
+        right: [f32; 3],
+    ) -> (ColorPlanes, Silhouette) {
         let mut mask = vec![false; side * side];
-        let mut plane = vec![bench; side * side];
+        let mut channels = bench.map(|v| vec![v; side * side]);
         for y in 12..20 {
             for x in 4..side - 4 {
                 mask[y * side + x] = true;
-                plane[y * side + x] = if x < side / 2 { left } else { right };
+                let colour = if x < side / 2 { left } else { right };
+                (0..3).for_each(|c| channels[c][y * side + x] = colour[c]);
             }
         }
         let planes = ColorPlanes {
             width: side,
             height: side,
-            channels: [plane.clone(), plane.clone(), plane],
+            channels,
         };
         (planes, Silhouette::from_mask(side, side, mask).unwrap())
+    }
+
+    /// The Rec. 601 grey of a colour.
+    fn grey(c: [f32; 3]) -> f32 {
+        0.299 * c[0] + 0.587 * c[1] + 0.114 * c[2]
+    }
+
+    #[test]
+    fn a_monochrome_frame_of_a_coloured_tool_matches_by_brightness_and_a_darker_grip_does_not() {
+        // A red grip and a grey blade on a white bench, taught in colour.
+        let (bench, red, steel) = ([200.0, 200.0, 190.0], [180.0, 40.0, 30.0], [120.0; 3]);
+        let (planes, s) = coloured_bar(40, bench, red, steel);
+        let shade = Shade::new(&planes, &s, s.centroid(), (1.0, 0.0), false).unwrap();
+        let here = [0.0; 4];
+        // The same tool seen by a monochrome camera: every third has the reference's brightness.
+        let (mono, _) = bar(40, grey(bench), grey(red), grey(steel));
+        assert!(shade.mismatch(&mono, &here, true).unwrap() < 1e-3);
+        // Compared colour by colour, the grey frame would look like another tool.
+        assert!(shade.mismatch(&mono, &here, false).unwrap() > 0.5);
+        // A black grip in the monochrome frame is another tool.
+        let (dark, _) = bar(40, grey(bench), 20.0, grey(steel));
+        assert!(shade.mismatch(&dark, &here, true).unwrap() > 0.5);
+        // A reference taught from a grey photo compares a colour frame by its brightness too.
+        let (taught, t) = bar(40, grey(bench), grey(red), grey(steel));
+        let shade = Shade::new(&taught, &t, t.centroid(), (1.0, 0.0), true).unwrap();
+        assert!(shade.mismatch(&planes, &here, false).unwrap() < 1e-3);
     }
 
     #[test]
     fn the_same_tool_under_dimmer_light_matches_and_another_grip_does_not() {
         let (planes, s) = bar(40, 200.0, 60.0, 150.0);
-        let shade = Shade::new(&planes, &s, s.centroid(), (1.0, 0.0)).expect("a bar samples");
+        let shade =
+            Shade::new(&planes, &s, s.centroid(), (1.0, 0.0), false).expect("a bar samples");
         let here = [0.0; 4];
-        assert!(shade.mismatch(&planes, &here).unwrap() < 1e-9);
+        assert!(shade.mismatch(&planes, &here, false).unwrap() < 1e-9);
         // Half the light everywhere: the same relative colours.
         let (dim, _) = bar(40, 100.0, 30.0, 75.0);
-        assert!(shade.mismatch(&dim, &here).unwrap() < 1e-9);
+        assert!(shade.mismatch(&dim, &here, false).unwrap() < 1e-9);
         // The same outline, but one end dark: its third's shade differs.
         let (other, _) = bar(40, 200.0, 60.0, 60.0);
-        assert!(shade.mismatch(&other, &here).unwrap() > 0.5);
+        assert!(shade.mismatch(&other, &here, false).unwrap() > 0.5);
     }
 
     #[test]
     fn a_copy_turned_half_a_turn_matches_at_its_pose_and_not_at_the_unturned_one() {
         let (planes, s) = bar(40, 200.0, 60.0, 150.0);
-        let shade = Shade::new(&planes, &s, s.centroid(), (1.0, 0.0)).unwrap();
+        let shade = Shade::new(&planes, &s, s.centroid(), (1.0, 0.0), false).unwrap();
         // The bar turned by 180° about the centroid is the bar with its halves swapped.
         let (swapped, _) = bar(40, 200.0, 150.0, 60.0);
-        assert!(shade.mismatch(&swapped, &[180.0, 0.0, 0.0, 0.0]).unwrap() < 0.05);
-        assert!(shade.mismatch(&swapped, &[0.0; 4]).unwrap() > 0.5);
+        assert!(
+            shade
+                .mismatch(&swapped, &[180.0, 0.0, 0.0, 0.0], false)
+                .unwrap()
+                < 0.05
+        );
+        assert!(shade.mismatch(&swapped, &[0.0; 4], false).unwrap() > 0.5);
     }
 
     #[test]
     fn a_pose_off_the_image_or_a_hairline_is_refused() {
         let (planes, s) = bar(40, 200.0, 60.0, 150.0);
-        let shade = Shade::new(&planes, &s, s.centroid(), (1.0, 0.0)).unwrap();
-        assert!(shade.mismatch(&planes, &[0.0, 0.0, 500.0, 0.0]).is_none());
+        let shade = Shade::new(&planes, &s, s.centroid(), (1.0, 0.0), false).unwrap();
+        assert!(shade
+            .mismatch(&planes, &[0.0, 0.0, 500.0, 0.0], false)
+            .is_none());
         let mut mask = vec![false; 40 * 40];
         (4..36).for_each(|x| mask[20 * 40 + x] = true);
         let line = Silhouette::from_mask(40, 40, mask).unwrap();
-        assert!(Shade::new(&planes, &line, line.centroid(), (1.0, 0.0)).is_none());
+        assert!(Shade::new(&planes, &line, line.centroid(), (1.0, 0.0), false).is_none());
     }
 }

@@ -194,6 +194,26 @@ mod tests {
     }
 
     #[test]
+    fn a_grey_image_stored_as_rgb_is_monochrome_and_one_coloured_pixel_is_not() {
+        // Grey levels with JPEG's rounding (a channel a level or two off), in an opaque and a transparent image.
+        let grey = |alpha: u8| -> Vec<u8> {
+            (0..64u8)
+                .flat_map(|i| [i * 3, i * 3 + (i % 2), (i * 3).saturating_sub(i % 2), alpha])
+                .collect()
+        };
+        for alpha in [255, 128] {
+            let img = RgbaImage::from_rgba(8, 8, grey(alpha)).unwrap();
+            assert!(ImageView::new(&img, None).is_monochrome(), "alpha {alpha}");
+            let mut data = grey(alpha);
+            data[4 * 37..4 * 37 + 3].copy_from_slice(&[200, 40, 30]);
+            let img = RgbaImage::from_rgba(8, 8, data).unwrap();
+            assert!(!ImageView::new(&img, None).is_monochrome(), "alpha {alpha}");
+            // Outside a region of interest the red pixel does not count.
+            assert!(ImageView::new(&img, Some((0, 0, 8, 4))).is_monochrome());
+        }
+    }
+
+    #[test]
     fn garbage_bytes_are_a_decode_error() {
         assert!(matches!(decode(b""), Err(Error::Decode(_))));
         assert!(matches!(

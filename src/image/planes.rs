@@ -138,7 +138,9 @@ fn transparency_matte(rgba: &[u8]) -> f32 {
     }
 }
 
-/// For each output sample, the input samples it covers with their fractional weights (summing to 1).
+/// The most two channels of a pixel of a monochrome image differ by ([`ImageView::is_monochrome`]).
+pub const MONOCHROME_TOLERANCE: f32 = 2.0;
+
 /// An image, or a rectangle of it, as the pipeline reads it: straight from the RGBA bytes when the image is
 /// opaque, so that a camera frame is not first copied whole into float planes only to be shrunk and cut; as
 /// [`ColorPlanes`] otherwise (transparency is composited over a matte chosen from the whole image). Both read the
@@ -186,6 +188,30 @@ impl<'a> ImageView<'a> {
         match self {
             ImageView::Opaque { rect, .. } => rect.3,
             ImageView::Planes(p) => p.height,
+        }
+    }
+
+    /// Whether the view holds no colour: every pixel's three channels within [`MONOCHROME_TOLERANCE`] of each
+    /// other. A monochrome camera's frame, or a grey image stored as RGB (JPEG's rounding leaves a level or two);
+    /// one coloured pixel makes the view a colour one.
+    pub fn is_monochrome(&self) -> bool {
+        let near = |r: f32, g: f32, b: f32| {
+            (r - g).abs() <= MONOCHROME_TOLERANCE && (g - b).abs() <= MONOCHROME_TOLERANCE
+        };
+        match self {
+            ImageView::Opaque { image, rect } => {
+                let (x0, y0, w, h) = *rect;
+                let stride = image.width as usize;
+                (y0..y0 + h).all(|y| {
+                    let row = &image.data[(y * stride + x0) * 4..(y * stride + x0 + w) * 4];
+                    row.chunks_exact(4)
+                        .all(|px| near(f32::from(px[0]), f32::from(px[1]), f32::from(px[2])))
+                })
+            }
+            ImageView::Planes(p) => {
+                let [r, g, b] = &p.channels;
+                r.iter().zip(g).zip(b).all(|((&r, &g), &b)| near(r, g, b))
+            }
         }
     }
 

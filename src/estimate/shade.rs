@@ -7,7 +7,7 @@
 //! local background makes the check indifferent to the light's level (a copy in a shadow band or under a lamp).
 //!
 //! When either image has no colour (a monochrome camera, or a reference taught from a grey photo), the thirds are
-//! compared by brightness alone: a colour frame's luma is what a monochrome camera records of it.
+//! compared by brightness alone: a colour frame's luma is close to what a monochrome camera records of it.
 
 use crate::image::ColorPlanes;
 use crate::search::Genes;
@@ -30,7 +30,8 @@ pub(crate) struct Shade {
     monochrome: bool,
 }
 
-/// Rec. 601 luma weights: a colour image's grey as monochrome sensors and the common conversions record it.
+/// Rec. 601 luma weights: a colour image's grey as the common conversions compute it, close to what a monochrome
+/// sensor records.
 const LUMA: [f64; 3] = [0.299, 0.587, 0.114];
 
 /// Parts along the long axis (as find's edge score splits its outline).

@@ -72,6 +72,57 @@ fn the_copy_among_three_spanners_is_found_turned_and_placed_and_the_other_models
     );
 }
 
+/// `image` as a monochrome camera records it: each pixel's Rec. 601 luma in all three channels.
+fn monochrome(image: &RgbaImage) -> RgbaImage {
+    let grey = image
+        .data()
+        .chunks_exact(4)
+        .flat_map(|p| {
+            let y = 0.299 * f64::from(p[0]) + 0.587 * f64::from(p[1]) + 0.114 * f64::from(p[2]);
+            let y = y.round() as u8;
+            [y, y, y, p[3]]
+        })
+        .collect();
+    RgbaImage::from_rgba(image.width(), image.height(), grey).unwrap()
+}
+
+#[test]
+fn a_monochrome_frame_scores_the_copy_as_its_colour_frame_does() {
+    // The same yellow-handled hammer in two frames, turned by 202.00° (samples/README.md).
+    let (reference, scene) = (
+        sample("hammer_20231102150008.jpg"),
+        sample("hammer_20231102150014.jpg"),
+    );
+    let best = |reference: &RgbaImage, scene: &RgbaImage| {
+        let found = Reference::new(reference, &seeded())
+            .unwrap()
+            .find(scene, &FindOptions::default())
+            .unwrap();
+        assert_eq!(found.detections.len(), 1, "{:?}", found.detections);
+        let d = found.detections[0].clone();
+        assert!(
+            angle_error(d.estimate.angle_deg, 202.0, 360.0) <= 2.0,
+            "{}",
+            d.estimate.angle_deg
+        );
+        d
+    };
+    let colour = best(&reference, &scene);
+    let grey = best(&reference, &monochrome(&scene));
+    let (x, y) = grey.estimate.location.centroid;
+    let (cx, cy) = colour.estimate.location.centroid;
+    assert!((x - cx).hypot(y - cy) <= 3.0, "{x}, {y} against {cx}, {cy}");
+    // Its thirds compared by brightness: compared colour by colour, the grey handle scored 0.10 lower.
+    assert!(
+        (grey.score - colour.score).abs() <= 0.02,
+        "{} against {}",
+        grey.score,
+        colour.score
+    );
+    // A reference taught from a grey frame finds it in colour.
+    best(&monochrome(&reference), &scene);
+}
+
 #[test]
 fn a_region_of_interest_and_max_objects_limit_what_is_found() {
     let reference = Reference::new(&sample("scene_ref_20231102150215.jpg"), &seeded()).unwrap();

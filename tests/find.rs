@@ -1,4 +1,4 @@
-//! Every copy of a reference object in a scene with several objects (`Reference::find`), on the bundled real scene
+//! Every copy of a reference object in a scene with several objects (`Reference::find`), on the bundled real frames
 //! (CC BY 4.0, samples/README.md) and, when `../shared/data/scenes` is beside the checkout, on its scene list.
 
 mod common;

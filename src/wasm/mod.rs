@@ -376,9 +376,14 @@ fn image_from_js(v: &JsValue, name: &str) -> Result<RgbaImage, Fault> {
         ));
     }
     // What browsers pass: a real ImageData, whose sides are positive whole numbers by construction. Where there is
-    // no ImageData global (Node) the `instanceof` is false, not a throw (wasm-bindgen's check catches), and plain
-    // objects take the checked path.
-    let (width, height) = if let Some(d) = v.dyn_ref::<ImageData>() {
+    // no ImageData global (Node) plain objects take the checked path: asked first, since wasm-bindgen's
+    // `instanceof` there throws and catches a ReferenceError, which cost 1.4 % of a prepared 100-px estimate.
+    let image_data = if has_image_data() {
+        v.dyn_ref::<ImageData>()
+    } else {
+        None
+    };
+    let (width, height) = if let Some(d) = image_data {
         (d.width(), d.height())
     } else {
         let width = integer(

@@ -269,7 +269,7 @@ impl<I: Borrow<RgbaImage>> Reference<I> {
         let pr = rf.centroid();
         let axis = long_axis(&rf);
         // An object too thin to sample inside (a wire at this size) is scored on its edges alone.
-        let shade = Shade::new(&ref_planes, &rf, pr, axis, self.view().is_monochrome());
+        let shade = Shade::new(&ref_planes, &rf, pr, axis, self.is_monochrome());
         let monochrome = view.is_monochrome();
         let reference_location = fr.framing(m).locate(&rf);
         let symmetry =

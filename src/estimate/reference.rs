@@ -43,6 +43,8 @@ pub struct Reference<I: Borrow<RgbaImage> = RgbaImage> {
     fits: Cache<FitKey, Arc<ReferenceFit>>,
     /// The edge-direction level's reference side by (working cut side, its level's side).
     edges: Cache<(usize, usize), Arc<EdgeModel>>,
+    /// Whether the region looked at has no colour ([`ImageView::is_monochrome`]).
+    monochrome: OnceLock<bool>,
 }
 
 /// The largest factor between the radii of the reference's and the test's located objects that one object at one
@@ -78,8 +80,9 @@ const STILL_TURN: f64 = 2.0;
 /// would otherwise match its stain to the same stain in the reference, confidently).
 fn still(moved: ((f64, f64), (f64, f64)), turn: f64, radius: f64) -> bool {
     let ((a, b), (x, y)) = moved;
-    (a - x).hypot(b - y) <= STILL_SHIFT * radius
-        && crate::geometry::angle_error(turn, 0.0, 360.0) <= STILL_TURN
+    // Squared: `hypot` is the platform's libm (`crate::math`), and the same seed must refuse the same copies in wasm.
+    let (dx, dy, most) = (a - x, b - y, STILL_SHIFT * radius);
+    dx * dx + dy * dy <= most * most && crate::geometry::angle_error(turn, 0.0, 360.0) <= STILL_TURN
 }
 
 /// An image's object found again ([`Reference::found_again`]): where the test's lies, or a reference over the same
@@ -166,6 +169,7 @@ impl<I: Borrow<RgbaImage>> Reference<I> {
             symmetries: Mutex::default(),
             fits: Mutex::default(),
             edges: Mutex::default(),
+            monochrome: OnceLock::new(),
         }
     }
 
@@ -316,11 +320,16 @@ impl<I: Borrow<RgbaImage>> Reference<I> {
         Ok(self.estimator(test)?.finish())
     }
 
-    pub(super) fn view(&self) -> ImageView<'_> {
+    fn view(&self) -> ImageView<'_> {
         ImageView::new(
             self.image.borrow(),
             self.options.reference_roi.map(|r| r.rect()),
         )
+    }
+
+    /// Whether the region looked at has no colour, found once: `find` asks on every scene.
+    pub(super) fn is_monochrome(&self) -> bool {
+        *self.monochrome.get_or_init(|| self.view().is_monochrome())
     }
 
     fn planes(&self) -> &ColorPlanes {

@@ -513,11 +513,11 @@ const SOFT_FRAGMENT: f64 = 0.25;
 struct Fragments {
     /// Each set pixel's fragment (the index of its first run).
     of: Vec<usize>,
-    /// Pixels of each fragment.
-    size: Vec<usize>,
     /// Each fragment's boundary sharpness: the mean of the gradient magnitude over its boundary, as [`scored`]
     /// takes a region's.
     sharpness: Vec<f64>,
+    /// Each fragment's score as a region's ([`region_score`] of its sharpness and size).
+    score: Vec<f64>,
 }
 
 /// The fragments of `raw` (`w` × `h`), `edges` its image's gradient magnitude.
@@ -537,26 +537,30 @@ fn fragments(raw: &[bool], edges: &[f32], w: usize, h: usize) -> Fragments {
             }
         }
     }
-    let sharpness = support
+    let sharpness: Vec<f64> = support
         .iter()
         .zip(&boundary)
         .map(|(&s, &b)| s / b.max(1) as f64)
         .collect();
+    let score = sharpness
+        .iter()
+        .zip(&size)
+        .map(|(&s, &n)| region_score(s, n as f64))
+        .collect();
     Fragments {
         of,
-        size,
         sharpness,
+        score,
     }
 }
 
 /// A region's `pixels` without the fragments far softer than its main one (the fragment that scores highest,
 /// sharpness² × √size, as regions score): [`SOFT_FRAGMENT`].
 fn without_soft_fragments(pixels: Vec<usize>, f: &Fragments) -> Vec<usize> {
-    let score = |c: usize| region_score(f.sharpness[c], f.size[c] as f64);
     let Some(main) = pixels
         .iter()
         .map(|&i| f.of[i])
-        .max_by(|&a, &b| score(a).total_cmp(&score(b)))
+        .max_by(|&a, &b| f.score[a].total_cmp(&f.score[b]))
     else {
         return pixels;
     };

@@ -159,6 +159,51 @@ mod tests {
     }
 
     #[test]
+    fn area_average_is_the_exact_mean_of_the_covered_area_for_every_factor() {
+        // A 23 × 17 ramp with a hash, each output checked against the area integral in f64: shrinks with up to
+        // 6 taps (padded), a 16-tap shrink (unpadded), an enlargement, and rows and columns resized unevenly.
+        let (w, h) = (23usize, 17usize);
+        let value = |x: usize, y: usize, c: usize| ((x * 7 + y * 13 + c * 5) % 31) as f64 * 8.0;
+        let img = RgbaImage::from_rgba(
+            w as u32,
+            h as u32,
+            (0..w * h)
+                .flat_map(|i| {
+                    let (x, y) = (i % w, i / w);
+                    [0, 1, 2]
+                        .map(|c| value(x, y, c) as u8)
+                        .into_iter()
+                        .chain([255])
+                })
+                .collect(),
+        )
+        .unwrap();
+        let planes = ColorPlanes::from_rgba(&img);
+        // The length of [a, b) inside pixel i.
+        let overlap = |i: usize, a: f64, b: f64| (b.min(i as f64 + 1.0) - a.max(i as f64)).max(0.0);
+        for (nw, nh) in [(10, 8), (4, 3), (1, 1), (30, 20), (23, 5), (7, 17)] {
+            let p = planes.resized(nw, nh);
+            let (rx, ry) = (w as f64 / nw as f64, h as f64 / nh as f64);
+            for (oy, ox, c) in
+                (0..nh).flat_map(|oy| (0..nw).flat_map(move |ox| (0..3).map(move |c| (oy, ox, c))))
+            {
+                let (x0, y0) = (ox as f64 * rx, oy as f64 * ry);
+                let mut sum = 0.0;
+                for y in 0..h {
+                    for x in 0..w {
+                        sum += value(x, y, c) * overlap(x, x0, x0 + rx) * overlap(y, y0, y0 + ry);
+                    }
+                }
+                let got = f64::from(p.channels[c][oy * nw + ox]);
+                assert!(
+                    (got - sum / (rx * ry)).abs() < 1e-3,
+                    "{nw}x{nh} at ({ox}, {oy}) channel {c}: {got}"
+                );
+            }
+        }
+    }
+
+    #[test]
     fn block_shrink_is_block_means_then_the_area_average() {
         // 13 × 8, each pixel's red its column, green its row: 3 × 3 blocks, the last column and row narrower.
         let img = RgbaImage::from_rgba(

@@ -387,7 +387,7 @@ fn fitted(size: (usize, usize), max_side: usize) -> Option<(usize, usize)> {
 }
 
 /// Area-averaging resize of three planes of `size` to `out`; `fill_row(y, rows)` writes input row `y` of each
-/// channel into `rows`. Horizontal pass, then vertical pass, each output the weighted sum of the inputs it covers
+/// channel into `rows`. Vertical pass, then horizontal pass, each output the weighted sum of the inputs it covers
 /// in ascending order (so every caller gets the same bits for the same values).
 fn area_resize(
     size: (usize, usize),
@@ -397,51 +397,36 @@ fn area_resize(
     let ((w, h), (nw, nh)) = (size, out);
     let xs = Taps::new(w, nw);
     let ys = Taps::new(h, nh);
-    // Every sample of `tmp` is written by the horizontal pass (no need to zero it first).
-    let mut tmp = [0, 1, 2].map(|_| Vec::with_capacity(nw * h));
-    // Each output's taps padded with zero weights to the most any output has (up to 6: any shrink by less than
-    // 5×), a count known at compile time, which unrolls; a zero-weight term adds +0 to a sum that is never −0, so
-    // the bits are those of the plain taps.
-    match xs.most() {
-        0..=2 => padded_pass::<2>(&xs, h, &fill_row, &mut tmp),
-        3 => padded_pass::<3>(&xs, h, &fill_row, &mut tmp),
-        4 => padded_pass::<4>(&xs, h, &fill_row, &mut tmp),
-        5 => padded_pass::<5>(&xs, h, &fill_row, &mut tmp),
-        6 => padded_pass::<6>(&xs, h, &fill_row, &mut tmp),
-        _ => {
-            let mut rows = [vec![0f32; w], vec![0f32; w], vec![0f32; w]];
-            for y in 0..h {
-                fill_row(y, &mut rows);
-                for (row, tmp) in rows.iter().zip(tmp.iter_mut()) {
-                    tmp.extend((0..nw).map(|ox| {
-                        let (first, weights) = xs.of(ox);
-                        let mut sum = 0f32;
-                        for (&v, &wgt) in row[first..first + weights.len()].iter().zip(weights) {
-                            sum += v * wgt;
-                        }
-                        sum
-                    }));
+    // Vertical pass first, a row at a time: each input row is added to the output rows it covers (whole rows,
+    // which vectorises), and an output row, once it holds all its input rows, goes through the horizontal pass
+    // (a gather per tap). A shrink thus gathers on its output rows only, not on every input row. Output rows
+    // share at most their boundary input row, where the earlier one ends before the next begins, so one row of
+    // sums (with zeros beyond it for the padded taps) holds the row being summed.
+    let covered = ys.covered();
+    let mut sums = [0, 1, 2].map(|_| vec![0f32; w + xs.most().clamp(2, 6)]);
+    let mut rows = [0, 1, 2].map(|_| vec![0f32; w]);
+    let mut channels = [0, 1, 2].map(|_| Vec::with_capacity(nw * nh));
+    let horizontal = Horizontal::new(&xs);
+    for y in 0..h {
+        fill_row(y, &mut rows);
+        for &(oy, wgt) in covered.of(y) {
+            let first = ys.first[oy] == y;
+            for (sums, row) in sums.iter_mut().zip(&rows) {
+                let acc = &mut sums[..w];
+                if first {
+                    acc.fill(0.0);
+                }
+                for (o, &v) in acc.iter_mut().zip(row) {
+                    *o += v * wgt;
+                }
+            }
+            if ys.last(oy) == y {
+                for (sums, plane) in sums.iter().zip(channels.iter_mut()) {
+                    horizontal.apply(&xs, sums, plane);
                 }
             }
         }
     }
-    // Row by row: each output row accumulates its input rows in ascending order, which vectorises.
-    let channels = tmp.each_ref().map(|tmp| {
-        // Each row zeroed just before it is summed, while it is in cache, not the whole plane ahead.
-        let mut plane = Vec::with_capacity(nw * nh);
-        for oy in 0..nh {
-            plane.resize((oy + 1) * nw, 0f32);
-            let row = &mut plane[oy * nw..];
-            let (first, weights) = ys.of(oy);
-            for (k, &wgt) in weights.iter().enumerate() {
-                let src = &tmp[(first + k) * nw..(first + k + 1) * nw];
-                for (o, &v) in row.iter_mut().zip(src) {
-                    *o += v * wgt;
-                }
-            }
-        }
-        plane
-    });
     ColorPlanes {
         width: nw,
         height: nh,
@@ -449,20 +434,34 @@ fn area_resize(
     }
 }
 
-/// The horizontal pass of [`area_resize`] over its `h` input rows, each output's taps padded to `N`.
-fn padded_pass<const N: usize>(
-    xs: &Taps,
-    h: usize,
-    fill_row: &impl Fn(usize, &mut [Vec<f32>; 3]),
-    tmp: &mut [Vec<f32>; 3],
-) {
-    let padded = xs.padded::<N>();
-    // N samples beyond the end, so that every output's padded taps lie inside its row.
-    let mut rows = [0, 1, 2].map(|_| vec![0f32; xs.n_in + N]);
-    for y in 0..h {
-        fill_row(y, &mut rows);
-        for (row, tmp) in rows.iter().zip(tmp.iter_mut()) {
-            tmp.extend(padded.iter().map(|(first, weights)| {
+/// The horizontal pass of [`area_resize`]. Each output's taps are padded with zero weights to the most any output
+/// has, up to 6 (any shrink by less than 5×): a count known at compile time, which unrolls. A zero-weight term adds
+/// +0 to a sum that is never −0, so the bits are those of the plain taps.
+enum Horizontal {
+    P2(Vec<(usize, [f32; 2])>),
+    P3(Vec<(usize, [f32; 3])>),
+    P4(Vec<(usize, [f32; 4])>),
+    P5(Vec<(usize, [f32; 5])>),
+    P6(Vec<(usize, [f32; 6])>),
+    Plain,
+}
+
+impl Horizontal {
+    fn new(xs: &Taps) -> Self {
+        match xs.most() {
+            0..=2 => Horizontal::P2(xs.padded()),
+            3 => Horizontal::P3(xs.padded()),
+            4 => Horizontal::P4(xs.padded()),
+            5 => Horizontal::P5(xs.padded()),
+            6 => Horizontal::P6(xs.padded()),
+            _ => Horizontal::Plain,
+        }
+    }
+
+    /// Appends the outputs of `row` (its inputs, then at least as many zeros as the padding) to `out`.
+    fn apply(&self, xs: &Taps, row: &[f32], out: &mut Vec<f32>) {
+        fn padded<const N: usize>(taps: &[(usize, [f32; N])], row: &[f32], out: &mut Vec<f32>) {
+            out.extend(taps.iter().map(|(first, weights)| {
                 let seg = &row[*first..*first + N];
                 let mut sum = 0f32;
                 for k in 0..N {
@@ -470,6 +469,21 @@ fn padded_pass<const N: usize>(
                 }
                 sum
             }));
+        }
+        match self {
+            Horizontal::P2(t) => padded(t, row, out),
+            Horizontal::P3(t) => padded(t, row, out),
+            Horizontal::P4(t) => padded(t, row, out),
+            Horizontal::P5(t) => padded(t, row, out),
+            Horizontal::P6(t) => padded(t, row, out),
+            Horizontal::Plain => out.extend((0..xs.first.len()).map(|ox| {
+                let (first, weights) = xs.of(ox);
+                let mut sum = 0f32;
+                for (&v, &wgt) in row[first..first + weights.len()].iter().zip(weights) {
+                    sum += v * wgt;
+                }
+                sum
+            })),
         }
     }
 }
@@ -512,6 +526,33 @@ impl Taps {
             .collect()
     }
 
+    /// The last input output `o` covers.
+    fn last(&self, o: usize) -> usize {
+        let (a, b) = self.span[o];
+        self.first[o] + (b - a).max(1) - 1
+    }
+
+    /// For each input, the outputs it adds to with their weights, outputs ascending.
+    fn covered(&self) -> Covered {
+        let mut lists = vec![Vec::new(); self.n_in];
+        for o in 0..self.first.len() {
+            let (first, weights) = self.of(o);
+            for (k, &w) in weights.iter().enumerate() {
+                lists[first + k].push((o, w));
+            }
+        }
+        let mut c = Covered {
+            span: Vec::with_capacity(self.n_in),
+            taps: Vec::new(),
+        };
+        for list in lists {
+            let start = c.taps.len();
+            c.taps.extend(list);
+            c.span.push((start, c.taps.len()));
+        }
+        c
+    }
+
     /// The most taps any output has.
     fn most(&self) -> usize {
         self.span.iter().map(|(a, b)| b - a).max().unwrap_or(0)
@@ -520,6 +561,19 @@ impl Taps {
     fn of(&self, o: usize) -> (usize, &[f32]) {
         let (a, b) = self.span[o];
         (self.first[o], &self.weights[a..b])
+    }
+}
+
+/// [`Taps`] turned around: input `i` adds to the outputs `taps[span[i]]` (output, weight).
+struct Covered {
+    span: Vec<(usize, usize)>,
+    taps: Vec<(usize, f32)>,
+}
+
+impl Covered {
+    fn of(&self, i: usize) -> &[(usize, f32)] {
+        let (a, b) = self.span[i];
+        &self.taps[a..b]
     }
 }
 

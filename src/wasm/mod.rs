@@ -623,6 +623,45 @@ fn roi_from_js(v: &JsValue, field: &str) -> Result<Roi, Fault> {
     })
 }
 
+// An estimate built in one call on the JS side, as `binarization` is: its fifteen keyed sets, two nested
+// locations and an array were 5 % of a prepared estimate at 100 px in Node. The numbers arrive as one view of
+// wasm memory, read before the call returns: `v` holds ten scalars, then the two locations (centroid x, y, box
+// x, y, width, height), then the equivalent angles. A detection's oriented box likewise.
+#[wasm_bindgen(inline_js = "export function estimate_object(v, ambiguous, mode) {
+  const location = (i) => ({
+    centroidX: v[i], centroidY: v[i + 1],
+    bbox: { x: v[i + 2], y: v[i + 3], width: v[i + 4], height: v[i + 5] },
+  });
+  return {
+    angleDeg: v[0], fitness: v[1], confidence: v[2], symmetryOrder: v[3],
+    equivalentAnglesDeg: Array.from(v.subarray(22)),
+    ambiguous, generations: v[4], evaluations: v[5], mode, seed: v[6],
+    scale: v[7], shiftX: v[8], shiftY: v[9],
+    location: location(10), referenceLocation: location(16),
+  };
+}
+export function oriented_box(v) {
+  return {
+    centerX: v[0], centerY: v[1], width: v[2], height: v[3], angleDeg: v[4],
+    corners: [[v[5], v[6]], [v[7], v[8]], [v[9], v[10]], [v[11], v[12]]],
+  };
+}")]
+extern "C" {
+    fn estimate_object(v: &[f64], ambiguous: bool, mode: &str) -> JsValue;
+    fn oriented_box(v: &[f64]) -> JsValue;
+}
+
+fn location_numbers(l: &Location) -> [f64; 6] {
+    [
+        l.centroid.0,
+        l.centroid.1,
+        l.bbox.0,
+        l.bbox.1,
+        l.bbox.2,
+        l.bbox.3,
+    ]
+}
+
 fn location_to_js(l: &Location) -> Result<JsValue, Fault> {
     let o = Object::new();
     set(&o, "centroidX", l.centroid.0)?;
@@ -636,33 +675,24 @@ fn location_to_js(l: &Location) -> Result<JsValue, Fault> {
     Ok(o.into())
 }
 
-fn estimate_to_js(e: &Estimate) -> Result<JsValue, Fault> {
-    let o = Object::new();
-    set(&o, "angleDeg", e.angle_deg)?;
-    set(&o, "fitness", e.fitness)?;
-    set(&o, "confidence", e.confidence)?;
-    set(&o, "symmetryOrder", e.symmetry_order)?;
-    let equivalent: Array = e
-        .equivalent_angles_deg
-        .iter()
-        .map(|&a| JsValue::from_f64(a))
-        .collect();
-    set(&o, "equivalentAnglesDeg", equivalent)?;
-    set(&o, "ambiguous", e.ambiguous)?;
-    set(&o, "generations", e.generations as f64)?;
-    set(&o, "evaluations", e.evaluations as f64)?;
-    set(&o, "mode", e.mode.as_str())?;
-    set(&o, "seed", e.seed as f64)?;
-    set(&o, "scale", e.scale)?;
-    set(&o, "shiftX", e.shift.0)?;
-    set(&o, "shiftY", e.shift.1)?;
-    set(&o, "location", location_to_js(&e.location)?)?;
-    set(
-        &o,
-        "referenceLocation",
-        location_to_js(&e.reference_location)?,
-    )?;
-    Ok(o.into())
+fn estimate_to_js(e: &Estimate) -> JsValue {
+    let mut v = Vec::with_capacity(22 + e.equivalent_angles_deg.len());
+    v.extend([
+        e.angle_deg,
+        e.fitness,
+        e.confidence,
+        e.symmetry_order as f64,
+        e.generations as f64,
+        e.evaluations as f64,
+        e.seed as f64,
+        e.scale,
+        e.shift.0,
+        e.shift.1,
+    ]);
+    v.extend(location_numbers(&e.location));
+    v.extend(location_numbers(&e.reference_location));
+    v.extend(&e.equivalent_angles_deg);
+    estimate_object(&v, e.ambiguous, e.mode.as_str())
 }
 
 fn report_to_js(r: &GenerationReport) -> Result<JsValue, Fault> {
@@ -846,7 +876,7 @@ pub fn estimate(
     );
     let options = options_from_js(options.as_deref(), &ESTIMATE_KEYS)?;
     let e = crate::estimate::estimate(&reference, &test, &options).map_err(js_err)?;
-    estimate_to_js(&e)
+    Ok(estimate_to_js(&e))
 }
 
 /// The paper's test-image protocol (§VI.B): rotate CCW by `angleDeg` about the centre, bilinear, and fill the
@@ -970,7 +1000,7 @@ impl JsEstimator {
             self.estimate = Some(e);
         }
         match &self.estimate {
-            Some(e) => estimate_to_js(e),
+            Some(e) => Ok(estimate_to_js(e)),
             None => Err(Fault::new(
                 "INTERNAL",
                 "Estimator: no estimate (internal state lost)",
@@ -1385,7 +1415,7 @@ impl JsReference {
         #[wasm_bindgen(unchecked_param_type = "ImageLike")] test: JsValue,
     ) -> Result<JsValue, Fault> {
         let test = image_from_js(&test, "test")?;
-        estimate_to_js(&self.inner.estimate(&test).map_err(js_err)?)
+        Ok(estimate_to_js(&self.inner.estimate(&test).map_err(js_err)?))
     }
 
     /// Every copy of the reference object in `scene`, best first: candidate regions of the scene, each searched
@@ -1401,25 +1431,13 @@ impl JsReference {
         let found = self.inner.find(&scene, &find).map_err(js_err)?;
         let detections = Array::new();
         for d in &found.detections {
-            let o: JsValue = estimate_to_js(&d.estimate)?;
+            let o: JsValue = estimate_to_js(&d.estimate);
             let o: &Object = o.unchecked_ref();
             set(o, "score", d.score)?;
             let b = &d.oriented_box;
-            let ob = Object::new();
-            set(&ob, "centerX", b.center.0)?;
-            set(&ob, "centerY", b.center.1)?;
-            set(&ob, "width", b.size.0)?;
-            set(&ob, "height", b.size.1)?;
-            set(&ob, "angleDeg", b.angle_deg)?;
-            let corners: Array = b
-                .corners()
-                .iter()
-                .map(|&(x, y)| -> JsValue {
-                    Array::of2(&JsValue::from_f64(x), &JsValue::from_f64(y)).into()
-                })
-                .collect();
-            set(&ob, "corners", corners)?;
-            set(o, "orientedBox", ob)?;
+            let mut v = vec![b.center.0, b.center.1, b.size.0, b.size.1, b.angle_deg];
+            v.extend(b.corners().iter().flat_map(|&(x, y)| [x, y]));
+            set(o, "orientedBox", oriented_box(&v))?;
             detections.push(o);
         }
         let out = Object::new();

@@ -287,7 +287,7 @@ fn shared_scenes_recall_and_false_detections_hold() {
     let recall = found as f64 / targets as f64;
     let fpf = false_detections as f64 / frames as f64;
     eprintln!("{frames} scenes: recall {recall:.3} within 5°, {fpf:.3} false detections per frame");
-    // Measured: 0.946 and 0.028 on these 71 scenes (README: 94.4 % and 0.043 on all 281).
+    // Measured: 0.967 and 0.028 on these 71 scenes (README: 95.2 % and 0.039 on all 281).
     assert!(recall >= 0.90, "recall {recall}");
     assert!(fpf <= 0.06, "false per frame {fpf}");
 }

@@ -121,7 +121,7 @@ impl OrientedBox {
 pub struct Detection {
     /// How well every part of the reference matches it, in [0, 1]: the mean edge-direction cosine of the worst
     /// fitting third of the reference's outline (its edges across the long axis, and those at each end, at most
-    /// 0.15 below it) less 0.3 × the largest shade difference of a third (the edges alone for an object too thin to
+    /// 0.15 below it) less 0.28 × the largest shade difference of a third (the edges alone for an object too thin to
     /// sample inside), less what the two-way edge fit (`estimate.fitness`) falls short of 0.8 (module
     /// documentation); in paper mode, the mean of the estimate's fitness and confidence.
     /// Detections are ranked by it.
@@ -433,8 +433,9 @@ const MIN_PEAKS: usize = 60;
 /// Weight of the shade difference in a score. On the shared scenes, of the detections whose outline fits well
 /// (≥ 0.65), the copies differ by 0.1–0.55 (median 0.29: JPEG, reflections that turn with the tool), the false
 /// ones by 0.55 and more (median 1.1: another tool's grip, bench inside the outline). It lifts recall at 0.1
-/// false detections a frame from 79 to 92 %, weights 0.2–0.35 doing about as well.
-const SHADE_WEIGHT: f64 = 0.3;
+/// false detections a frame from 79 to 92 %, weights 0.2–0.35 doing about as well. 0.28 since the difference
+/// holds the hue's too ([`crate::estimate::shade`]); it was 0.3 without.
+const SHADE_WEIGHT: f64 = 0.28;
 /// A score loses what the two-way edge fit of the copy's square and the reference's falls short of this: the
 /// other edges there (another tool lying on the copy, or the copy a part of a larger tool) fit no edge of the
 /// reference's. On the shared and the unseen tool types' scenes the two-way fit of the copies has a median of 0.89,

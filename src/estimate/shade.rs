@@ -34,6 +34,15 @@ pub(crate) struct Shade {
 /// sensor records.
 const LUMA: [f64; 3] = [0.299, 0.587, 0.114];
 
+/// Weight of the hue difference in a third's shade difference. Dark colours differ from each other in the ratios by
+/// little: a red grip, relative to a white bench (0.64, 0.17, 0.20), lies 0.44 from a black bar (0.20, 0.18, 0.20)
+/// and 0.1–0.3 from a copy of itself, yet the two differ in hue (each ratio's share of their sum) by 0.35 and by
+/// under 0.1. The hue does not change in a shadow band either. At 0.5 (with the shade weighed 0.28 in the score,
+/// where it was 0.3 without the hue), find's false detections fall from 0.043 to 0.039 a frame on the shared
+/// scenes with 95.2 % of the copies found (94.4 % before), and from 0.160 to 0.125 on the unseen tool types'
+/// with 75.5 % (75.9 % before; docs/ACCURACY.md).
+const HUE_WEIGHT: f64 = 0.5;
+
 /// Parts along the long axis (as find's edge score splits its outline).
 const PARTS: usize = 3;
 /// Samples are this many pixels apart.
@@ -93,8 +102,9 @@ impl Shade {
     }
 
     /// The largest difference, over the thirds, between the copy's relative colour in `planes` at pose `g` and
-    /// the reference's (Euclidean over the three channels' ratios: 0 for the same shade; a copy in a real frame
-    /// differs by about 0.3, a dark grip where the reference is bright by 1 or more). When either image is
+    /// the reference's (Euclidean over the three channels' ratios, plus [`HUE_WEIGHT`] × that of their hues: 0
+    /// for the same shade; a copy in a real frame differs by about 0.3, a dark grip where the reference is bright
+    /// by 1 or more). When either image is
     /// monochrome (`monochrome`: the scene's `planes` are), by luma: √3 × the difference, as a grey shift of every
     /// channel counts in colour. `None` when the pose puts the samples outside `planes`.
     pub fn mismatch(&self, planes: &ColorPlanes, g: &Genes, monochrome: bool) -> Option<f64> {
@@ -108,14 +118,8 @@ impl Shade {
         Some(
             (0..PARTS)
                 .map(|p| {
-                    // Products, not powi: the same bits in wasm.
-                    (0..3)
-                        .map(|c| {
-                            let d = copy[p][c] - self.relative[p][c];
-                            d * d
-                        })
-                        .sum::<f64>()
-                        .sqrt()
+                    distance(&copy[p], &self.relative[p])
+                        + HUE_WEIGHT * distance(&hue(&copy[p]), &hue(&self.relative[p]))
                 })
                 .fold(0.0, f64::max),
         )
@@ -177,6 +181,27 @@ impl Shade {
         let background = luma(&ring, ring_count).max(1.0);
         let brightness = std::array::from_fn(|p| luma(&sums[p], counts[p]) / background);
         Some((out, brightness))
+    }
+}
+
+/// Euclidean distance of two colours (products, not powi: the same bits in wasm).
+fn distance(a: &[f64; 3], b: &[f64; 3]) -> f64 {
+    (0..3)
+        .map(|c| {
+            let d = a[c] - b[c];
+            d * d
+        })
+        .sum::<f64>()
+        .sqrt()
+}
+
+/// Each channel's share of the colour's sum (an even grey for black).
+fn hue(c: &[f64; 3]) -> [f64; 3] {
+    let sum = c[0] + c[1] + c[2];
+    if sum > 0.0 {
+        c.map(|v| v / sum)
+    } else {
+        [1.0 / 3.0; 3]
     }
 }
 
@@ -253,6 +278,33 @@ mod tests {
         // The same outline, but one end dark: its third's shade differs.
         let (other, _) = bar(40, 200.0, 60.0, 60.0);
         assert!(shade.mismatch(&other, &here, false).unwrap() > 0.5);
+    }
+
+    #[test]
+    fn a_black_bar_where_the_grip_is_red_differs_by_its_hue_as_well() {
+        // A red grip and a grey blade on a white bench; the same outline with the grip black, and the red grip in
+        // a shadow (every channel at 70 %).
+        let (bench, red, steel) = ([230.0; 3], [147.0, 39.0, 46.0], [150.0; 3]);
+        let (planes, s) = coloured_bar(40, bench, red, steel);
+        let shade = Shade::new(&planes, &s, s.centroid(), (1.0, 0.0), false).unwrap();
+        let here = [0.0; 4];
+        let (black, _) = coloured_bar(40, bench, [46.0, 41.0, 46.0], steel);
+        let ratios = distance(
+            &[147.0 / 230.0, 39.0 / 230.0, 46.0 / 230.0],
+            &[46.0 / 230.0, 41.0 / 230.0, 46.0 / 230.0],
+        );
+        let mismatch = shade.mismatch(&black, &here, false).unwrap();
+        // The ratios alone differ by 0.44, as a copy in a real frame may; the hues, 0.35 apart, add half that.
+        assert!((ratios - 0.44).abs() < 0.01, "{ratios}");
+        assert!(mismatch > ratios + 0.13, "{mismatch}");
+        // A shadow changes the ratios but not the hue.
+        let dim = red.map(|v| v * 0.7);
+        let (shadow, _) = coloured_bar(40, bench, dim, steel);
+        let ratios = distance(
+            &red.map(|v| f64::from(v) / 230.0),
+            &dim.map(|v| f64::from(v) / 230.0),
+        );
+        assert!((shade.mismatch(&shadow, &here, false).unwrap() - ratios).abs() < 1e-6);
     }
 
     #[test]

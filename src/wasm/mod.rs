@@ -202,7 +202,7 @@ export interface EstimateResult {
 export interface FindOptions {
   /** At most this many copies, best first (1..=1000, default 20). */
   maxObjects?: number;
-  /** Lowest score of a copy, in [0, 1]: the edge fit of the worst-fitting third of the reference's outline (its edges across the long axis, and those at each end, at most 0.15 below it) less 0.3 × the largest shade difference of a third, less what the two-way edge fit falls short of 0.8 (default 0.5). */
+  /** Lowest score of a copy, in [0, 1]: the edge fit of the worst-fitting third of the reference's outline (its edges across the long axis, and those at each end, at most 0.15 below it) less 0.28 × the largest shade difference of a third, less what the two-way edge fit falls short of 0.8 (default 0.5). */
   minScore?: number;
   /** Largest factor between a copy's size and the reference's, ≥ 1 (default 1: the reference's size, one camera at one height). */
   scaleTolerance?: number;

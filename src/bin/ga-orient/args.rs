@@ -240,7 +240,7 @@ pub struct Finding {
           value_parser = whole::<usize>)]
     pub max_objects: usize,
     /// Lowest score of a copy (0..=1: the edge fit of the worst-fitting third of the reference's outline, its edges
-    /// across the long axis, and those at each end, at most 0.15 below it, less 0.3 × the largest shade difference
+    /// across the long axis, and those at each end, at most 0.15 below it, less 0.28 × the largest shade difference
     /// of a third, less what the two-way edge fit falls short of 0.8)
     #[arg(long, value_name = "S", default_value_t = FindOptions::default().min_score, allow_negative_numbers = true)]
     pub min_score: f64,

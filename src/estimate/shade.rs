@@ -5,6 +5,8 @@
 //! bench just outside its outline. A copy of the same tool under the same camera has the same relative colour in
 //! each third; a handle of another tool lying along the outline, or bench inside it, does not. Dividing by the
 //! local background makes the check indifferent to the light's level (a copy in a shadow band or under a lamp).
+//! The difference counts the hues too (each ratio's share of their sum), which keep dark colours apart: a red grip
+//! and a black bar differ in the ratios by little more than two copies of the grip do.
 //!
 //! When either image has no colour (a monochrome camera, or a reference taught from a grey photo), the thirds are
 //! compared by brightness alone: a colour frame's luma is close to what a monochrome camera records of it.

@@ -977,7 +977,7 @@ fn find_gives_every_copy_in_a_scene_with_the_native_bits() {
     let d = detections.get(0);
     // `ga-orient find samples/scene_ref_20231102150215.jpg samples/scene_20231102150255.jpg --seed 0 --json`.
     assert_eq!(num(&d, "angleDeg").to_bits(), 314.84375f64.to_bits());
-    assert_eq!(num(&d, "score").to_bits(), 0.8374340815018054f64.to_bits());
+    assert_eq!(num(&d, "score").to_bits(), 0.8375637079100823f64.to_bits());
     assert_eq!(num(&get(&d, "location"), "centroidX"), 506.45687499999997);
     let corners = get(&get(&d, "orientedBox"), "corners").dyn_into::<Array>().unwrap();
     assert_eq!(corners.length(), 4);

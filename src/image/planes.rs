@@ -86,12 +86,7 @@ impl ColorPlanes {
         if (nw, nh) == (self.width, self.height) {
             return self.clone();
         }
-        let w = self.width;
-        area_resize((w, self.height), (nw, nh), |y, rows| {
-            for (row, plane) in rows.iter_mut().zip(&self.channels) {
-                row[..w].copy_from_slice(&plane[y * w..(y + 1) * w]);
-            }
-        })
+        area_resize(self, (nw, nh))
     }
 
     /// Back to RGBA (rounded), e.g. to show the working image.
@@ -386,15 +381,10 @@ fn fitted(size: (usize, usize), max_side: usize) -> Option<(usize, usize)> {
     ))
 }
 
-/// Area-averaging resize of three planes of `size` to `out`; `fill_row(y, rows)` writes input row `y` of each
-/// channel into `rows`. Vertical pass, then horizontal pass, each output the weighted sum of the inputs it covers
-/// in ascending order (so every caller gets the same bits for the same values).
-fn area_resize(
-    size: (usize, usize),
-    out: (usize, usize),
-    fill_row: impl Fn(usize, &mut [Vec<f32>; 3]),
-) -> ColorPlanes {
-    let ((w, h), (nw, nh)) = (size, out);
+/// Area-averaging resize of `planes` to `out`. Vertical pass, then horizontal pass, each output the weighted sum of
+/// the inputs it covers in ascending order (so every caller gets the same bits for the same values).
+fn area_resize(planes: &ColorPlanes, out: (usize, usize)) -> ColorPlanes {
+    let ((w, h), (nw, nh)) = ((planes.width, planes.height), out);
     let xs = Taps::new(w, nw);
     let ys = Taps::new(h, nh);
     // Vertical pass first, a row at a time: each input row is added to the output rows it covers (whole rows,
@@ -404,15 +394,13 @@ fn area_resize(
     // sums (with zeros beyond it for the padded taps) holds the row being summed.
     let covered = ys.covered();
     let mut sums = [0, 1, 2].map(|_| vec![0f32; w + xs.most().clamp(2, 6)]);
-    let mut rows = [0, 1, 2].map(|_| vec![0f32; w]);
     let mut channels = [0, 1, 2].map(|_| Vec::with_capacity(nw * nh));
     let horizontal = Horizontal::new(&xs);
     for y in 0..h {
-        fill_row(y, &mut rows);
         for &(oy, wgt) in covered.of(y) {
             let first = ys.first[oy] == y;
-            for (sums, row) in sums.iter_mut().zip(&rows) {
-                let acc = &mut sums[..w];
+            for (sums, plane) in sums.iter_mut().zip(&planes.channels) {
+                let (acc, row) = (&mut sums[..w], &plane[y * w..(y + 1) * w]);
                 if first {
                     acc.fill(0.0);
                 }

@@ -387,32 +387,28 @@ fn area_resize(planes: &ColorPlanes, out: (usize, usize)) -> ColorPlanes {
     let ((w, h), (nw, nh)) = ((planes.width, planes.height), out);
     let xs = Taps::new(w, nw);
     let ys = Taps::new(h, nh);
-    // Vertical pass first, a row at a time: each input row is added to the output rows it covers (whole rows,
-    // which vectorises), and an output row, once it holds all its input rows, goes through the horizontal pass
-    // (a gather per tap). A shrink thus gathers on its output rows only, not on every input row. Output rows
-    // share at most their boundary input row, where the earlier one ends before the next begins, so one row of
-    // sums (with zeros beyond it for the padded taps) holds the row being summed.
-    let covered = ys.covered();
+    // Vertical pass first, an output row at a time: its input rows summed into one row of sums (whole rows, which
+    // vectorises; zeros beyond it for the padded taps), which then goes through the horizontal pass (a gather per
+    // tap). A shrink thus gathers on its output rows only, not on every input row.
     let mut sums = [0, 1, 2].map(|_| vec![0f32; w + xs.most().clamp(2, 6)]);
     let mut channels = [0, 1, 2].map(|_| Vec::with_capacity(nw * nh));
     let horizontal = Horizontal::new(&xs);
-    for y in 0..h {
-        for &(oy, wgt) in covered.of(y) {
-            let first = ys.first[oy] == y;
-            for (sums, plane) in sums.iter_mut().zip(&planes.channels) {
-                let (acc, row) = (&mut sums[..w], &plane[y * w..(y + 1) * w]);
-                if first {
-                    acc.fill(0.0);
-                }
-                for (o, &v) in acc.iter_mut().zip(row) {
+    for oy in 0..nh {
+        let (first, weights) = ys.of(oy);
+        for ((sums, plane), out) in sums
+            .iter_mut()
+            .zip(&planes.channels)
+            .zip(channels.iter_mut())
+        {
+            let acc = &mut sums[..w];
+            acc.fill(0.0);
+            for (k, &wgt) in weights.iter().enumerate() {
+                let y = first + k;
+                for (o, &v) in acc.iter_mut().zip(&plane[y * w..(y + 1) * w]) {
                     *o += v * wgt;
                 }
             }
-            if ys.last(oy) == y {
-                for (sums, plane) in sums.iter().zip(channels.iter_mut()) {
-                    horizontal.apply(&xs, sums, plane);
-                }
-            }
+            horizontal.apply(&xs, sums, out);
         }
     }
     ColorPlanes {
@@ -478,8 +474,6 @@ impl Horizontal {
 
 /// The area-averaging weights of one axis, flat: output `o` covers inputs `first[o]..` with `weights[span[o]]`.
 struct Taps {
-    /// Input samples.
-    n_in: usize,
     first: Vec<usize>,
     span: Vec<(usize, usize)>,
     weights: Vec<f32>,
@@ -488,7 +482,6 @@ struct Taps {
 impl Taps {
     fn new(n_in: usize, n_out: usize) -> Self {
         let mut t = Taps {
-            n_in,
             first: Vec::with_capacity(n_out),
             span: Vec::with_capacity(n_out),
             weights: Vec::new(),
@@ -514,33 +507,6 @@ impl Taps {
             .collect()
     }
 
-    /// The last input output `o` covers.
-    fn last(&self, o: usize) -> usize {
-        let (a, b) = self.span[o];
-        self.first[o] + (b - a).max(1) - 1
-    }
-
-    /// For each input, the outputs it adds to with their weights, outputs ascending.
-    fn covered(&self) -> Covered {
-        let mut lists = vec![Vec::new(); self.n_in];
-        for o in 0..self.first.len() {
-            let (first, weights) = self.of(o);
-            for (k, &w) in weights.iter().enumerate() {
-                lists[first + k].push((o, w));
-            }
-        }
-        let mut c = Covered {
-            span: Vec::with_capacity(self.n_in),
-            taps: Vec::new(),
-        };
-        for list in lists {
-            let start = c.taps.len();
-            c.taps.extend(list);
-            c.span.push((start, c.taps.len()));
-        }
-        c
-    }
-
     /// The most taps any output has.
     fn most(&self) -> usize {
         self.span.iter().map(|(a, b)| b - a).max().unwrap_or(0)
@@ -549,19 +515,6 @@ impl Taps {
     fn of(&self, o: usize) -> (usize, &[f32]) {
         let (a, b) = self.span[o];
         (self.first[o], &self.weights[a..b])
-    }
-}
-
-/// [`Taps`] turned around: input `i` adds to the outputs `taps[span[i]]` (output, weight).
-struct Covered {
-    span: Vec<(usize, usize)>,
-    taps: Vec<(usize, f32)>,
-}
-
-impl Covered {
-    fn of(&self, i: usize) -> &[(usize, f32)] {
-        let (a, b) = self.span[i];
-        &self.taps[a..b]
     }
 }
 

@@ -478,10 +478,21 @@ impl EdgePair {
         // Steps in degrees, log scale and working pixels.
         let mut step: Genes = [1.0, 0.02, 0.5, 0.5].map(|s| s * first);
         let mut evaluations = 1;
-        while step[0] >= last && evaluations < MAX_EVALUATIONS {
+        // Trials known to score no better than `best` at this step, a bit per (gene, sign): a pass that ends in a
+        // move repeats the other genes' failed trials at the same pose, and stepping back from a move lands on
+        // the pose left. They are not scored again (the same genes score the same), but they count towards
+        // [`MAX_EVALUATIONS`] as trials, so every search ends where it did when they were.
+        let mut failed = 0u8;
+        let mut trials = 1;
+        while step[0] >= last && trials < MAX_EVALUATIONS {
             let mut moved = false;
             for &d in genes {
-                for sign in [1.0, -1.0] {
+                for (side, sign) in [1.0, -1.0].into_iter().enumerate() {
+                    let bit = 1 << (2 * d + side);
+                    if failed & bit != 0 {
+                        trials += 1;
+                        continue;
+                    }
                     let mut trial = best;
                     trial[d] += sign * step[d];
                     if d == 1 && trial[1].abs() > ln_scale {
@@ -489,14 +500,20 @@ impl EdgePair {
                     }
                     let s = self.score(&trial);
                     evaluations += 1;
+                    trials += 1;
                     if s > value {
+                        // The step back is the pose left only if it rounds back to it exactly.
+                        let back = trial[d] - sign * step[d] == best[d];
+                        failed = if back { 1 << (2 * d + 1 - side) } else { 0 };
                         (best, value, moved) = (trial, s, true);
                         break;
                     }
+                    failed |= bit;
                 }
             }
             if !moved {
                 step.iter_mut().for_each(|v| *v *= 0.5);
+                failed = 0;
             }
         }
         (best, value, evaluations)
@@ -576,7 +593,7 @@ fn object_side(
     (orientations, points)
 }
 
-/// Bound on one pattern search.
+/// Bound on one pattern search's trials.
 const MAX_EVALUATIONS: usize = 400;
 /// The pattern search's last angle step is the first below this (degrees): 1/32°.
 const LAST_STEP: f64 = 0.02;
@@ -893,6 +910,70 @@ pub(crate) mod tests {
     fn tool(deg: f64) -> Orientations {
         let (planes, silhouette) = drawn_tool(deg);
         Orientations::of(&gradient(&planes), &near_mask(&silhouette, MODEL_REACH))
+    }
+
+    /// The pattern search as it reads without its record of failed trials: every trial scored.
+    fn every_trial_scored(
+        pair: &EdgePair,
+        g: &Genes,
+        ln_scale: f64,
+        genes: &[usize],
+    ) -> (Genes, f64, usize) {
+        let (mut best, mut value) = (*g, pair.score(g));
+        let mut step: Genes = [1.0, 0.02, 0.5, 0.5];
+        let mut evaluations = 1;
+        while step[0] >= LAST_STEP && evaluations < MAX_EVALUATIONS {
+            let mut moved = false;
+            for &d in genes {
+                for sign in [1.0, -1.0] {
+                    let mut trial = best;
+                    trial[d] += sign * step[d];
+                    if d == 1 && trial[1].abs() > ln_scale {
+                        continue;
+                    }
+                    let s = pair.score(&trial);
+                    evaluations += 1;
+                    if s > value {
+                        (best, value, moved) = (trial, s, true);
+                        break;
+                    }
+                }
+            }
+            if !moved {
+                step.iter_mut().for_each(|v| *v *= 0.5);
+            }
+        }
+        (best, value, evaluations)
+    }
+
+    #[test]
+    fn the_pattern_search_scores_no_trial_twice_and_ends_where_scoring_every_trial_does() {
+        let ((pa, sa), (pb, sb)) = (drawn_tool(20.0), drawn_tool(27.5));
+        let (ia, ib) = (EdgeImage::new(&pa), EdgeImage::new(&pb));
+        let pair = EdgePair::of(
+            (&ia, &ib),
+            (&sa, &sb),
+            (sa.centroid(), sb.centroid()),
+            1.0,
+            Model::Object,
+        );
+        for start in [
+            [4.0, 0.0, 1.0, -1.0],
+            [11.0, 0.01, -2.0, 0.5],
+            [7.5, 0.0, 0.0, 0.0],
+        ] {
+            let (plain, s_plain, n_plain) = every_trial_scored(&pair, &start, 0.0, &[0, 2, 3]);
+            let (g, s, n) = pair.refine(&start);
+            assert_eq!((g, s), (plain, s_plain), "from {start:?}");
+            assert!(
+                n < n_plain,
+                "{n} trials scored, {n_plain} without the record"
+            );
+            let (plain, s_plain, n_plain) = every_trial_scored(&pair, &start, 0.05, &[0, 1, 2, 3]);
+            let (g, s, n) = pair.refine_within(&start, 0.05);
+            assert_eq!((g, s), (plain, s_plain), "from {start:?}, the scale free");
+            assert!(n < n_plain, "{n} against {n_plain}, the scale free");
+        }
     }
 
     #[test]

@@ -60,7 +60,8 @@ let exitCode = 0;
   var failed = 0;
   for (let round = 0; round < ROUNDS; round++) {
     cases.forEach((c, i) => {
-      const args = ["estimate", abs(c.reference_file), abs(c.test_file), "--json", "--mode", mode, "--seed", String(seed)];
+      // One thread each: wasm has one, and natively a pair's two sides may otherwise share the cores.
+      const args = ["estimate", abs(c.reference_file), abs(c.test_file), "--json", "--mode", mode, "--seed", String(seed), "--jobs", "1"];
       const run = spawnSync(cli, args, { encoding: "utf8" });
       let n;
       try {

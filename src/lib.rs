@@ -14,6 +14,7 @@ pub mod image;
 mod lanes;
 mod math;
 mod order;
+mod parallel;
 pub mod search;
 pub mod segment;
 #[cfg(target_arch = "wasm32")]

@@ -384,3 +384,39 @@ fn find_object_shows_what_the_estimate_thresholds() {
     let paper = segment(&key, 100, Thresholds::Otsu).unwrap();
     assert_eq!(studio.silhouette.mask(), paper.mask());
 }
+
+/// Natively a one-shot estimate on camera frames makes the reference's side and the test's on two threads
+/// (feature `parallel`), and the edge polish of the search's leaders too: on two threads it gives the estimate
+/// one thread gives, bit for bit, one-shot and against a prepared reference.
+#[cfg(feature = "parallel")]
+#[test]
+fn two_threads_give_the_estimate_of_one() {
+    let pools = [1, 2].map(|n| {
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(n)
+            .build()
+            .expect("a pool")
+    });
+    let o = seeded();
+    for (a, b) in [
+        ("real_20231102150041.jpg", "real_20231102150047.jpg"),
+        ("hammer_20231102150008.jpg", "hammer_20231102150014.jpg"),
+        (
+            "screwdriver_20231102150824.jpg",
+            "screwdriver_20231102150827.jpg",
+        ),
+    ] {
+        let (r, t) = (sample(a), sample(b));
+        let [one, two] = pools.each_ref().map(|p| {
+            p.install(|| {
+                let prepared = ga_orient::Reference::new(&r, &o).expect("the reference segments");
+                (
+                    estimate(&r, &t, &o).expect("an estimate"),
+                    prepared.estimate(&t).expect("an estimate"),
+                )
+            })
+        });
+        assert_eq!(one, two, "{a} / {b}");
+        assert_eq!(one.0, one.1, "{a} / {b}: prepared against one-shot");
+    }
+}

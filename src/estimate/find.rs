@@ -141,7 +141,7 @@ pub struct Findings {
     pub seed: u64,
 }
 
-impl<I: Borrow<RgbaImage>> Reference<I> {
+impl<I: Borrow<RgbaImage> + Sync> Reference<I> {
     /// Every copy of the reference object in `scene`, best first (module documentation).
     pub fn find(&self, scene: &RgbaImage, find: &FindOptions) -> Result<Findings> {
         find.validate()?;

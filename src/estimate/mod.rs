@@ -15,6 +15,7 @@ pub use reference::Reference;
 use crate::error::Result;
 use crate::geometry::wrap_deg;
 use crate::image::{check_dimensions, RgbaImage};
+use crate::parallel::{join, SIDE_BY_SIDE_PIXELS};
 use crate::search::edges::{EdgeImage, EdgeModel, EdgePair};
 use crate::search::{
     Candidate, Exhaustive, Moments, OverlapFitness, PaperGa, Problem, ReferenceFit, RobustGa,
@@ -34,10 +35,13 @@ pub(crate) struct Cut<'a> {
     pub reference_flattened: bool,
     /// The reference's [`EdgeModel`] for its refinement silhouette (given) and its working centroid.
     pub reference_edges: &'a ReferenceEdges<'a>,
+    /// Whether the reference's side is made now, beside the test's ([`crate::parallel`]).
+    pub side_by_side: bool,
 }
 
 /// (The reference's silhouette at the level, its working centroid, the level's pixels per working pixel.)
-pub(crate) type ReferenceEdges<'a> = dyn Fn(&Silhouette, (f64, f64), f64) -> Arc<EdgeModel> + 'a;
+pub(crate) type ReferenceEdges<'a> =
+    dyn Fn(&Silhouette, (f64, f64), f64) -> Arc<EdgeModel> + Sync + 'a;
 
 /// The edge-direction level of a pair cut from camera frames, at the size of the (refinement) silhouettes, when
 /// either silhouette came from flattened channels.
@@ -57,8 +61,11 @@ fn edge_level(
     } else {
         n as f64 / work as f64
     };
-    let model = (cut.reference_edges)(reference, pivots.0, factor);
-    let test_image = EdgeImage::new(&cut.test.resized(n));
+    let (model, test_image) = join(
+        cut.side_by_side,
+        || (cut.reference_edges)(reference, pivots.0, factor),
+        || EdgeImage::new(&cut.test.resized(n)),
+    );
     let pair = model.pair((&test_image, test), pivots, factor);
     (!pair.is_empty()).then_some(pair)
 }
@@ -154,7 +161,18 @@ impl Estimator {
             check_dimensions(img.width(), img.height(), options.max_pixels)
                 .map_err(|e| e.in_image(which))?;
         }
-        Reference::of(reference, options)?.estimator(test)
+        // Both images' objects are found side by side when worth it: neither needs the other's.
+        let worth = [reference, test]
+            .map(|i| i.width() as usize * i.height() as usize)
+            .iter()
+            .sum::<usize>()
+            >= SIDE_BY_SIDE_PIXELS;
+        let (reference, located) = join(
+            worth,
+            || Reference::of(reference, options),
+            || reference::locate_test(test, options),
+        );
+        reference?.estimator_located(test, located?, options, true)
     }
 
     /// The search over working silhouettes `reference` and `test`; `fine` gives the pair at the refinement size
@@ -170,7 +188,7 @@ impl Estimator {
         framings: (Framing, Framing),
         options: &Options,
         symmetry: impl FnOnce(&dyn Search, bool) -> Symmetry,
-        fit: impl FnOnce(Option<&Silhouette>) -> Arc<ReferenceFit>,
+        fit: impl FnOnce(Option<&Silhouette>) -> Arc<ReferenceFit> + Send,
     ) -> Result<Self> {
         let seed = match options.seed {
             Some(s) => s,
@@ -180,16 +198,20 @@ impl Estimator {
         let limit = options.generation_limit();
         let problem = || -> Box<Problem> {
             let fine = fine();
-            let fit = fit(fine.as_ref().map(|f| &f.0));
             let silhouettes = match &fine {
                 Some((a, b)) => (a, b),
                 None => (&reference, &test),
             };
             // The pivots of the problem's forward and reverse levels.
             let pivots = (reference.centroid(), test.centroid());
-            let edges = cut
-                .as_ref()
-                .and_then(|c| edge_level(c, silhouettes, pivots, options));
+            let (fit, edges) = join(
+                cut.as_ref().is_some_and(|c| c.side_by_side),
+                || fit(fine.as_ref().map(|f| &f.0)),
+                || {
+                    cut.as_ref()
+                        .and_then(|c| edge_level(c, silhouettes, pivots, options))
+                },
+            );
             Box::new(Problem::with(
                 &fit,
                 &reference,

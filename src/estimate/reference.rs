@@ -6,6 +6,7 @@
 use super::{draw_seed, Cut, Estimate, Estimator, Mode, Options};
 use crate::error::{Error, Result};
 use crate::image::{check_dimensions, ColorPlanes, ImageView, RgbaImage};
+use crate::parallel::{join, SIDE_BY_SIDE_PIXELS};
 use crate::search::edges::EdgeModel;
 use crate::search::{ReferenceFit, Search, Symmetry};
 use crate::segment::locate::{locate, Framed, Located, Roi};
@@ -94,6 +95,22 @@ enum FoundAgain<'a> {
     Reference(Reference<&'a RgbaImage>),
 }
 
+/// A test image's region looked at, where it starts, and its object found there.
+pub(super) type TestSide<'t> = (ImageView<'t>, (f64, f64), Located);
+
+/// The test's side of [`Reference::estimator_as`] up to its located object, which needs nothing of the reference.
+pub(super) fn locate_test<'t>(test: &'t RgbaImage, options: &Options) -> Result<TestSide<'t>> {
+    check_dimensions(test.width(), test.height(), options.max_pixels)
+        .map_err(|e| e.in_image("test"))?;
+    let (tv, t_off) = region(test, options.test_roi, "testRoi")?;
+    let lt = locate(&tv, options.thresholds).map_err(|e| e.in_image("test"))?;
+    Ok((tv, t_off, lt))
+}
+
+fn pixels(image: &RgbaImage) -> usize {
+    image.width() as usize * image.height() as usize
+}
+
 /// (Cut side or None for the whole frame, refinement side or None.)
 type FitKey = (Option<usize>, Option<usize>);
 
@@ -124,7 +141,7 @@ impl Reference {
     }
 }
 
-impl<I: Borrow<RgbaImage>> Reference<I> {
+impl<I: Borrow<RgbaImage> + Sync> Reference<I> {
     /// [`Reference::new`] over an image it owns or borrows.
     pub(crate) fn of(image: I, options: &Options) -> Result<Self> {
         options.validate()?;
@@ -216,10 +233,17 @@ impl<I: Borrow<RgbaImage>> Reference<I> {
         options: &Options,
         relocate: bool,
     ) -> Result<Estimator> {
-        check_dimensions(test.width(), test.height(), options.max_pixels)
-            .map_err(|e| e.in_image("test"))?;
-        let (tv, t_off) = region(test, options.test_roi, "testRoi")?;
-        let mut lt = locate(&tv, options.thresholds).map_err(|e| e.in_image("test"))?;
+        self.estimator_located(test, locate_test(test, options)?, options, relocate)
+    }
+
+    /// [`Reference::estimator_as`] with the test's region and object found ([`locate_test`]).
+    pub(super) fn estimator_located<'t>(
+        &self,
+        test: &'t RgbaImage,
+        (tv, t_off, mut lt): TestSide<'t>,
+        options: &Options,
+        relocate: bool,
+    ) -> Result<Estimator> {
         let seeded;
         let options = if relocate && self.sizes_disagree(&tv, &lt, options.mode) {
             // The copy is found with the estimate's seed, so that a drawn seed still replays the estimate.
@@ -282,18 +306,26 @@ impl<I: Borrow<RgbaImage>> Reference<I> {
             0 => fr.side().max(ft.side()),
             w => w,
         };
-        let r = self.cut_silhouette(n)?;
-        let t = ft
-            .silhouette(n, options.thresholds)
-            .map_err(|e| e.in_image("test"))?;
+        // The reference's side is made once: a prepared reference that met this size before has it.
+        let side_by_side = self.side_by_side(test) && !self.has_cut(n);
+        let (r, t) = join(
+            side_by_side,
+            || self.cut_silhouette(n),
+            || ft.silhouette(n, options.thresholds),
+        );
+        let (r, t) = (r?, t.map_err(|e| e.in_image("test"))?);
         let framings = (fr.framing(n), ft.framing(n));
         let fine = || {
             let m = options.refine_size.min(fr.side().max(ft.side()));
             if m <= r.width().max(r.height()) {
                 return None;
             }
-            let rf = self.cut_silhouette(m).ok()?;
-            Some((rf, ft.silhouette(m, options.thresholds).ok()?))
+            let (rf, tf) = join(
+                side_by_side,
+                || self.cut_silhouette(m),
+                || ft.silhouette(m, options.thresholds),
+            );
+            Some((rf.ok()?, tf.ok()?))
         };
         let symmetry = |s: &dyn Search, robust| self.symmetry((Some(n), robust), s, &r);
         let fit = |f: Option<&Silhouette>| self.fit(Some(n), &r, f);
@@ -302,6 +334,7 @@ impl<I: Borrow<RgbaImage>> Reference<I> {
             test: &ft,
             reference_flattened: fr.flattened(),
             reference_edges: &edges,
+            side_by_side,
         };
         Estimator::prepare(
             r.clone(),
@@ -313,6 +346,16 @@ impl<I: Borrow<RgbaImage>> Reference<I> {
             symmetry,
             fit,
         )
+    }
+
+    /// Whether this reference's side and `test`'s are worth running side by side ([`crate::parallel`]).
+    pub(super) fn side_by_side(&self, test: &RgbaImage) -> bool {
+        pixels(self.image.borrow()) + pixels(test) >= SIDE_BY_SIDE_PIXELS
+    }
+
+    /// Whether the square cut at `side` is made already.
+    fn has_cut(&self, side: usize) -> bool {
+        locked(&self.cuts).iter().any(|(k, _)| *k == side)
     }
 
     /// Estimates `test` against this reference in one call.

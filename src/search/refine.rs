@@ -5,6 +5,7 @@ use super::edges::EdgePair;
 use super::fitness::{Genes, Problem};
 use super::{candidate, Candidate, Symmetry};
 use crate::order::sort_by_f64;
+use crate::parallel;
 
 /// Leaders that get the working-level polish, best two-way agreement first.
 const WORK_POLISHED: usize = 2;
@@ -68,15 +69,15 @@ fn refine_leaders_on_edges(
     leaders: &[Genes],
     symmetry: &Symmetry,
 ) -> (Candidate, f64, usize) {
-    let mut evaluations = 0;
-    let mut polished: Vec<(Genes, f64)> = leaders
-        .iter()
-        .map(|g| {
-            let (g, s, n) = edges.refine_coarse(&problem.polish_coarse(g).0);
-            evaluations += n + 5;
-            (g, s)
-        })
-        .collect();
+    // Each leader's polish is its own, and so is each settling: natively they run side by side
+    // ([`crate::parallel`]); a pattern search on the edges is long enough to be worth a thread.
+    let polish = |g: &Genes| {
+        let (g, s, n) = edges.refine_coarse(&problem.polish_coarse(g).0);
+        ((g, s), n + 5)
+    };
+    let (mut polished, spent): (Vec<(Genes, f64)>, Vec<usize>) =
+        parallel::map(true, leaders, &polish).into_iter().unzip();
+    let mut evaluations: usize = spent.iter().sum();
     sort_by_f64(&mut polished, |p| -p.1);
     // The angle the orientations agree on near a pose's, its shift polished at it; or the pose's polish finished.
     let settle = |g: &Genes| match edges.aligned_turn(g[0]) {
@@ -89,8 +90,8 @@ fn refine_leaders_on_edges(
     let (mut settled, behind): (Vec<_>, Vec<_>) = polished
         .into_iter()
         .partition(|p| p.1 >= top - SETTLE_MARGIN);
-    for p in settled.iter_mut() {
-        let (g, s, n) = settle(&p.0);
+    let settled_now = parallel::map(true, &settled, &|p: &(Genes, f64)| settle(&p.0));
+    for (p, (g, s, n)) in settled.iter_mut().zip(settled_now) {
         evaluations += n;
         *p = (g, s);
     }

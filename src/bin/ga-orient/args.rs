@@ -147,7 +147,8 @@ pub struct EstimateArgs {
     /// relative to the list), one line a pair in the list's order: case_id,angle_deg,confidence,ambiguous,seed,error
     #[arg(long, value_name = "LIST.csv", conflicts_with_all = ["reference", "test", "trace"])]
     pub batch: Option<PathBuf>,
-    /// With --batch: pairs estimated at once, each on its own thread [default: the number of cores]
+    /// With --batch: pairs estimated at once, each on its own thread; for one pair: the threads its reference's
+    /// and test's sides may share (1: one after the other) [default: the number of cores]
     #[arg(long, value_name = "N", allow_negative_numbers = true, value_parser = parse_jobs)]
     pub jobs: Option<NonZeroUsize>,
     /// With --batch: no progress bar on stderr

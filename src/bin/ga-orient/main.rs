@@ -109,9 +109,7 @@ fn estimate_json(e: &Estimate, elapsed_ms: f64) -> Value {
 fn cmd_estimate(args: &EstimateArgs) -> Result<(), Fail> {
     let (ref_path, test_path) = match (&args.batch, &args.reference, &args.test) {
         (Some(list), ..) => return batch::cmd_batch(args, list),
-        (None, ..) if args.jobs.is_some() || args.quiet => {
-            return Err(Fail("--jobs and --quiet go with --batch LIST.csv".into()))
-        }
+        (None, ..) if args.quiet => return Err(Fail("--quiet goes with --batch LIST.csv".into())),
         (None, Some(r), Some(t)) => (r.as_path(), t.as_path()),
         // clap requires both images unless --batch is given.
         _ => {
@@ -123,20 +121,25 @@ fn cmd_estimate(args: &EstimateArgs) -> Result<(), Fail> {
     let options = args.estimation.options(args.fold).map_err(Fail)?;
     let reference = read_image(ref_path)?;
     let test = read_image(test_path)?;
-    let start = Instant::now();
-    let mut estimator =
-        Estimator::new(&reference, &test, &options).map_err(|e| blame(e, ref_path, test_path))?;
-    if args.trace {
-        // The same stream of reports the page animates.
-        for r in estimator.by_ref() {
-            eprintln!(
-                "generation {:>3}  best {:>8.3}°  fitness {:.4}  mean {:.4}  evaluations {}",
-                r.generation, r.best.angle_deg, r.best.fitness, r.mean_fitness, r.evaluations
-            );
+    let run = || -> Result<(Estimate, f64), Fail> {
+        let start = Instant::now();
+        let mut estimator = Estimator::new(&reference, &test, &options)
+            .map_err(|e| blame(e, ref_path, test_path))?;
+        if args.trace {
+            // The same stream of reports the page animates.
+            for r in estimator.by_ref() {
+                eprintln!(
+                    "generation {:>3}  best {:>8.3}°  fitness {:.4}  mean {:.4}  evaluations {}",
+                    r.generation, r.best.angle_deg, r.best.fitness, r.mean_fitness, r.evaluations
+                );
+            }
         }
-    }
-    let e = estimator.finish();
-    let ms = start.elapsed().as_secs_f64() * 1e3;
+        let e = estimator.finish();
+        Ok((e, start.elapsed().as_secs_f64() * 1e3))
+    };
+    // The pair's two sides may share the --jobs threads (the library's `parallel` feature), started before the
+    // clock does.
+    let (e, ms) = eval::thread_pool(args.jobs)?.0.install(run)?;
     if args.json {
         println!("{}", estimate_json(&e, ms));
     } else {

@@ -28,13 +28,15 @@ pub(crate) fn map<T: Sync, R: Send>(
     items: &[T],
     f: &(impl Fn(&T) -> R + Sync),
 ) -> Vec<R> {
-    if !worth || items.len() < 2 {
-        return items.iter().map(f).collect();
+    #[cfg(all(feature = "parallel", not(target_arch = "wasm32")))]
+    if worth && items.len() >= 2 {
+        let (a, b) = items.split_at(items.len() / 2);
+        let (mut front, back) = join(true, || map(true, a, f), || map(true, b, f));
+        front.extend(back);
+        return front;
     }
-    let (a, b) = items.split_at(items.len() / 2);
-    let (mut front, back) = join(true, || map(true, a, f), || map(true, b, f));
-    front.extend(back);
-    front
+    let _ = worth;
+    items.iter().map(f).collect()
 }
 
 #[cfg(test)]

@@ -480,6 +480,30 @@ fn eval_stops_at_the_first_unreadable_image_in_list_order_on_any_number_of_threa
 /// `estimate --batch`: every pair of a list, one line each in the list's order, the same on one thread or two and
 /// the same angle as `estimate REFERENCE TEST` with that seed; a pair without an object is a line with its code.
 #[test]
+fn one_pair_gives_the_same_estimate_on_one_thread_and_on_two() {
+    let (r, t) = (
+        sample_path("real_20231102150041.jpg"),
+        sample_path("real_20231102150047.jpg"),
+    );
+    let run = |jobs: &[&str]| {
+        let out = cli(&[&["estimate", &r, &t, "--seed", "2", "--json"], jobs].concat());
+        assert!(out.status.success(), "{}", stderr(&out));
+        let mut e: serde_json::Value = serde_json::from_str(&stdout(&out)).expect("JSON");
+        e.as_object_mut().expect("an object").remove("elapsed_ms");
+        e
+    };
+    let one = run(&["--jobs", "1"]);
+    assert_eq!(run(&["--jobs", "2"]), one);
+    assert_eq!(run(&[]), one, "the default, a thread per core");
+    let quiet = cli(&["estimate", &r, &t, "--quiet"]);
+    assert_one_error_line(
+        &quiet,
+        "--quiet goes with --batch",
+        "--quiet without --batch",
+    );
+}
+
+#[test]
 fn a_batch_gives_each_pair_its_one_shot_estimate_on_any_number_of_threads() {
     let dir = temp_dir("batch");
     let blank = blank_png(&dir);

@@ -573,15 +573,16 @@ fn a_batch_gives_each_pair_its_one_shot_estimate_on_any_number_of_threads() {
     assert_eq!(objects[0]["case_id"], "key");
     assert_eq!(objects[0]["seed"], 4);
     assert_eq!(objects[10]["code"], "NO_OBJECT");
-    // --jobs and --quiet belong to --batch; images and --batch exclude each other.
+    // --quiet belongs to --batch (--jobs does not: one pair's sides share it); images and --batch exclude each
+    // other.
     let key_png = root()
         .join("samples/sil_key_a.png")
         .to_string_lossy()
         .into_owned();
     assert_one_error_line(
-        &cli(&["estimate", &key_png, &key_png, "--jobs", "2"]),
-        "--batch",
-        "--jobs without --batch",
+        &cli(&["estimate", &key_png, &key_png, "--jobs", "0"]),
+        "--jobs",
+        "--jobs 0 on one pair",
     );
     assert_one_error_line(
         &cli(&["estimate", &key_png, "--batch", &cases.to_string_lossy()]),

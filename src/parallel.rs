@@ -5,7 +5,7 @@
 //! Either way each side computes the same values, so the same seed gives the same bits.
 
 /// Pixels (reference and test together) below which the two sides run one after the other: handing one side to
-/// another thread costs tens of microseconds, as much as both sides of a pair of 100-px images take.
+/// another thread wakes it, and on a pair of 100-px images that costs about what it saves (BENCHMARKS.md).
 pub(crate) const SIDE_BY_SIDE_PIXELS: usize = 1 << 17;
 
 /// `(a(), b())`, the two run side by side when `worth` it and the target has threads.

@@ -162,11 +162,7 @@ impl Estimator {
                 .map_err(|e| e.in_image(which))?;
         }
         // Both images' objects are found side by side when worth it: neither needs the other's.
-        let worth = [reference, test]
-            .map(|i| i.width() as usize * i.height() as usize)
-            .iter()
-            .sum::<usize>()
-            >= SIDE_BY_SIDE_PIXELS;
+        let worth = reference::pixels(reference) + reference::pixels(test) >= SIDE_BY_SIDE_PIXELS;
         let (reference, located) = join(
             worth,
             || Reference::of(reference, options),

@@ -107,7 +107,8 @@ pub(super) fn locate_test<'t>(test: &'t RgbaImage, options: &Options) -> Result<
     Ok((tv, t_off, lt))
 }
 
-fn pixels(image: &RgbaImage) -> usize {
+/// The image's pixel count.
+pub(super) fn pixels(image: &RgbaImage) -> usize {
     image.width() as usize * image.height() as usize
 }
 

@@ -626,12 +626,16 @@ fn roi_from_js(v: &JsValue, field: &str) -> Result<Roi, Fault> {
 // An estimate built in one call on the JS side, as `binarization` is: its fifteen keyed sets, two nested
 // locations and an array were 5 % of a prepared estimate at 100 px in Node. The numbers arrive as one view of
 // wasm memory, read before the call returns: `v` holds ten scalars, then the two locations (centroid x, y, box
-// x, y, width, height), then the equivalent angles. A detection's oriented box likewise.
-#[wasm_bindgen(inline_js = "export function estimate_object(v, ambiguous, mode) {
-  const location = (i) => ({
+// x, y, width, height), then the equivalent angles. A detection's oriented box likewise, and a location alone
+// (one shape of a location for every result).
+#[wasm_bindgen(inline_js = "export function location_object(v, i = 0) {
+  return {
     centroidX: v[i], centroidY: v[i + 1],
     bbox: { x: v[i + 2], y: v[i + 3], width: v[i + 4], height: v[i + 5] },
-  });
+  };
+}
+export function estimate_object(v, ambiguous, mode) {
+  const location = (i) => location_object(v, i);
   return {
     angleDeg: v[0], fitness: v[1], confidence: v[2], symmetryOrder: v[3],
     equivalentAnglesDeg: Array.from(v.subarray(22)),
@@ -647,6 +651,7 @@ export function oriented_box(v) {
   };
 }")]
 extern "C" {
+    fn location_object(v: &[f64]) -> JsValue;
     fn estimate_object(v: &[f64], ambiguous: bool, mode: &str) -> JsValue;
     fn oriented_box(v: &[f64]) -> JsValue;
 }
@@ -660,19 +665,6 @@ fn location_numbers(l: &Location) -> [f64; 6] {
         l.bbox.2,
         l.bbox.3,
     ]
-}
-
-fn location_to_js(l: &Location) -> Result<JsValue, Fault> {
-    let o = Object::new();
-    set(&o, "centroidX", l.centroid.0)?;
-    set(&o, "centroidY", l.centroid.1)?;
-    let b = Object::new();
-    set(&b, "x", l.bbox.0)?;
-    set(&b, "y", l.bbox.1)?;
-    set(&b, "width", l.bbox.2)?;
-    set(&b, "height", l.bbox.3)?;
-    set(&o, "bbox", b)?;
-    Ok(o.into())
 }
 
 fn estimate_to_js(e: &Estimate) -> JsValue {
@@ -775,7 +767,11 @@ pub fn threshold(
         "edges",
         Uint8ClampedArray::from(s.edge_map().to_rgba().data()),
     )?;
-    set(&o, "location", location_to_js(&found.location)?)?;
+    set(
+        &o,
+        "location",
+        location_object(&location_numbers(&found.location)),
+    )?;
     set(&o, "flattened", found.deviations.is_some())?;
     set(
         &o,

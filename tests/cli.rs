@@ -106,6 +106,7 @@ const SUBCOMMANDS: &[(&str, &[&str], &[&str])] = &[
             "--predictions",
             "--quiet",
             "--jobs",
+            "--curve",
         ],
     ),
 ];
@@ -791,4 +792,59 @@ fn find_prints_each_copy_and_eval_scenes_scores_a_list_on_any_number_of_threads(
         "{}",
         predictions[0]
     );
+
+    // The curve: from the same finds, the figures at each lowest score. At the default bar they are the summary's,
+    // at 0 nothing is dropped, and no copy scores above 1. The summary and the predictions stay those of the bar
+    // however low the curve reaches.
+    let p = dir.join("curve.csv");
+    let out = cli(&[
+        "eval-scenes",
+        &list.to_string_lossy(),
+        "--seed",
+        "0",
+        "--json",
+        "--curve",
+        "1,0.5,0",
+        "--predictions",
+        &p.to_string_lossy(),
+    ]);
+    assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
+    let v: serde_json::Value = serde_json::from_str(&stdout(&out)).unwrap();
+    let curve = v["curve"].as_array().unwrap();
+    let bars: Vec<f64> = curve
+        .iter()
+        .map(|r| r["min_score"].as_f64().unwrap())
+        .collect();
+    assert_eq!(bars, [0.0, 0.5, 1.0], "ascending: {v}");
+    let figures =
+        |r: &serde_json::Value| (r["recall_5deg"].as_f64(), r["false_per_frame"].as_f64());
+    assert_eq!(figures(&curve[1]), figures(&v), "{v}");
+    assert_eq!(figures(&curve[1]), (Some(1.0), Some(0.5)), "{v}");
+    let (recall0, false0) = figures(&curve[0]);
+    assert_eq!(recall0, Some(1.0), "{v}");
+    assert!(false0.unwrap() >= 0.5, "a lower bar drops nothing: {v}");
+    assert_eq!(figures(&curve[2]), (Some(0.0), Some(0.0)), "{v}");
+    assert_eq!(std::fs::read_to_string(&p).unwrap(), predictions[0]);
+    // The text form: a line a score after the summary's; out of range or not a number, one error line.
+    let text = stdout(&cli(&[
+        "eval-scenes",
+        &list.to_string_lossy(),
+        "--seed",
+        "0",
+        "--curve",
+        "0.5",
+    ]));
+    let last = text.lines().last().unwrap_or_default();
+    assert!(
+        last.starts_with("  min score 0.50: recall 100.0 % within 5°")
+            && last.ends_with("0.500 false detections per frame"),
+        "{text}"
+    );
+    for bad in ["1.5", "0.4,x", ""] {
+        assert_one_error_line(
+            &cli(&["eval-scenes", &list.to_string_lossy(), "--curve", bad]),
+            "--curve",
+            "scores in [0, 1]",
+        );
+    }
 }

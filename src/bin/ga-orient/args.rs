@@ -314,6 +314,32 @@ pub struct EvalScenesArgs {
     /// Scenes searched at once, each on its own thread [default: the number of cores]
     #[arg(long, value_name = "N", allow_negative_numbers = true, value_parser = parse_jobs)]
     pub jobs: Option<NonZeroUsize>,
+    /// Also print recall and false detections per frame at each of these lowest scores (0..=1), from the same
+    /// finds: the curve a --min-score is chosen on
+    #[arg(long, value_name = "S,S,…", value_parser = parse_curve)]
+    pub curve: Option<Curve>,
+}
+
+/// The lowest scores of `eval-scenes --curve`, ascending, each once.
+#[derive(Clone, Debug)]
+pub struct Curve(pub Vec<f64>);
+
+/// `S,S,…`: scores in [0, 1].
+fn parse_curve(s: &str) -> Result<Curve, String> {
+    let bad = || "expected scores in [0, 1] separated by commas, like 0.4,0.5,0.6".to_string();
+    let mut bars = s
+        .split(',')
+        .map(|p| {
+            p.trim()
+                .parse::<f64>()
+                .ok()
+                .filter(|v| (0.0..=1.0).contains(v))
+        })
+        .collect::<Option<Vec<f64>>>()
+        .ok_or_else(bad)?;
+    bars.sort_by(f64::total_cmp);
+    bars.dedup();
+    Ok(Curve(bars))
 }
 
 /// The modes by name, listed in `--help`.

@@ -74,9 +74,11 @@ struct Scored {
     false_detections: usize,
 }
 
-/// Matches detections to instances as score_scenes.py does: highest score first, each to the nearest free target
-/// or don't-care instance whose centroid is within a quarter of its length; the rest are false.
-fn score_scene(case: &SceneCase, detections: &[Detection]) -> Scored {
+/// Matches the detections scoring at least `bar` to instances as score_scenes.py does: highest score first, each to
+/// the nearest free target or don't-care instance whose centroid is within a quarter of its length; the rest are
+/// false. (The copies a find keeps at a bar are those it keeps at a lower one that score the bar: a detection is
+/// dropped only for a better one nearby, which scores the bar too.)
+fn score_scene(case: &SceneCase, detections: &[Detection], bar: f64) -> Scored {
     let instances: Vec<(bool, &Target)> = case
         .targets
         .iter()
@@ -84,7 +86,7 @@ fn score_scene(case: &SceneCase, detections: &[Detection]) -> Scored {
         .chain(case.dont_care.iter().map(|t| (false, t)))
         .collect();
     let mut taken = vec![false; instances.len()];
-    let mut order: Vec<&Detection> = detections.iter().collect();
+    let mut order: Vec<&Detection> = detections.iter().filter(|d| d.score >= bar).collect();
     order.sort_by(|a, b| b.score.total_cmp(&a.score));
     let mut out = Scored::default();
     for d in order {
@@ -111,8 +113,12 @@ fn score_scene(case: &SceneCase, detections: &[Detection]) -> Scored {
 }
 
 pub fn cmd_eval_scenes(args: &EvalScenesArgs) -> Result<(), Fail> {
-    let (options, find) = args.finding.options().map_err(Fail)?;
+    let (options, mut find) = args.finding.options().map_err(Fail)?;
     let options = one_seed(options)?;
+    // The finds run at the curve's lowest score, and each figure counts the detections scoring its own.
+    let bar = find.min_score;
+    let curve = args.curve.as_ref().map_or(&[][..], |c| c.0.as_slice());
+    find.min_score = curve.iter().copied().fold(bar, f64::min);
     let text = std::fs::read_to_string(&args.scenes)
         .map_err(|e| Fail(format!("cannot read {}: {e}", args.scenes.display())))?;
     let cases = parse_scenes(&text, args.scenes.parent().unwrap_or(Path::new(".")))
@@ -150,13 +156,14 @@ pub fn cmd_eval_scenes(args: &EvalScenesArgs) -> Result<(), Fail> {
     });
     let mut predictions = String::from("case_id,angle_deg,x,y,score\n");
     let mut all = Tally::default();
+    let mut at_bars: Vec<Tally> = curve.iter().map(|_| Tally::default()).collect();
     // Which tool types a method misses, or mistakes other tools for, is what a scene list is read for.
     let mut by_class: BTreeMap<&str, Tally> = BTreeMap::new();
     let mut ms = Vec::new();
     for (c, outcome) in cases.iter().zip(&outcomes) {
         let scored = match outcome {
             Ok((found, t)) => {
-                for d in &found.detections {
+                for d in found.detections.iter().filter(|d| d.score >= bar) {
                     let p = d.estimate.location.centroid;
                     predictions.push_str(&format!(
                         "{},{:.6},{:.3},{:.3},{:.6}\n",
@@ -168,12 +175,16 @@ pub fn cmd_eval_scenes(args: &EvalScenesArgs) -> Result<(), Fail> {
                     ));
                 }
                 ms.push(*t);
-                Some(score_scene(c, &found.detections))
+                for (tally, &b) in at_bars.iter_mut().zip(curve) {
+                    tally.add(c, Some(&score_scene(c, &found.detections, b)));
+                }
+                Some(score_scene(c, &found.detections, bar))
             }
             Err(m) => {
                 if !args.quiet {
                     eprintln!("{}: {m}", c.id);
                 }
+                at_bars.iter_mut().for_each(|t| t.add(c, None));
                 None
             }
         };
@@ -196,6 +207,13 @@ pub fn cmd_eval_scenes(args: &EvalScenesArgs) -> Result<(), Fail> {
             let classes = by_class.iter().map(|(k, t)| (k.to_string(), t.json()));
             summary["by_class"] = Value::Object(classes.collect());
         }
+        if args.curve.is_some() {
+            let rows = curve.iter().zip(&at_bars).map(|(b, t)| {
+                json!({"min_score": b, "recall_5deg": t.share(5.0), "recall_2deg": t.share(2.0),
+                       "false_per_frame": t.false_per_frame()})
+            });
+            summary["curve"] = Value::Array(rows.collect());
+        }
         println!("{summary}");
     } else {
         let mut out = std::io::stdout().lock();
@@ -207,6 +225,15 @@ pub fn cmd_eval_scenes(args: &EvalScenesArgs) -> Result<(), Fail> {
         );
         for (class, t) in &by_class {
             let _ = writeln!(out, "  {class}: {}", t.line());
+        }
+        for (b, t) in curve.iter().zip(&at_bars) {
+            let _ = writeln!(
+                out,
+                "  min score {b:.2}: recall {:.1} % within 5° ({:.1} % within 2°), {:.3} false detections per frame",
+                100.0 * t.share(5.0),
+                100.0 * t.share(2.0),
+                t.false_per_frame(),
+            );
         }
     }
     Ok(())

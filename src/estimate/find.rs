@@ -627,16 +627,29 @@ fn moved_along(g: &Genes, axis: (f32, f32), t: i32) -> Genes {
 fn cut(view: &ImageView, origin: (f64, f64), side: usize) -> ColorPlanes {
     let (w, h) = (view.width() as i64, view.height() as i64);
     let (x0, y0) = (origin.0 as i64, origin.1 as i64);
-    let channels = [0, 1, 2].map(|c| {
-        let mut out = Vec::with_capacity(side * side);
-        for j in 0..side as i64 {
-            let y = (y0 + j).clamp(0, h - 1) as usize;
-            out.extend(
-                (0..side as i64).map(|i| view.value(c, (x0 + i).clamp(0, w - 1) as usize, y)),
+    // The square's columns a..b lie inside the view and are copied a row at a time; those left of them repeat the
+    // view's first column, those right of them its last.
+    let a = (-x0).clamp(0, side as i64) as usize;
+    let b = (w - x0).clamp(0, side as i64) as usize;
+    let mut channels = [0; 3].map(|_| vec![0f32; side * side]);
+    for j in 0..side {
+        let y = (y0 + j as i64).clamp(0, h - 1) as usize;
+        let [r, g, bl] = channels
+            .each_mut()
+            .map(|c| &mut c[j * side..(j + 1) * side]);
+        if a < b {
+            view.row_into(
+                y,
+                (x0 + a as i64) as usize,
+                [&mut r[a..b], &mut g[a..b], &mut bl[a..b]],
             );
         }
-        out
-    });
+        for (c, row) in [r, g, bl].into_iter().enumerate() {
+            let (left, right) = (view.value(c, 0, y), view.value(c, w as usize - 1, y));
+            row[..a].fill(left);
+            row[b..].fill(right);
+        }
+    }
     ColorPlanes {
         width: side,
         height: side,
@@ -663,15 +676,86 @@ fn turned(
                 y as f64 + 0.5 - pivot.1 - shift.1,
             );
             let (u, v) = (cs * dx - sn * dy, sn * dx + cs * dy);
-            mask[y * w + x] = s.get((pivot.0 + u).floor() as i64, (pivot.1 + v).floor() as i64);
+            mask[y * w + x] = s.get(floor(pivot.0 + u), floor(pivot.1 + v));
         }
     }
     Silhouette::from_mask(w, h, mask)
 }
 
+/// `v.floor() as i64`. On x86-64 without SSE4.1's rounding `floor` is a call to libm: there it is made from the
+/// truncation; wasm has the instruction.
+#[cfg(not(target_arch = "wasm32"))]
+#[inline(always)]
+fn floor(v: f64) -> i64 {
+    let t = v as i64;
+    t.saturating_sub(i64::from((t as f64) > v))
+}
+
+#[cfg(target_arch = "wasm32")]
+#[inline(always)]
+fn floor(v: f64) -> i64 {
+    v.floor() as i64
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn floor_is_the_floor_cast() {
+        for v in [
+            -2.5,
+            -2.0,
+            -1e-12,
+            -0.0,
+            0.0,
+            1e-12,
+            0.5,
+            1.0,
+            2.999_999,
+            1e15 + 0.5,
+            -1e15 - 0.5,
+        ] {
+            assert_eq!(floor(v), v.floor() as i64, "{v}");
+        }
+        assert_eq!(
+            (floor(f64::NAN), floor(1e300), floor(-1e300)),
+            (0, i64::MAX, i64::MIN)
+        );
+    }
+
+    #[test]
+    fn a_cut_repeats_the_border_outside_the_view() {
+        // A 9 × 8 view whose pixel (x, y) holds 10 y + x in red, twice that in green and thrice in blue.
+        let data = (0..8u8)
+            .flat_map(|y| {
+                (0..9u8).flat_map(move |x| [10 * y + x, 2 * (10 * y + x), 3 * (10 * y + x), 255])
+            })
+            .collect();
+        let image = RgbaImage::from_rgba(9, 8, data).expect("a valid image");
+        let view = ImageView::new(&image, None);
+        for (origin, side) in [
+            ((-3.0, -2.0), 6),
+            ((6.0, 5.0), 6),
+            ((-20.0, 1.0), 4),
+            ((12.0, -9.0), 3),
+            ((1.0, 1.0), 3),
+            ((-2.0, 0.0), 14),
+        ] {
+            let got = cut(&view, origin, side);
+            for c in 0..3 {
+                let expected: Vec<f32> = (0..side as i64)
+                    .flat_map(|j| {
+                        let y = (origin.1 as i64 + j).clamp(0, 7) as usize;
+                        (0..side as i64)
+                            .map(move |i| ((origin.0 as i64 + i).clamp(0, 8) as usize, y))
+                    })
+                    .map(|(x, y)| view.value(c, x, y))
+                    .collect();
+                assert_eq!(got.channels[c], expected, "{origin:?} {side} channel {c}");
+            }
+        }
+    }
 
     #[test]
     fn an_oriented_box_turns_counter_clockwise_on_screen() {

@@ -35,6 +35,7 @@ use crate::search::edges::{EdgeImage, EdgePair, Model};
 use crate::search::scan::{scan, ScanModel};
 use crate::search::symmetry::detect_symmetry;
 use crate::search::Genes;
+use crate::segment::field::PixelBox;
 use crate::segment::locate::{Located, Location, Roi};
 use crate::segment::object::region;
 use crate::segment::Silhouette;
@@ -267,6 +268,7 @@ impl<I: Borrow<RgbaImage> + Sync> Reference<I> {
         let ref_planes = fr.resized(m);
         let reference = EdgeImage::new(&ref_planes);
         let pr = rf.centroid();
+        let rf_box = crate::segment::field::bounding_box(rf.mask(), rf.width(), |m| m);
         let axis = long_axis(&rf);
         // An object too thin to sample inside (a wire at this size) is scored on its edges alone.
         let shade = Shade::new(&ref_planes, &rf, pr, axis, self.is_monochrome());
@@ -284,7 +286,7 @@ impl<I: Borrow<RgbaImage> + Sync> Reference<I> {
             let c = (peak.position.0 * step.0, peak.position.1 * step.1);
             let o = ((c.0 - pr.0 / k).round(), (c.1 - pr.1 / k).round());
             let shift = ((c.0 - o.0) * k - pr.0, (c.1 - o.1) * k - pr.1);
-            let Ok(copy) = turned(&rf, pr, peak.angle_deg, shift) else {
+            let Ok(copy) = turned(&rf, rf_box, pr, peak.angle_deg, shift) else {
                 continue;
             };
             let test_planes = cut(view, o, side).resized(m, m);
@@ -657,9 +659,11 @@ fn cut(view: &ImageView, origin: (f64, f64), side: usize) -> ColorPlanes {
     }
 }
 
-/// `s` turned by `angle_deg` (counter-clockwise on screen) about `pivot` and shifted by `shift`, in its own frame.
+/// `s` turned by `angle_deg` (counter-clockwise on screen) about `pivot` and shifted by `shift`, in its own frame;
+/// `bbox` is the box of its object (x0, y0, x1, y1 inclusive; None: it has none).
 fn turned(
     s: &Silhouette,
+    bbox: Option<PixelBox>,
     pivot: (f64, f64),
     angle_deg: f64,
     shift: (f64, f64),
@@ -667,16 +671,43 @@ fn turned(
     let (w, h) = (s.width(), s.height());
     let (sn, cs) = crate::math::sin_cos(angle_deg.to_radians());
     let mut mask = vec![false; w * h];
-    for y in 0..h {
-        for x in 0..w {
-            // Back from the turned frame: q = pivot + shift + R(θ)(p − pivot),
-            // so p = pivot + R(−θ)(q − pivot − shift).
-            let (dx, dy) = (
-                x as f64 + 0.5 - pivot.0 - shift.0,
-                y as f64 + 0.5 - pivot.1 - shift.1,
+    // Only the box the object's box turns onto, and two pixels about it for the rounding, can hold the object: the
+    // rows and columns of the frame outside it stay empty.
+    let Some((x0, y0, x1, y1)) = bbox else {
+        return Silhouette::from_mask(w, h, mask);
+    };
+    let corners = [(x0, y0), (x1 + 1, y0), (x0, y1 + 1), (x1 + 1, y1 + 1)].map(|(x, y)| {
+        let (dx, dy) = (x as f64 - pivot.0, y as f64 - pivot.1);
+        (
+            pivot.0 + shift.0 + cs * dx + sn * dy,
+            pivot.1 + shift.1 - sn * dx + cs * dy,
+        )
+    });
+    let span = |k: fn(&(f64, f64)) -> f64, n: usize| {
+        let (lo, hi) = corners
+            .iter()
+            .map(k)
+            .fold((f64::MAX, f64::MIN), |(a, b), v| (a.min(v), b.max(v)));
+        let hi = ((hi + 2.0).max(0.0) as usize).min(n);
+        (((lo - 2.0).max(0.0) as usize).min(hi), hi)
+    };
+    let ((xa, xb), (ya, yb)) = (span(|c| c.0, w), span(|c| c.1, h));
+    // Back from the turned frame: q = pivot + shift + R(θ)(p − pivot), so p = pivot + R(−θ)(q − pivot − shift).
+    // The products of a column's offset are made once for every row.
+    let columns: Vec<(f64, f64)> = (xa..xb)
+        .map(|x| {
+            let dx = x as f64 + 0.5 - pivot.0 - shift.0;
+            (cs * dx, sn * dx)
+        })
+        .collect();
+    for y in ya..yb {
+        let dy = y as f64 + 0.5 - pivot.1 - shift.1;
+        let (sn_dy, cs_dy) = (sn * dy, cs * dy);
+        for (m, &(cs_dx, sn_dx)) in mask[y * w + xa..y * w + xb].iter_mut().zip(&columns) {
+            *m = s.get(
+                floor(pivot.0 + (cs_dx - sn_dy)),
+                floor(pivot.1 + (sn_dx + cs_dy)),
             );
-            let (u, v) = (cs * dx - sn * dy, sn * dx + cs * dy);
-            mask[y * w + x] = s.get(floor(pivot.0 + u), floor(pivot.1 + v));
         }
     }
     Silhouette::from_mask(w, h, mask)
@@ -721,6 +752,50 @@ mod tests {
         assert_eq!(
             (floor(f64::NAN), floor(1e300), floor(-1e300)),
             (0, i64::MAX, i64::MIN)
+        );
+    }
+
+    #[test]
+    fn a_turned_silhouette_is_the_whole_frame_mapped_back_pixel_by_pixel() {
+        // An L-shaped object, off-centre, in a 40 × 30 frame.
+        let (w, h) = (40usize, 30usize);
+        let mask: Vec<bool> = (0..w * h)
+            .map(|i| {
+                let (x, y) = (i % w, i / w);
+                (8..30).contains(&x) && (10..14).contains(&y)
+                    || (8..12).contains(&x) && (10..26).contains(&y)
+            })
+            .collect();
+        let s = Silhouette::from_mask(w, h, mask).expect("a mask of the frame's size");
+        let bbox = crate::segment::field::bounding_box(s.mask(), w, |m| m);
+        let pivot = s.centroid();
+        for (angle, shift) in [
+            (0.0, (0.0, 0.0)),
+            (37.5, (1.25, -2.5)),
+            (90.0, (0.0, 0.0)),
+            (200.0, (14.0, 9.0)),
+            (311.0, (-30.0, 0.5)),
+        ] {
+            let (sn, cs) = crate::math::sin_cos(f64::to_radians(angle));
+            let expected: Vec<bool> = (0..w * h)
+                .map(|i| {
+                    let (dx, dy) = (
+                        (i % w) as f64 + 0.5 - pivot.0 - shift.0,
+                        (i / w) as f64 + 0.5 - pivot.1 - shift.1,
+                    );
+                    let (u, v) = (cs * dx - sn * dy, sn * dx + cs * dy);
+                    s.get((pivot.0 + u).floor() as i64, (pivot.1 + v).floor() as i64)
+                })
+                .collect();
+            match turned(&s, bbox, pivot, angle, shift) {
+                Ok(got) => assert_eq!(got.mask(), expected.as_slice(), "{angle}° {shift:?}"),
+                // Shifted out of the frame: nothing left, as the whole frame mapped back says.
+                Err(_) => assert!(expected.iter().all(|&m| !m), "{angle}° {shift:?}"),
+            }
+        }
+        assert!(
+            turned(&s, None, pivot, 10.0, (0.0, 0.0)).is_err(),
+            "no box, no object"
         );
     }
 

@@ -269,6 +269,8 @@ impl<I: Borrow<RgbaImage> + Sync> Reference<I> {
         let reference = EdgeImage::new(&ref_planes);
         let pr = rf.centroid();
         let rf_box = crate::segment::field::bounding_box(rf.mask(), rf.width(), |m| m);
+        // The reference's side of every peak's edge pair.
+        let forward = EdgePair::model(&reference, &rf, pr, 1.0, Model::Outline);
         let axis = long_axis(&rf);
         // An object too thin to sample inside (a wire at this size) is scored on its edges alone.
         let shade = Shade::new(&ref_planes, &rf, pr, axis, self.is_monochrome());
@@ -291,9 +293,10 @@ impl<I: Borrow<RgbaImage> + Sync> Reference<I> {
             };
             let test_planes = cut(view, o, side).resized(m, m);
             let test = EdgeImage::new(&test_planes);
-            let pair = EdgePair::of(
+            let pair = EdgePair::of_reference(
                 (&reference, &test),
-                (&rf, &copy),
+                forward.clone(),
+                &copy,
                 (pr, copy.centroid()),
                 1.0,
                 Model::Outline,

@@ -366,20 +366,39 @@ impl EdgePair {
         factor: f64,
         model: Model,
     ) -> Self {
-        let forward = model_points(
-            &images.0.gradient,
-            silhouettes.0,
-            scaled(pivots.0, factor),
+        let forward = EdgePair::model(images.0, silhouettes.0, pivots.0, factor, model);
+        EdgePair::of_reference(images, forward, silhouettes.1, pivots, factor, model)
+    }
+
+    /// One image's model points as [`EdgePair::of`] takes them (its pivot in working pixels): what a pair of the
+    /// same reference and any test shares.
+    pub fn model(
+        image: &EdgeImage,
+        silhouette: &Silhouette,
+        pivot: (f64, f64),
+        factor: f64,
+        model: Model,
+    ) -> Vec<[f32; 4]> {
+        model_points(
+            &image.gradient,
+            silhouette,
+            scaled(pivot, factor),
             EDGE_POINTS,
             model,
-        );
-        let reverse = model_points(
-            &images.1.gradient,
-            silhouettes.1,
-            scaled(pivots.1, factor),
-            EDGE_POINTS,
-            model,
-        );
+        )
+    }
+
+    /// [`EdgePair::of`] with the reference's model points made already (`forward`, [`EdgePair::model`] of the
+    /// reference's image and silhouette); `test` is the test's silhouette.
+    pub fn of_reference(
+        images: (&EdgeImage, &EdgeImage),
+        forward: Vec<[f32; 4]>,
+        test: &Silhouette,
+        pivots: ((f64, f64), (f64, f64)),
+        factor: f64,
+        model: Model,
+    ) -> Self {
+        let reverse = EdgePair::model(images.1, test, pivots.1, factor, model);
         EdgePair::with(
             (images.0, forward),
             (images.1, reverse),

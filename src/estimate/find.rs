@@ -291,7 +291,13 @@ impl<I: Borrow<RgbaImage> + Sync> Reference<I> {
             let Ok(copy) = turned(&rf, rf_box, pr, peak.angle_deg, shift) else {
                 continue;
             };
-            let test_planes = cut(view, o, side).resized(m, m);
+            // The square at its own size when that is the verification's (m is at most the side): no copy.
+            let square = cut(view, o, side);
+            let test_planes = if m == side {
+                square
+            } else {
+                square.resized(m, m)
+            };
             let test = EdgeImage::new(&test_planes);
             let pair = EdgePair::of_reference(
                 (&reference, &test),

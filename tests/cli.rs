@@ -721,20 +721,18 @@ fn find_prints_each_copy_and_eval_scenes_scores_a_list_on_any_number_of_threads(
         ),
     )
     .unwrap();
+    let list = list.to_string_lossy();
+    // `eval-scenes` of the list at seed 0 with `flags`.
+    let eval_scenes = |flags: &[&str]| {
+        let mut args = vec!["eval-scenes", &list, "--seed", "0"];
+        args.extend_from_slice(flags);
+        cli(&args)
+    };
     let mut predictions = Vec::new();
     for jobs in ["1", "2"] {
         let p = dir.join(format!("p{jobs}.csv"));
-        let out = cli(&[
-            "eval-scenes",
-            &list.to_string_lossy(),
-            "--seed",
-            "0",
-            "--json",
-            "--jobs",
-            jobs,
-            "--predictions",
-            &p.to_string_lossy(),
-        ]);
+        let p = p.to_string_lossy();
+        let out = eval_scenes(&["--json", "--jobs", jobs, "--predictions", &p]);
         assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
         let v: serde_json::Value = serde_json::from_str(&stdout(&out)).unwrap();
         // The copy is found in the first scene; in the second, with no targets, it is a false detection.
@@ -763,15 +761,10 @@ fn find_prints_each_copy_and_eval_scenes_scores_a_list_on_any_number_of_threads(
             (Some(0), Some(1.0)),
             "{v}"
         );
-        predictions.push(std::fs::read_to_string(&p).unwrap());
+        predictions.push(std::fs::read_to_string(&*p).unwrap());
     }
     // The text form: the whole list's line, then one a class.
-    let text = stdout(&cli(&[
-        "eval-scenes",
-        &list.to_string_lossy(),
-        "--seed",
-        "0",
-    ]));
+    let text = stdout(&eval_scenes(&[]));
     let lines: Vec<&str> = text.lines().collect();
     assert_eq!(lines.len(), 3, "{text}");
     assert!(
@@ -797,11 +790,7 @@ fn find_prints_each_copy_and_eval_scenes_scores_a_list_on_any_number_of_threads(
     // at 0 nothing is dropped, and no copy scores above 1. The summary and the predictions stay those of the bar
     // however low the curve reaches.
     let p = dir.join("curve.csv");
-    let out = cli(&[
-        "eval-scenes",
-        &list.to_string_lossy(),
-        "--seed",
-        "0",
+    let out = eval_scenes(&[
         "--json",
         "--curve",
         "1,0.5,0",
@@ -826,14 +815,7 @@ fn find_prints_each_copy_and_eval_scenes_scores_a_list_on_any_number_of_threads(
     assert_eq!(figures(&curve[2]), (Some(0.0), Some(0.0)), "{v}");
     assert_eq!(std::fs::read_to_string(&p).unwrap(), predictions[0]);
     // The text form: a line a score after the summary's; out of range or not a number, one error line.
-    let text = stdout(&cli(&[
-        "eval-scenes",
-        &list.to_string_lossy(),
-        "--seed",
-        "0",
-        "--curve",
-        "0.5",
-    ]));
+    let text = stdout(&eval_scenes(&["--curve", "0.5"]));
     let last = text.lines().last().unwrap_or_default();
     assert!(
         last.starts_with("  min score 0.50: recall 100.0 % within 5°")
@@ -842,7 +824,7 @@ fn find_prints_each_copy_and_eval_scenes_scores_a_list_on_any_number_of_threads(
     );
     for bad in ["1.5", "0.4,x", ""] {
         assert_one_error_line(
-            &cli(&["eval-scenes", &list.to_string_lossy(), "--curve", bad]),
+            &eval_scenes(&["--curve", bad]),
             "--curve",
             "scores in [0, 1]",
         );

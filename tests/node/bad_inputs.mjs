@@ -194,6 +194,62 @@ assert.equal(ga.angleError(359, 1), 2);
 assert.equal(ga.angleError(10, 185, 180), 5);
 assert.equal(ga.angleError(10, 185, undefined), 175);
 
+// --- Random combinations: images good and bad, options of every key with values in and out of range, through
+// every entry point (seeded, so a failure replays). Each call returns or throws an Error, never traps.
+const frame = ga.decodeImage(read(join(root, "samples", "real_20231102150041.jpg")));
+const filled = (w, h, v) => img(w, h, Uint8ClampedArray.from({ length: 4 * w * h }, (_, i) => (i % 4 === 3 ? 255 : v(i >> 2))));
+const goodImages = [ref, test, frame, filled(16, 16, (i) => (i * 37) & 255), filled(40, 30, (i) => (i % 40 < 20 ? 30 : 220))];
+const badImages = [null, undefined, 5, "img", {}, img(2, 2, new Uint8Array(16)), img(3, 1000, new Uint8Array(12000)),
+  img(2 ** 31, 2 ** 31, new Uint8Array(16)), img(-1, 2, new Uint8Array(16)), img(4, 4, [1, 2, 3]), filled(64, 64, () => 0)];
+const values = [undefined, null, 0, -1, 1, 0.5, NaN, Infinity, -Infinity, 1e300, 2 ** 53, "", "7", true, {}, [], [1, 2, 3], () => 1, 10n];
+const keys = ["mode", "seed", "workingSize", "refineSize", "thresholds", "generations", "populationSize", "roi", "referenceRoi",
+  "testRoi", "scaleTolerance", "foldSymmetry", "maxObjects", "minScore", "maxPixels"];
+let state = 0x9e3779b9;
+const below = (n) => {
+  state ^= state << 13; state >>>= 0; state ^= state >>> 17; state ^= state << 5; state >>>= 0;
+  return state % n;
+};
+const pick = (a) => a[below(a.length)];
+const anImage = () => (below(5) ? pick(goodImages) : pick(badImages));
+const someOptions = () => {
+  if (below(2) === 0) return below(2) ? { seed: below(5) } : undefined;
+  if (below(5) === 0) return pick(values);
+  const o = {};
+  for (let k = below(4); k > 0; k--) {
+    const key = pick(keys);
+    o[key] = below(3) === 0 ? pick(values)
+      : key.toLowerCase().endsWith("roi") ? { x: below(300) - 50, y: below(300) - 50, width: below(400) - 20, height: pick([0, 1, 10, 100, 1e9, NaN]) }
+      : key === "thresholds" ? pick(["otsu", [1, 2, 3], [0, 0, 0], [255, 255, 255], [256, 0, 0], [-1, 0, 0]])
+      : key === "mode" ? pick(["robust", "paper", "exhaustive", "moments", "nope"])
+      : pick([0, 1, 16, 100, 400, 0.3, 2, 1e6]);
+  }
+  return o;
+};
+const calls = [
+  ["estimate", () => ga.estimate(anImage(), anImage(), someOptions())],
+  ["threshold", () => ga.threshold(anImage(), someOptions())],
+  ["binarize", () => ga.binarize(anImage(), someOptions())],
+  ["rotateImage", () => ga.rotateImage(anImage(), pick([0, 45, NaN, -720, "x"]), pick([undefined, [1, 2, 3], [300, 0, 0], "x"]))],
+  ["Reference.estimate", () => { const r = new ga.Reference(anImage(), someOptions()); try { return r.estimate(anImage()); } finally { r.free(); } }],
+  ["Reference.find", () => { const r = new ga.Reference(anImage(), someOptions()); try { return r.find(anImage(), someOptions()); } finally { r.free(); } }],
+  ["Estimator", () => { const e = new ga.Estimator(anImage(), anImage(), someOptions()); try { e.step(); e.stepMany(pick([0, 3, -1, NaN, 1e9])); return e.run(); } finally { e.free(); } }],
+];
+const RANDOM_CALLS = 500;
+let returned = 0;
+for (let n = 0; n < RANDOM_CALLS; n++) {
+  const [what, call] = pick(calls);
+  try {
+    call();
+    returned++;
+  } catch (e) {
+    // A TypeError or a RangeError would be the JS glue failing (or this sweep calling what does not exist).
+    if (!(e instanceof Error) || /unreachable|RuntimeError|TypeError|RangeError|panicked/.test(`${e.message} ${e.constructor.name}`)) {
+      failures.push(`random call ${n} (${what}): ${e instanceof Error ? `${e.constructor.name}: ${e.message}` : `threw ${String(e)}`}`);
+    }
+  }
+}
+assert.ok(returned > 20, `only ${returned} of the random calls returned: the sweep must exercise the working paths too`);
+
 // After all of that, the same module still works.
 const e = ga.estimate(ref, test, { seed: 1 });
 assert.ok(angleError(e.angleDeg, 320, 360) < 1, `after the errors: ${e.angleDeg}`);
@@ -206,4 +262,4 @@ if (failures.length) {
   console.error(`${failures.length} failures:\n${failures.join("\n")}`);
   process.exit(1);
 }
-console.log(`ok: ${rows.length} manifest rows and ${boundary.length} boundary checks through wasm in Node (${checked} passed), module still usable`);
+console.log(`ok: ${rows.length} manifest rows, ${boundary.length} boundary checks (${checked} passed) and ${RANDOM_CALLS} random calls (${returned} returned) through wasm in Node, module still usable`);

@@ -816,27 +816,32 @@ mod tests {
                 (0..9u8).flat_map(move |x| [10 * y + x, 2 * (10 * y + x), 3 * (10 * y + x), 255])
             })
             .collect();
-        let image = RgbaImage::from_rgba(9, 8, data).expect("a valid image");
-        let view = ImageView::new(&image, None);
-        for (origin, side) in [
-            ((-3.0, -2.0), 6),
-            ((6.0, 5.0), 6),
-            ((-20.0, 1.0), 4),
-            ((12.0, -9.0), 3),
-            ((1.0, 1.0), 3),
-            ((-2.0, 0.0), 14),
-        ] {
-            let got = cut(&view, origin, side);
-            for c in 0..3 {
-                let expected: Vec<f32> = (0..side as i64)
-                    .flat_map(|j| {
-                        let y = (origin.1 as i64 + j).clamp(0, 7) as usize;
-                        (0..side as i64)
-                            .map(move |i| ((origin.0 as i64 + i).clamp(0, 8) as usize, y))
-                    })
-                    .map(|(x, y)| view.value(c, x, y))
-                    .collect();
-                assert_eq!(got.channels[c], expected, "{origin:?} {side} channel {c}");
+        let opaque = RgbaImage::from_rgba(9, 8, data).expect("a valid image");
+        // The same with one pixel not quite opaque: its view holds planes (composited over a matte).
+        let mut data = opaque.data().to_vec();
+        data[4 * 13 + 3] = 254;
+        let planes = RgbaImage::from_rgba(9, 8, data).expect("a valid image");
+        for view in [ImageView::new(&opaque, None), ImageView::new(&planes, None)] {
+            for (origin, side) in [
+                ((-3.0, -2.0), 6),
+                ((6.0, 5.0), 6),
+                ((-20.0, 1.0), 4),
+                ((12.0, -9.0), 3),
+                ((1.0, 1.0), 3),
+                ((-2.0, 0.0), 14),
+            ] {
+                let got = cut(&view, origin, side);
+                for c in 0..3 {
+                    let expected: Vec<f32> = (0..side as i64)
+                        .flat_map(|j| {
+                            let y = (origin.1 as i64 + j).clamp(0, 7) as usize;
+                            (0..side as i64)
+                                .map(move |i| ((origin.0 as i64 + i).clamp(0, 8) as usize, y))
+                        })
+                        .map(|(x, y)| view.value(c, x, y))
+                        .collect();
+                    assert_eq!(got.channels[c], expected, "{origin:?} {side} channel {c}");
+                }
             }
         }
     }

@@ -29,7 +29,7 @@
 use super::shade::Shade;
 use super::{draw_seed, Estimate, Mode, Reference};
 use crate::error::{Error, Result};
-use crate::geometry::wrap_deg;
+use crate::geometry::{rotate_offset, wrap_deg};
 use crate::image::{check_dimensions, ColorPlanes, ImageView, RgbaImage};
 use crate::search::edges::{EdgeImage, EdgePair, Model};
 use crate::search::scan::{scan, ScanModel};
@@ -686,11 +686,8 @@ fn turned(
         return Silhouette::from_mask(w, h, mask);
     };
     let corners = [(x0, y0), (x1 + 1, y0), (x0, y1 + 1), (x1 + 1, y1 + 1)].map(|(x, y)| {
-        let (dx, dy) = (x as f64 - pivot.0, y as f64 - pivot.1);
-        (
-            pivot.0 + shift.0 + cs * dx + sn * dy,
-            pivot.1 + shift.1 - sn * dx + cs * dy,
-        )
+        let (u, v) = rotate_offset(cs, sn, x as f64 - pivot.0, y as f64 - pivot.1);
+        (pivot.0 + shift.0 + u, pivot.1 + shift.1 + v)
     });
     let span = |k: fn(&(f64, f64)) -> f64, n: usize| {
         let (lo, hi) = corners

@@ -15,7 +15,7 @@ pub use reference::Reference;
 use crate::error::Result;
 use crate::geometry::wrap_deg;
 use crate::image::{check_dimensions, RgbaImage};
-use crate::parallel::{join, SIDE_BY_SIDE_PIXELS};
+use crate::parallel::join;
 use crate::search::edges::{EdgeImage, EdgeModel, EdgePair};
 use crate::search::{
     Candidate, Exhaustive, Moments, OverlapFitness, PaperGa, Problem, ReferenceFit, RobustGa,
@@ -162,9 +162,8 @@ impl Estimator {
                 .map_err(|e| e.in_image(which))?;
         }
         // Both images' objects are found side by side when worth it: neither needs the other's.
-        let worth = reference::pixels(reference) + reference::pixels(test) >= SIDE_BY_SIDE_PIXELS;
         let (reference, located) = join(
-            worth,
+            reference::side_by_side(reference, test),
             || Reference::of(reference, options),
             || reference::locate_test(test, options),
         );

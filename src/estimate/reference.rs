@@ -107,9 +107,10 @@ pub(super) fn locate_test<'t>(test: &'t RgbaImage, options: &Options) -> Result<
     Ok((tv, t_off, lt))
 }
 
-/// The image's pixel count.
-pub(super) fn pixels(image: &RgbaImage) -> usize {
-    image.width() as usize * image.height() as usize
+/// Whether a reference's side and a test's are worth running side by side ([`crate::parallel`]).
+pub(super) fn side_by_side(reference: &RgbaImage, test: &RgbaImage) -> bool {
+    let pixels = |i: &RgbaImage| i.width() as usize * i.height() as usize;
+    pixels(reference) + pixels(test) >= SIDE_BY_SIDE_PIXELS
 }
 
 /// (Cut side or None for the whole frame, refinement side or None.)
@@ -308,7 +309,7 @@ impl<I: Borrow<RgbaImage> + Sync> Reference<I> {
             w => w,
         };
         // The reference's side is made once: a prepared reference that met this size before has it.
-        let side_by_side = self.side_by_side(test) && !self.has_cut(n);
+        let side_by_side = side_by_side(self.image.borrow(), test) && !self.has_cut(n);
         let (r, t) = join(
             side_by_side,
             || self.cut_silhouette(n),
@@ -347,11 +348,6 @@ impl<I: Borrow<RgbaImage> + Sync> Reference<I> {
             symmetry,
             fit,
         )
-    }
-
-    /// Whether this reference's side and `test`'s are worth running side by side ([`crate::parallel`]).
-    pub(super) fn side_by_side(&self, test: &RgbaImage) -> bool {
-        pixels(self.image.borrow()) + pixels(test) >= SIDE_BY_SIDE_PIXELS
     }
 
     /// Whether the square cut at `side` is made already.

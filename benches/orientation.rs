@@ -262,9 +262,22 @@ mod native {
         println!("(first case {first})");
     }
 
+    /// The pairs of `prepared_reference/*/set_100px`: every 8th scored `plain` 100-px case, so that every object
+    /// of the list weighs in (a single pair's GA may run longer or shorter than most).
+    fn prepared_set(cases: &[Case]) -> Vec<(RgbaImage, RgbaImage)> {
+        cases
+            .iter()
+            .filter(|c| c.variant == "plain" && c.symmetry_order != 0)
+            .filter(|c| c.reference.to_string_lossy().contains("_100_"))
+            .step_by(8)
+            .map(|c| (load(&c.reference), load(&c.test)))
+            .collect()
+    }
+
     /// One reference prepared once against the one-shot call (issue 15's target: ≥ 1.5× at 100 px), on bundled
-    /// pairs: a 100-px studio pair and the real camera frames.
-    fn prepared(c: &mut Criterion) {
+    /// pairs (a 100-px studio pair and the real camera frames) and on a set of 100-px pairs of the shared list (one
+    /// iteration estimates every pair of the set once).
+    fn prepared(c: &mut Criterion, cases: &[Case]) {
         let o = Options {
             seed: Some(0),
             ..Options::default()
@@ -287,6 +300,30 @@ mod native {
                 b.iter(|| reference.estimate(black_box(&t)).map(|e| e.angle_deg))
             });
         }
+        let set = prepared_set(cases);
+        g.bench_function(BenchmarkId::new("one_shot", "set_100px"), |b| {
+            b.iter(|| {
+                set.iter()
+                    .map(|(r, t)| estimate(black_box(r), black_box(t), &o).map(|e| e.angle_deg))
+                    .collect::<Vec<_>>()
+            })
+        });
+        let references: Vec<_> = set
+            .iter()
+            .map(|(r, _)| ga_orient::Reference::new(r, &o).expect("the shared references segment"))
+            .collect();
+        g.bench_function(BenchmarkId::new("prepared", "set_100px"), |b| {
+            b.iter(|| {
+                references
+                    .iter()
+                    .zip(&set)
+                    .map(|(reference, (_, t))| {
+                        reference.estimate(black_box(t)).map(|e| e.angle_deg)
+                    })
+                    .collect::<Vec<_>>()
+            })
+        });
+        println!("(prepared_reference/*/set_100px: {} pairs)", set.len());
         g.finish();
     }
 
@@ -301,7 +338,7 @@ mod native {
         fitness(&mut c, &cases);
         estimates(&mut c, &cases);
         real_frames(&mut c);
-        prepared(&mut c);
+        prepared(&mut c, &cases);
         c.final_summary();
         let n = std::env::var("GA_ORIENT_BENCH_CASES")
             .ok()

@@ -1,10 +1,11 @@
 #!/usr/bin/env bash
-# Reproduces the figures in BENCHMARKS.md (issue 6): the native criterion benchmarks, wasm vs native, ga-orient
-# (wasm) vs OpenCV.js in Node, and the scalar (no simd128) build. Not part of scripts/test.sh. Takes ~10–20 min on 2 cores.
+# Reproduces the figures in BENCHMARKS.md (issue 6): the native criterion benchmarks, wasm vs native, a prepared
+# reference in Node, ga-orient (wasm) vs OpenCV.js in Node, and the scalar (no simd128) build. Not part of
+# scripts/test.sh. Takes ~10–20 min on 2 cores.
 #   bash scripts/bench.sh                 # everything
 #   EVERY=8 bash scripts/bench.sh         # a sparser case subset for the Node comparison (default every 4th case)
 #   SKIP_NATIVE=1 / SKIP_SIMD=1 / SKIP_WASM_SPEED=1 bash scripts/bench.sh
-# Writes target/bench/{criterion.txt,vs-opencv.txt,vs-opencv.json,wasm-speed.txt}; prints the tables.
+# Writes target/bench/{criterion.txt,prepared.txt,vs-opencv.txt,vs-opencv.json,wasm-speed.txt}; prints the tables.
 # Timings are only as good as the machine is idle: the load average is printed before and after each part.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -57,6 +58,11 @@ if [ -z "${SKIP_WASM_SPEED:-}" ]; then
   done | tee "$out/wasm-speed.txt"
   load after
 fi
+
+echo "== a prepared Reference against the one-shot estimate() in Node (bench/prepared.mjs)"
+load before
+node bench/prepared.mjs --pkg "$out/pkg" | tee "$out/prepared.txt"
+load after
 
 echo "== ga-orient (wasm) vs OpenCV.js (bench/vs-opencv.mjs, every ${EVERY:-4}th case)"
 load before

@@ -95,6 +95,74 @@ mod imp {
             ]
         }
     }
+
+    /// [`super::cells`]: each lane's two pairs as two 8-byte loads, the four lanes' pairs unzipped by shuffles
+    /// (sixteen scalar loads and twelve lane inserts otherwise).
+    #[inline(always)]
+    pub fn cells(data: &[f32], at: [usize; 4], below: usize) -> [F4; 4] {
+        // The bounds: a cell's two rows lie inside one slice, checked once per lane.
+        let rows = |k: usize| {
+            let c = &data[at[k]..][..below + 2];
+            (c.as_ptr() as *const u64, c[below..].as_ptr() as *const u64)
+        };
+        let [(t0, b0), (t1, b1), (t2, b2), (t3, b3)] = [rows(0), rows(1), rows(2), rows(3)];
+        // SAFETY: each pointer is the start of two `f32` inside a slice checked above; the loads are 1-aligned.
+        let (t01, t23, b01, b23) = unsafe {
+            (
+                v128_load64_lane::<1>(v128_load64_zero(t0), t1),
+                v128_load64_lane::<1>(v128_load64_zero(t2), t3),
+                v128_load64_lane::<1>(v128_load64_zero(b0), b1),
+                v128_load64_lane::<1>(v128_load64_zero(b2), b3),
+            )
+        };
+        [
+            F4(i32x4_shuffle::<0, 2, 4, 6>(t01, t23)),
+            F4(i32x4_shuffle::<1, 3, 5, 7>(t01, t23)),
+            F4(i32x4_shuffle::<0, 2, 4, 6>(b01, b23)),
+            F4(i32x4_shuffle::<1, 3, 5, 7>(b01, b23)),
+        ]
+    }
+
+    /// [`super::pair_cells`]: each lane's row of a cell (two pairs, 16 bytes) as one load, the four lanes' rows
+    /// transposed by shuffles.
+    #[inline(always)]
+    pub fn pair_cells(data: &[[f32; 2]], at: [usize; 4], below: usize) -> [[F4; 4]; 2] {
+        let rows = |k: usize| {
+            let c = &data[at[k]..][..below + 2];
+            (
+                c.as_ptr() as *const v128,
+                c[below..].as_ptr() as *const v128,
+            )
+        };
+        let [(t0, b0), (t1, b1), (t2, b2), (t3, b3)] = [rows(0), rows(1), rows(2), rows(3)];
+        // SAFETY: each pointer is the start of two `[f32; 2]` (16 bytes) inside a slice checked above; `v128_load`
+        // has no alignment requirement.
+        let (top, bottom) = unsafe {
+            (
+                [v128_load(t0), v128_load(t1), v128_load(t2), v128_load(t3)],
+                [v128_load(b0), v128_load(b1), v128_load(b2), v128_load(b3)],
+            )
+        };
+        // Lane k's row is (x, y) of its left corner, then of its right: transposed, a vector per value.
+        let transpose = |r: [v128; 4]| {
+            let (t0, t1) = (
+                i32x4_shuffle::<0, 4, 1, 5>(r[0], r[1]),
+                i32x4_shuffle::<0, 4, 1, 5>(r[2], r[3]),
+            );
+            let (t2, t3) = (
+                i32x4_shuffle::<2, 6, 3, 7>(r[0], r[1]),
+                i32x4_shuffle::<2, 6, 3, 7>(r[2], r[3]),
+            );
+            [
+                F4(i32x4_shuffle::<0, 1, 4, 5>(t0, t1)),
+                F4(i32x4_shuffle::<2, 3, 6, 7>(t0, t1)),
+                F4(i32x4_shuffle::<0, 1, 4, 5>(t2, t3)),
+                F4(i32x4_shuffle::<2, 3, 6, 7>(t2, t3)),
+            ]
+        };
+        let ([x00, y00, x10, y10], [x01, y01, x11, y11]) = (transpose(top), transpose(bottom));
+        [[x00, x10, x01, x11], [y00, y10, y01, y11]]
+    }
 }
 
 #[cfg(not(all(target_arch = "wasm32", target_feature = "simd128")))]
@@ -193,9 +261,45 @@ mod imp {
             self.0
         }
     }
+
+    /// [`super::cells`], lane by lane.
+    #[inline(always)]
+    pub fn cells(data: &[f32], at: [usize; 4], below: usize) -> [F4; 4] {
+        let cell = |k: usize| {
+            let c = &data[at[k]..][..below + 2];
+            [c[0], c[1], c[below], c[below + 1]]
+        };
+        let c = [cell(0), cell(1), cell(2), cell(3)];
+        let corner = |n: usize| F4([c[0][n], c[1][n], c[2][n], c[3][n]]);
+        [corner(0), corner(1), corner(2), corner(3)]
+    }
+
+    /// [`super::pair_cells`], lane by lane.
+    #[inline(always)]
+    pub fn pair_cells(data: &[[f32; 2]], at: [usize; 4], below: usize) -> [[F4; 4]; 2] {
+        let c = at.map(|i| {
+            let c = &data[i..][..below + 2];
+            [c[0], c[1], c[below], c[below + 1]]
+        });
+        std::array::from_fn(|k| std::array::from_fn(|n| F4(std::array::from_fn(|l| c[l][n][k]))))
+    }
 }
 
 pub use imp::F4;
+
+/// The four corners of each lane's bilinear cell in `data`, a grid `below` values wide: lane k's cell starts at
+/// `at[k]`, so its corners are `data[at[k]]`, the value after it, and the two `below` on. Returned as top-left,
+/// top-right, bottom-left, bottom-right. Panics if a cell runs past `data` (the callers clamp to the grid).
+#[inline(always)]
+pub fn cells(data: &[f32], at: [usize; 4], below: usize) -> [F4; 4] {
+    imp::cells(data, at, below)
+}
+
+/// [`cells`] of a grid of pairs: the corners of each of the two components, `[component][corner]`.
+#[inline(always)]
+pub fn pair_cells(data: &[[f32; 2]], at: [usize; 4], below: usize) -> [[F4; 4]; 2] {
+    imp::pair_cells(data, at, below)
+}
 
 /// `if a < b { b } else { a }`: one lane of [`F4::pmax`], wasm's `pmax`. For values that are never NaN nor −0 it is
 /// `f32::max`, whose NaN rule costs wasm several instructions (a lane or a scalar).
@@ -319,6 +423,48 @@ impl Quads {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn cells_are_each_lanes_four_corners() {
+        let (w, h) = (7usize, 5usize);
+        let data: Vec<f32> = (0..w * h).map(|i| i as f32 * 1.5 - 3.0).collect();
+        let pairs: Vec<[f32; 2]> = (0..w * h).map(|i| [i as f32, -(i as f32) - 0.25]).collect();
+        // Cells at the corners of the grid and inside it, in every lane order.
+        for at in [[0, 5, 8, 22], [26, 0, 12, 1], [3, 3, 26, 9]] {
+            let want = |k: usize| [at[k], at[k] + 1, at[k] + w, at[k] + w + 1];
+            let got = cells(&data, at, w);
+            for n in 0..4 {
+                let lanes = got[n].to_array();
+                for k in 0..4 {
+                    assert_eq!(
+                        lanes[k],
+                        data[want(k)[n]],
+                        "cell {at:?} lane {k} corner {n}"
+                    );
+                }
+            }
+            let got = pair_cells(&pairs, at, w);
+            for (c, corners) in got.iter().enumerate() {
+                for n in 0..4 {
+                    let lanes = corners[n].to_array();
+                    for k in 0..4 {
+                        assert_eq!(
+                            lanes[k],
+                            pairs[want(k)[n]][c],
+                            "cell {at:?} lane {k} corner {n}"
+                        );
+                    }
+                }
+            }
+        }
+    }
+
+    #[test]
+    #[should_panic]
+    fn a_cell_past_the_grid_panics() {
+        let data = vec![0.0f32; 12];
+        cells(&data, [0, 0, 0, 7], 4);
+    }
 
     #[test]
     fn lanes_compute_what_the_scalar_expressions_do() {

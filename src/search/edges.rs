@@ -662,14 +662,9 @@ impl Directions {
         let (i, j) = (fx.grid_index(), fy.grid_index());
         let (ax, ay) = (fx - i.to_f4(), fy - j.to_f4());
         let idx = j.mul_add(w as i32, i).to_array();
-        // One bounds check per lane: the cell and the row below it lie inside one slice.
-        let cells = idx.map(|i| {
-            let c = &self.data[i as usize..][..w + 2];
-            [c[0], c[1], c[w], c[w + 1]]
-        });
+        let cells = crate::lanes::pair_cells(&self.data, idx.map(|k| k as usize), w);
         let lerp = |k: usize| {
-            let corner = |n: usize| F4::new(std::array::from_fn(|l| cells[l][n][k]));
-            let (v00, v10, v01, v11) = (corner(0), corner(1), corner(2), corner(3));
+            let [v00, v10, v01, v11] = cells[k];
             let top = v00 + ax * (v10 - v00);
             let bot = v01 + ax * (v11 - v01);
             top + ay * (bot - top)

@@ -128,15 +128,8 @@ impl Field {
         let fy = F4::splat((self.height - 1) as f32 - 1e-3).pmin(zero.pmax(y - half));
         let (i, j) = (fx.grid_index(), fy.grid_index());
         let idx = j.mul_add(w as i32, i).to_array();
-        // One bounds check per lane: the cell and the row below it lie inside one slice.
-        let cell = |k: usize| {
-            let c = &self.data[idx[k] as usize..][..w + 2];
-            [c[0], c[1], c[w], c[w + 1]]
-        };
-        let c = [cell(0), cell(1), cell(2), cell(3)];
-        let corner = |n: usize| F4::new([c[0][n], c[1][n], c[2][n], c[3][n]]);
         (
-            [corner(0), corner(1), corner(2), corner(3)],
+            crate::lanes::cells(&self.data, idx.map(|k| k as usize), w),
             fx - i.to_f4(),
             fy - j.to_f4(),
         )

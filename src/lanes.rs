@@ -163,6 +163,40 @@ mod imp {
         let ([x00, y00, x10, y10], [x01, y01, x11, y11]) = (transpose(top), transpose(bottom));
         [[x00, x10, x01, x11], [y00, y10, y01, y11]]
     }
+
+    /// [`super::mark_beyond`]: sixteen values compared at a time, their masks narrowed to bytes.
+    #[inline(always)]
+    pub fn mark_beyond(marks: &mut [bool], values: &[f32], level: f32, above: bool) {
+        let (t, one) = (f32x4_splat(level), u8x16_splat(1));
+        let mut done = 0;
+        for (m, v) in marks.chunks_exact_mut(16).zip(values.chunks_exact(16)) {
+            let quad = |k: usize| {
+                let q = &v[4 * k..4 * k + 4];
+                // SAFETY: `q` is four `f32` (16 bytes) of `values`; `v128_load` has no alignment requirement.
+                let x = unsafe { v128_load(q.as_ptr() as *const v128) };
+                if above {
+                    f32x4_gt(x, t)
+                } else {
+                    f32x4_lt(x, t)
+                }
+            };
+            // A lane's mask is all ones or zero: narrowed with signed saturation it stays all ones, and `& 1`
+            // makes it a `bool`'s byte.
+            let hits = v128_and(
+                i8x16_narrow_i16x8(
+                    i16x8_narrow_i32x4(quad(0), quad(1)),
+                    i16x8_narrow_i32x4(quad(2), quad(3)),
+                ),
+                one,
+            );
+            let at = m.as_mut_ptr() as *mut v128;
+            // SAFETY: `m` is sixteen `bool`s (16 bytes) of `marks`, each 0 or 1 before and after: the or of two
+            // such bytes is one.
+            unsafe { v128_store(at, v128_or(v128_load(at as *const v128), hits)) };
+            done += 16;
+        }
+        super::mark_beyond_each(&mut marks[done..], &values[done..], level, above);
+    }
 }
 
 #[cfg(not(all(target_arch = "wasm32", target_feature = "simd128")))]
@@ -283,6 +317,12 @@ mod imp {
         });
         std::array::from_fn(|k| std::array::from_fn(|n| F4(std::array::from_fn(|l| c[l][n][k]))))
     }
+
+    /// [`super::mark_beyond`], value by value (the compiler vectorises it).
+    #[inline(always)]
+    pub fn mark_beyond(marks: &mut [bool], values: &[f32], level: f32, above: bool) {
+        super::mark_beyond_each(marks, values, level, above);
+    }
 }
 
 pub use imp::F4;
@@ -293,6 +333,29 @@ pub use imp::F4;
 #[inline(always)]
 pub fn cells(data: &[f32], at: [usize; 4], below: usize) -> [F4; 4] {
     imp::cells(data, at, below)
+}
+
+/// Marks (sets to `true`) each of `marks` whose value in `values` is above `level` (below it unless `above`),
+/// leaving the others as they are: one channel's vote in the paper's binary image (§III.A).
+pub fn mark_beyond(marks: &mut [bool], values: &[f32], level: f32, above: bool) {
+    let n = marks.len().min(values.len());
+    imp::mark_beyond(&mut marks[..n], &values[..n], level, above);
+}
+
+/// [`mark_beyond`] one value at a time.
+#[inline(always)]
+fn mark_beyond_each(marks: &mut [bool], values: &[f32], level: f32, above: bool) {
+    if above {
+        marks
+            .iter_mut()
+            .zip(values)
+            .for_each(|(m, &v)| *m |= v > level);
+    } else {
+        marks
+            .iter_mut()
+            .zip(values)
+            .for_each(|(m, &v)| *m |= v < level);
+    }
 }
 
 /// [`cells`] of a grid of pairs: the corners of each of the two components, `[component][corner]`.
@@ -454,6 +517,32 @@ mod tests {
                             "cell {at:?} lane {k} corner {n}"
                         );
                     }
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn mark_beyond_sets_the_marks_beyond_the_level_and_keeps_the_rest() {
+        for n in 0..40 {
+            let values: Vec<f32> = (0..n)
+                .map(|i| match i % 5 {
+                    0 => f32::NAN,
+                    1 => 10.5,
+                    _ => (i * 7 % 23) as f32,
+                })
+                .collect();
+            let before: Vec<bool> = (0..n).map(|i| i % 3 == 0).collect();
+            for above in [true, false] {
+                let mut marks = before.clone();
+                mark_beyond(&mut marks, &values, 10.5, above);
+                for i in 0..n {
+                    let beyond = if above {
+                        values[i] > 10.5
+                    } else {
+                        values[i] < 10.5
+                    };
+                    assert_eq!(marks[i], before[i] || beyond, "n {n} i {i} above {above}");
                 }
             }
         }

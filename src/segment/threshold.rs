@@ -274,12 +274,7 @@ pub fn object_side(planes: &ColorPlanes, levels: &[ChannelLevel; 3]) -> Vec<bool
     let mut raw = vec![false; planes.width * planes.height];
     for (l, plane) in levels.iter().zip(&planes.channels).filter(|(l, _)| l.used) {
         // Objectness > 0 is a plain comparison with the level (the contrast only scales it).
-        let t = l.level as f32 + 0.5;
-        if l.object_above {
-            raw.iter_mut().zip(plane).for_each(|(r, &v)| *r |= v > t);
-        } else {
-            raw.iter_mut().zip(plane).for_each(|(r, &v)| *r |= v < t);
-        }
+        crate::lanes::mark_beyond(&mut raw, plane, l.level as f32 + 0.5, l.object_above);
     }
     raw
 }

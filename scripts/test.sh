@@ -17,9 +17,9 @@ cargo test --release
 echo; echo "== cargo clippy --target wasm32-unknown-unknown -D warnings"
 cargo clippy --all-targets --target wasm32-unknown-unknown -- -D warnings
 
-echo; echo "== wasm-bindgen tests: Node (tests/wasm_node.rs) and headless Chromium (tests/wasm_browser.rs)"
+echo; echo "== wasm-bindgen tests: the v128 lanes (src/lanes.rs, in Node), Node (tests/wasm_node.rs) and headless Chromium (tests/wasm_browser.rs)"
 CHROMEDRIVER=${CHROMEDRIVER:-/usr/bin/chromedriver} WASM_BINDGEN_TEST_TIMEOUT=${WASM_BINDGEN_TEST_TIMEOUT:-60} \
-  cargo test --target wasm32-unknown-unknown --profile wasm-release --test wasm_node --test wasm_browser
+  cargo test --target wasm32-unknown-unknown --profile wasm-release --lib --test wasm_node --test wasm_browser
 
 echo; echo "== npm package: build, pack, install in a throwaway project (Node ESM, esbuild + Chromium, module worker)"
 tarball=$(bash scripts/build-wasm.sh --pack)

@@ -197,6 +197,73 @@ mod imp {
         }
         super::mark_beyond_each(&mut marks[done..], &values[done..], level, above);
     }
+
+    /// [`super::chamfer_row`] sixteen pixels at a time by the recurrence's closed form,
+    /// `o[i] = min(start + 5(i + 1), min over j ≤ i of v[j] + 5(i − j))` (saturating): doubling shifts within a
+    /// block, then the block before carried in. A saturating add of two steps is the add of their sum, so each
+    /// value is the recurrence's.
+    #[inline(always)]
+    pub fn chamfer_row(out: &mut [u8], v: &[u8], start: u8, backward: bool) {
+        let n = out.len();
+        let far = u8x16_splat(u8::MAX);
+        // The carry's cost to each lane: 5(i + 1).
+        let ramp = u8x16(
+            5, 10, 15, 20, 25, 30, 35, 40, 45, 50, 55, 60, 65, 70, 75, 80,
+        );
+        // Lane i takes lane i − K, K·5 steps on (255 where there is none).
+        let step = |x: v128, shifted: v128, k: u8| {
+            u8x16_min(x, u8x16_add_sat(shifted, u8x16_splat(5 * k)))
+        };
+        let reverse =
+            |x: v128| i8x16_shuffle::<15, 14, 13, 12, 11, 10, 9, 8, 7, 6, 5, 4, 3, 2, 1, 0>(x, x);
+        let mut carry = start;
+        let mut block = 0;
+        while block + 16 <= n {
+            // Lane i is the i-th pixel in the sweep's direction.
+            let at = if backward { n - block - 16 } else { block };
+            let src = &v[at..at + 16];
+            // SAFETY: `src` is sixteen bytes of `v`; `v128_load` has no alignment requirement.
+            let mut x = unsafe { v128_load(src.as_ptr() as *const v128) };
+            if backward {
+                x = reverse(x);
+            }
+            x = step(
+                x,
+                i8x16_shuffle::<16, 0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14>(x, far),
+                1,
+            );
+            x = step(
+                x,
+                i8x16_shuffle::<16, 16, 0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13>(x, far),
+                2,
+            );
+            x = step(
+                x,
+                i8x16_shuffle::<16, 16, 16, 16, 0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11>(x, far),
+                4,
+            );
+            x = step(
+                x,
+                i8x16_shuffle::<16, 16, 16, 16, 16, 16, 16, 16, 0, 1, 2, 3, 4, 5, 6, 7>(x, far),
+                8,
+            );
+            x = u8x16_min(x, u8x16_add_sat(u8x16_splat(carry), ramp));
+            carry = u8x16_extract_lane::<15>(x);
+            if backward {
+                x = reverse(x);
+            }
+            let dst = &mut out[at..at + 16];
+            // SAFETY: `dst` is sixteen bytes of `out`.
+            unsafe { v128_store(dst.as_mut_ptr() as *mut v128, x) };
+            block += 16;
+        }
+        let rest = n - block;
+        if backward {
+            super::chamfer_row_each(&mut out[..rest], &v[..rest], carry, true);
+        } else {
+            super::chamfer_row_each(&mut out[block..], &v[block..], carry, false);
+        }
+    }
 }
 
 #[cfg(not(all(target_arch = "wasm32", target_feature = "simd128")))]
@@ -323,6 +390,12 @@ mod imp {
     pub fn mark_beyond(marks: &mut [bool], values: &[f32], level: f32, above: bool) {
         super::mark_beyond_each(marks, values, level, above);
     }
+
+    /// [`super::chamfer_row`], pixel by pixel.
+    #[inline(always)]
+    pub fn chamfer_row(out: &mut [u8], v: &[u8], start: u8, backward: bool) {
+        super::chamfer_row_each(out, v, start, backward);
+    }
 }
 
 pub use imp::F4;
@@ -355,6 +428,31 @@ fn mark_beyond_each(marks: &mut [bool], values: &[f32], level: f32, above: bool)
             .iter_mut()
             .zip(values)
             .for_each(|(m, &v)| *m |= v < level);
+    }
+}
+
+/// The serial term of a chamfer sweep along a row (5 steps a pixel): `out[i] = min(v[i], out[i − 1] + 5)`, from
+/// `out[−1] = start`, saturating at 255; from the right end (`out[n]` = `start`) when `backward`. `out` and `v` are
+/// as long.
+pub fn chamfer_row(out: &mut [u8], v: &[u8], start: u8, backward: bool) {
+    let n = out.len().min(v.len());
+    imp::chamfer_row(&mut out[..n], &v[..n], start, backward);
+}
+
+/// [`chamfer_row`] pixel by pixel.
+#[inline(always)]
+fn chamfer_row_each(out: &mut [u8], v: &[u8], start: u8, backward: bool) {
+    let mut run = start;
+    if backward {
+        for (o, &v) in out.iter_mut().zip(v).rev() {
+            run = v.min(run.saturating_add(5));
+            *o = run;
+        }
+    } else {
+        for (o, &v) in out.iter_mut().zip(v) {
+            run = v.min(run.saturating_add(5));
+            *o = run;
+        }
     }
 }
 
@@ -487,7 +585,9 @@ impl Quads {
 mod tests {
     use super::*;
 
-    #[test]
+    // Also in wasm (`cargo test --target wasm32-unknown-unknown --lib`), where the lanes are `v128`.
+    #[cfg_attr(not(target_arch = "wasm32"), test)]
+    #[cfg_attr(target_arch = "wasm32", wasm_bindgen_test::wasm_bindgen_test)]
     fn cells_are_each_lanes_four_corners() {
         let (w, h) = (7usize, 5usize);
         let data: Vec<f32> = (0..w * h).map(|i| i as f32 * 1.5 - 3.0).collect();
@@ -522,7 +622,9 @@ mod tests {
         }
     }
 
-    #[test]
+    // Also in wasm (`cargo test --target wasm32-unknown-unknown --lib`), where the lanes are `v128`.
+    #[cfg_attr(not(target_arch = "wasm32"), test)]
+    #[cfg_attr(target_arch = "wasm32", wasm_bindgen_test::wasm_bindgen_test)]
     fn mark_beyond_sets_the_marks_beyond_the_level_and_keeps_the_rest() {
         for n in 0..40 {
             let values: Vec<f32> = (0..n)
@@ -548,8 +650,40 @@ mod tests {
         }
     }
 
+    // Also in wasm (`cargo test --target wasm32-unknown-unknown --lib`), where the lanes are `v128`.
+    #[cfg_attr(not(target_arch = "wasm32"), test)]
+    #[cfg_attr(target_arch = "wasm32", wasm_bindgen_test::wasm_bindgen_test)]
+    fn a_chamfer_row_is_the_recurrence() {
+        // Rows of every length to three blocks and a remainder, values near 0 and near the saturation, both ways.
+        let mut state = 7u32;
+        let mut next = move || {
+            state = state.wrapping_mul(1_664_525).wrapping_add(1_013_904_223);
+            (state >> 24) as u8
+        };
+        for n in 0..53 {
+            for (start, high) in [(0u8, false), (255, false), (40, true), (255, true)] {
+                let v: Vec<u8> = (0..n)
+                    .map(|_| if high { 200 + next() % 56 } else { next() })
+                    .collect();
+                for backward in [false, true] {
+                    let mut want = vec![0u8; n];
+                    let mut run = start;
+                    for k in 0..n {
+                        let i = if backward { n - 1 - k } else { k };
+                        run = v[i].min(run.saturating_add(5));
+                        want[i] = run;
+                    }
+                    let mut got = vec![0u8; n];
+                    chamfer_row(&mut got, &v, start, backward);
+                    assert_eq!(got, want, "n {n} start {start} backward {backward}");
+                }
+            }
+        }
+    }
+
     #[test]
     #[should_panic]
+    #[cfg(not(target_arch = "wasm32"))]
     fn a_cell_past_the_grid_panics() {
         let data = vec![0.0f32; 12];
         cells(&data, [0, 0, 0, 7], 4);

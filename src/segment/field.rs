@@ -449,19 +449,8 @@ fn chamfer_saturated(seed: impl Fn(usize) -> bool, w: usize, h: usize) -> Vec<u8
                 .min(step(l2[i], 11).min(step(r2[i], 11)))
                 .min(step(fl[i], 11).min(step(fr[i], 11)));
         }
-        if forward {
-            let mut left = row[1];
-            for (o, &v) in row[2..2 + n].iter_mut().zip(vertical.iter()) {
-                left = v.min(step(left, 5));
-                *o = left;
-            }
-        } else {
-            let mut right = row[n + 2];
-            for (o, &v) in row[2..2 + n].iter_mut().zip(vertical.iter()).rev() {
-                right = v.min(step(right, 5));
-                *o = right;
-            }
-        }
+        let start = if forward { row[1] } else { row[n + 2] };
+        crate::lanes::chamfer_row(&mut row[2..2 + n], vertical, start, !forward);
     };
     // Forward sweep: the causal half of the 5×5 mask (rows above, and the left neighbour).
     for y in PAD..PAD + h {

@@ -1,8 +1,8 @@
-//! Four `f32` lanes. The fitness and its linearisation take the reference points four at a time: on wasm32 with
-//! `simd128` a lane group is one `v128` and each operation one SIMD instruction (the compiler vectorised the plain
-//! arrays only in part); elsewhere it is an array the compiler may vectorise. Both do the same IEEE operations lane
-//! by lane in the same order — nothing fused, nothing relaxed — so results are bit-identical across targets, which
-//! same-seed-same-result needs.
+//! Four `f32` lanes, and the few loops over bytes and floats that wasm needs written in lanes. The fitness and its
+//! linearisation take the reference points four at a time: on wasm32 with `simd128` a lane group is one `v128` and
+//! each operation one SIMD instruction (the compiler vectorised the plain arrays only in part); elsewhere it is an
+//! array the compiler may vectorise. Both do the same IEEE operations lane by lane in the same order — nothing
+//! fused, nothing relaxed — so results are bit-identical across targets, which same-seed-same-result needs.
 
 use std::ops::{Add, Div, Mul, Sub};
 
@@ -408,6 +408,12 @@ pub fn cells(data: &[f32], at: [usize; 4], below: usize) -> [F4; 4] {
     imp::cells(data, at, below)
 }
 
+/// [`cells`] of a grid of pairs: the corners of each of the two components, `[component][corner]`.
+#[inline(always)]
+pub fn pair_cells(data: &[[f32; 2]], at: [usize; 4], below: usize) -> [[F4; 4]; 2] {
+    imp::pair_cells(data, at, below)
+}
+
 /// Marks (sets to `true`) each of `marks` whose value in `values` is above `level` (below it unless `above`),
 /// leaving the others as they are: one channel's vote in the paper's binary image (§III.A).
 pub fn mark_beyond(marks: &mut [bool], values: &[f32], level: f32, above: bool) {
@@ -454,12 +460,6 @@ fn chamfer_row_each(out: &mut [u8], v: &[u8], start: u8, backward: bool) {
             *o = run;
         }
     }
-}
-
-/// [`cells`] of a grid of pairs: the corners of each of the two components, `[component][corner]`.
-#[inline(always)]
-pub fn pair_cells(data: &[[f32; 2]], at: [usize; 4], below: usize) -> [[F4; 4]; 2] {
-    imp::pair_cells(data, at, below)
 }
 
 /// `if a < b { b } else { a }`: one lane of [`F4::pmax`], wasm's `pmax`. For values that are never NaN nor −0 it is
@@ -689,7 +689,9 @@ mod tests {
         cells(&data, [0, 0, 0, 7], 4);
     }
 
-    #[test]
+    // Also in wasm (`cargo test --target wasm32-unknown-unknown --lib`), where the lanes are `v128`.
+    #[cfg_attr(not(target_arch = "wasm32"), test)]
+    #[cfg_attr(target_arch = "wasm32", wasm_bindgen_test::wasm_bindgen_test)]
     fn lanes_compute_what_the_scalar_expressions_do() {
         let a = F4::new([1.5, -2.0, f32::NAN, 0.0]);
         let b = F4::new([0.5, 3.0, 1.0, -0.0]);
@@ -728,7 +730,9 @@ mod tests {
         assert_eq!(F4::new([1.0, 2.0, 3.0, 4.5]).sum(), 10.5);
     }
 
-    #[test]
+    // Also in wasm (`cargo test --target wasm32-unknown-unknown --lib`), where the lanes are `v128`.
+    #[cfg_attr(not(target_arch = "wasm32"), test)]
+    #[cfg_attr(target_arch = "wasm32", wasm_bindgen_test::wasm_bindgen_test)]
     fn quads_pad_the_last_group_with_dead_lanes() {
         let points: Vec<[f32; 3]> = (0..6)
             .map(|i| [i as f32, 10.0 + i as f32, -(i as f32)])

@@ -264,6 +264,28 @@ mod imp {
             super::chamfer_row_each(&mut out[block..], &v[block..], carry, false);
         }
     }
+
+    /// [`super::add_bytes`]: sixteen bytes widened to two vectors of `u16` and added at a time (the compiler's own
+    /// version moved each byte through lane extracts).
+    #[inline(always)]
+    pub fn add_bytes(sums: &mut [u16], bytes: &[u8]) {
+        let mut done = 0;
+        for (s, b) in sums.chunks_exact_mut(16).zip(bytes.chunks_exact(16)) {
+            // SAFETY: `b` is sixteen bytes of `bytes` and `s` sixteen `u16` (32 bytes) of `sums`; `v128_load` and
+            // `v128_store` have no alignment requirement.
+            unsafe {
+                let x = v128_load(b.as_ptr() as *const v128);
+                let (lo, hi) = (
+                    s.as_mut_ptr() as *mut v128,
+                    s.as_mut_ptr().add(8) as *mut v128,
+                );
+                v128_store(lo, i16x8_add(v128_load(lo), u16x8_extend_low_u8x16(x)));
+                v128_store(hi, i16x8_add(v128_load(hi), u16x8_extend_high_u8x16(x)));
+            }
+            done += 16;
+        }
+        super::add_bytes_each(&mut sums[done..], &bytes[done..]);
+    }
 }
 
 #[cfg(not(all(target_arch = "wasm32", target_feature = "simd128")))]
@@ -396,6 +418,12 @@ mod imp {
     pub fn chamfer_row(out: &mut [u8], v: &[u8], start: u8, backward: bool) {
         super::chamfer_row_each(out, v, start, backward);
     }
+
+    /// [`super::add_bytes`], byte by byte (the compiler vectorises it).
+    #[inline(always)]
+    pub fn add_bytes(sums: &mut [u16], bytes: &[u8]) {
+        super::add_bytes_each(sums, bytes);
+    }
 }
 
 pub use imp::F4;
@@ -434,6 +462,20 @@ fn mark_beyond_each(marks: &mut [bool], values: &[f32], level: f32, above: bool)
             .iter_mut()
             .zip(values)
             .for_each(|(m, &v)| *m |= v < level);
+    }
+}
+
+/// `sums[i] += bytes[i]` for each i of the shorter (wrapping past `u16::MAX`; the callers' sums stay below it).
+pub fn add_bytes(sums: &mut [u16], bytes: &[u8]) {
+    let n = sums.len().min(bytes.len());
+    imp::add_bytes(&mut sums[..n], &bytes[..n]);
+}
+
+/// [`add_bytes`] one byte at a time.
+#[inline(always)]
+fn add_bytes_each(sums: &mut [u16], bytes: &[u8]) {
+    for (s, &v) in sums.iter_mut().zip(bytes) {
+        *s = s.wrapping_add(u16::from(v));
     }
 }
 
@@ -678,6 +720,24 @@ mod tests {
                     assert_eq!(got, want, "n {n} start {start} backward {backward}");
                 }
             }
+        }
+    }
+
+    // Also in wasm (`cargo test --target wasm32-unknown-unknown --lib`), where the lanes are `v128`.
+    #[cfg_attr(not(target_arch = "wasm32"), test)]
+    #[cfg_attr(target_arch = "wasm32", wasm_bindgen_test::wasm_bindgen_test)]
+    fn add_bytes_adds_each_byte_to_its_sum() {
+        for n in 0..50 {
+            let bytes: Vec<u8> = (0..n).map(|i| (i * 37 % 256) as u8).collect();
+            let before: Vec<u16> = (0..n).map(|i| (i * 1_000 % 65_000) as u16 + 255).collect();
+            let mut sums = before.clone();
+            add_bytes(&mut sums, &bytes);
+            let want: Vec<u16> = before
+                .iter()
+                .zip(&bytes)
+                .map(|(&s, &b)| s + u16::from(b))
+                .collect();
+            assert_eq!(sums, want, "n {n}");
         }
     }
 

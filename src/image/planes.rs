@@ -344,9 +344,7 @@ fn block_means(image: &RgbaImage, rect: (usize, usize, usize, usize), k: usize) 
         sums.fill(0);
         for y in rows.clone() {
             let start = ((y0 + y) * stride + x0) * 4;
-            for (s, &v) in sums.iter_mut().zip(&image.data[start..start + 4 * w]) {
-                *s += u16::from(v);
-            }
+            crate::lanes::add_bytes(&mut sums, &image.data[start..start + 4 * w]);
         }
         for (b, block) in sums.chunks(4 * k).enumerate() {
             let mut total = [0u32; 3];

@@ -60,7 +60,10 @@ export async function realCameraVideo(sample) {
   return path;
 }
 
-/** Headless Chromium (tests/support) with a fake camera: a test pattern, or `video`, a Y4M file. → `{ context, close }` */
+/**
+ * Headless Chromium (tests/support) with a fake camera: a test pattern, or `video`, a Y4M file.
+ * → `{ context, traceMainThread, close }`
+ */
 export async function launchBrowser(video = null) {
   const browser = await launchChromium([
     '--use-fake-device-for-media-stream',
@@ -68,7 +71,26 @@ export async function launchBrowser(video = null) {
     ...(video ? [`--use-file-for-fake-video-capture=${video}`] : []),
   ]);
   const context = await browser.newContext({ viewport: { width: 1280, height: 800 }, acceptDownloads: true, permissions: ['camera'] });
-  return { context, close: () => browser.close() };
+  return { context, traceMainThread: () => traceMainThread(browser), close: () => browser.close() };
+}
+
+/**
+ * Starts a Chromium trace of the top-level tasks; the returned `stop()` resolves to the longest task any page's
+ * main thread (CrRendererMain) ran since, `{ wallMs, cpuMs }`. `cpuMs` is the thread's own CPU time in that task:
+ * what the page made the thread do, which a VM's scheduler lengthens in wall time but not in CPU time.
+ */
+async function traceMainThread(browser) {
+  await browser.startTracing(undefined, { categories: ['toplevel'] });
+  return async () => {
+    const { traceEvents } = JSON.parse(String(await browser.stopTracing()));
+    const main = new Set(traceEvents
+      .filter((e) => e.ph === 'M' && e.name === 'thread_name' && e.args.name === 'CrRendererMain')
+      .map((e) => `${e.pid}:${e.tid}`));
+    const tasks = traceEvents.filter((e) => e.ph === 'X' && e.name === 'ThreadControllerImpl::RunTask' && main.has(`${e.pid}:${e.tid}`));
+    if (!tasks.length) throw new Error('the trace holds no task of a page main thread');
+    const most = (f) => Math.max(...tasks.map(f)) / 1000; // µs → ms
+    return { tasks: tasks.length, wallMs: most((e) => e.dur), cpuMs: most((e) => e.tdur ?? e.dur) };
+  };
 }
 
 /**

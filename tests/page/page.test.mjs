@@ -469,35 +469,33 @@ describe('demo page', () => {
         });
         seen.observe(document.body, { attributes: true, attributeFilter: ['data-scene-state'] });
       });
+      const stopTrace = await browser.traceMainThread();
       const stop = await watchMainThread(page);
       await page.setInputFiles('#scene-input', frame);
       // Polled by a timer: Playwright's default polling runs in every animation frame, on the thread watched.
       await page.waitForFunction(() => ['done', 'error'].includes(document.body.dataset.sceneState), null, { polling: 100, timeout: 60_000 });
       const watched = await stop();
+      const task = await stopTrace();
       assert.equal(await page.textContent('#error'), '');
       const { sceneMs, sceneCount, wallMs } = await page.evaluate(() => ({ ...document.body.dataset, wallMs: window.__sceneMs }));
-      runs.push({ ...watched, findMs: Number(sceneMs), wallMs, copies: Number(sceneCount) });
+      runs.push({ ...watched, task, findMs: Number(sceneMs), wallMs, copies: Number(sceneCount) });
     }
     for (const r of runs) {
-      console.log(`# scene find, 853 × 480 frame with 40 tools (${r.copies} ${r.copies === 1 ? 'copy' : 'copies'} found): find ${r.findMs.toFixed(0)} ms in the worker, ${r.wallMs.toFixed(0)} ms from the drop to the outlines; main thread: longest gap ${r.tick.toFixed(1)} ms between 4-ms timer ticks (${r.ticks}), ${r.frame.toFixed(1)} ms between frames (${r.frames}); long tasks: ${r.longTasks.length ? r.longTasks.map((d) => `${d.toFixed(0)} ms`).join(', ') : 'none'}`);
+      console.log(`# scene find, 853 × 480 frame with 40 tools (${r.copies} ${r.copies === 1 ? 'copy' : 'copies'} found): find ${r.findMs.toFixed(0)} ms in the worker, ${r.wallMs.toFixed(0)} ms from the drop to the outlines; main thread: longest gap ${r.tick.toFixed(1)} ms between 4-ms timer ticks (${r.ticks}), ${r.frame.toFixed(1)} ms between frames (${r.frames}); long tasks: ${r.longTasks.length ? r.longTasks.map((d) => `${d.toFixed(0)} ms`).join(', ') : 'none'}; longest of ${r.task.tasks} traced tasks ${r.task.cpuMs.toFixed(1)} ms of CPU (${r.task.wallMs.toFixed(1)} ms)`);
     }
-    // The page's own blocking (decoding, drawing) comes back in every run; a pause of the OS scheduler (the VM's 2
-    // cores are shared by the worker's find, the browser's other processes and other jobs) does not: the best of
-    // the three runs is the page's figure, and every run is checked for a find on the main thread.
+    // What the page makes its main thread do (decoding, drawing) is the longest task's CPU time in the trace: the
+    // same in every run, and checked in every run. A task's wall time, the timer's gaps and the frames' gaps add
+    // what the VM's scheduler takes away (its 2 cores are shared by the worker's find, the browser's other
+    // processes and other jobs): printed, their best of the three runs is the quiet host's figure.
     const least = (f) => Math.min(...runs.map(f));
     const most = (f) => Math.max(...runs.map(f));
-    const block = least((r) => r.tick);
-    const frameGap = least((r) => r.frame);
-    console.log(`# scene find: longest main-thread block ${block.toFixed(1)} ms, frames at most ${frameGap.toFixed(1)} ms apart (best of 3 runs); find ${least((r) => r.findMs).toFixed(0)}–${most((r) => r.findMs).toFixed(0)} ms in the worker, ${least((r) => r.wallMs).toFixed(0)}–${most((r) => r.wallMs).toFixed(0)} ms from the drop to the outlines`);
+    const cpu = most((r) => r.task.cpuMs);
+    console.log(`# scene find: longest main-thread task ${cpu.toFixed(1)} ms of CPU (worst of 3 runs); longest block ${least((r) => r.tick).toFixed(1)} ms, frames at most ${least((r) => r.frame).toFixed(1)} ms apart (best of 3 runs); find ${least((r) => r.findMs).toFixed(0)}–${most((r) => r.findMs).toFixed(0)} ms in the worker, ${least((r) => r.wallMs).toFixed(0)}–${most((r) => r.wallMs).toFixed(0)} ms from the drop to the outlines`);
     for (const r of runs) assert.ok(r.findMs > 50 && r.tick < r.findMs / 2, `the find (${r.findMs.toFixed(0)} ms) ran off the main thread (longest gap ${r.tick.toFixed(1)} ms)`);
-    // Long tasks are ≥ 50 ms by definition: "none over 16 ms" is none at all.
-    assert.equal(least((r) => r.longTasks.filter((d) => d > 16).length), 0, 'no long task on the main thread');
-    // 16 ms, a frame's budget, plus 4 ms of the timer's own period (a tick may come up to 4 ms after a block ends)
-    // and 8 ms for the scheduler: with the page idle and the worker finding, the longest gap is 7–11 ms here.
-    assert.ok(block <= 16 + 4 + 8, `longest main-thread block ${block.toFixed(1)} ms`);
-    // No frame skipped: frames come 16.7 ms apart (up to ~26 ms when nothing blocks, the VM busy); a skipped one
-    // makes a gap of two frames.
-    assert.ok(frameGap < 2 * 16.7, `longest gap between frames ${frameGap.toFixed(1)} ms`);
+    // 16 ms, a frame's budget.
+    assert.ok(cpu <= 16, `longest main-thread task ${cpu.toFixed(1)} ms of CPU`);
+    // Long tasks are ≥ 50 ms of wall time by definition: none in the quietest run.
+    assert.equal(least((r) => r.longTasks.length), 0, 'no long task on the main thread');
     await page.close();
   });
 

@@ -71,23 +71,25 @@ export async function launchBrowser(video = null) {
     ...(video ? [`--use-file-for-fake-video-capture=${video}`] : []),
   ]);
   const context = await browser.newContext({ viewport: { width: 1280, height: 800 }, acceptDownloads: true, permissions: ['camera'] });
-  return { context, traceMainThread: () => traceMainThread(browser), close: () => browser.close() };
+  return { context, traceMainThread: (page) => traceMainThread(browser, page), close: () => browser.close() };
 }
 
 /**
- * Starts a Chromium trace of the top-level tasks; the returned `stop()` resolves to the longest task any page's
- * main thread (CrRendererMain) ran since, `{ wallMs, cpuMs }`. `cpuMs` is the thread's own CPU time in that task:
- * what the page made the thread do, which a VM's scheduler lengthens in wall time but not in CPU time.
+ * Starts a Chromium trace of the top-level tasks; the returned `stop()` resolves to the longest task that `page`'s
+ * main thread ran since, `{ tasks, wallMs, cpuMs }`. `cpuMs` is the thread's own CPU time in that task: what the
+ * page made the thread do, which a VM's scheduler lengthens in wall time but not in CPU time. The page marks its
+ * thread in the trace (console.timeStamp): other pages' renderers are left out.
  */
-async function traceMainThread(browser) {
-  await browser.startTracing(undefined, { categories: ['toplevel'] });
+async function traceMainThread(browser, page) {
+  const MARK = 'ga-orient: the watched main thread';
+  await browser.startTracing(undefined, { categories: ['toplevel', 'devtools.timeline'] });
+  await page.evaluate((mark) => console.timeStamp(mark), MARK);
   return async () => {
     const { traceEvents } = JSON.parse(String(await browser.stopTracing()));
-    const main = new Set(traceEvents
-      .filter((e) => e.ph === 'M' && e.name === 'thread_name' && e.args.name === 'CrRendererMain')
-      .map((e) => `${e.pid}:${e.tid}`));
-    const tasks = traceEvents.filter((e) => e.ph === 'X' && e.name === 'ThreadControllerImpl::RunTask' && main.has(`${e.pid}:${e.tid}`));
-    if (!tasks.length) throw new Error('the trace holds no task of a page main thread');
+    const mark = traceEvents.find((e) => e.name === 'TimeStamp' && e.args?.data?.message === MARK);
+    if (!mark) throw new Error("the trace holds no mark of the page's main thread");
+    const tasks = traceEvents.filter((e) => e.ph === 'X' && e.name === 'ThreadControllerImpl::RunTask' && e.pid === mark.pid && e.tid === mark.tid);
+    if (!tasks.length) throw new Error("the trace holds no task of the page's main thread");
     const most = (f) => Math.max(...tasks.map(f)) / 1000; // µs → ms
     return { tasks: tasks.length, wallMs: most((e) => e.dur), cpuMs: most((e) => e.tdur ?? e.dur) };
   };

@@ -469,7 +469,7 @@ describe('demo page', () => {
         });
         seen.observe(document.body, { attributes: true, attributeFilter: ['data-scene-state'] });
       });
-      const stopTrace = await browser.traceMainThread();
+      const stopTrace = await browser.traceMainThread(page);
       const stop = await watchMainThread(page);
       await page.setInputFiles('#scene-input', frame);
       // Polled by a timer: Playwright's default polling runs in every animation frame, on the thread watched.

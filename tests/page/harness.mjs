@@ -76,7 +76,7 @@ export async function launchBrowser(video = null) {
 
 /**
  * Starts a Chromium trace of the top-level tasks; the returned `stop()` resolves to the longest task that `page`'s
- * main thread ran since, `{ tasks, wallMs, cpuMs }`. `cpuMs` is the thread's own CPU time in that task: what the
+ * main thread ran since, `{ events, wallMs, cpuMs }`. `cpuMs` is the thread's own CPU time in that task: what the
  * page made the thread do, which a VM's scheduler lengthens in wall time but not in CPU time. The page marks its
  * thread in the trace (console.timeStamp): other pages' renderers are left out.
  */
@@ -88,10 +88,12 @@ async function traceMainThread(browser, page) {
     const { traceEvents } = JSON.parse(String(await browser.stopTracing()));
     const mark = traceEvents.find((e) => e.name === 'TimeStamp' && e.args?.data?.message === MARK);
     if (!mark) throw new Error("the trace holds no mark of the page's main thread");
-    const tasks = traceEvents.filter((e) => e.ph === 'X' && e.name === 'ThreadControllerImpl::RunTask' && e.pid === mark.pid && e.tid === mark.tid);
-    if (!tasks.length) throw new Error("the trace holds no task of the page's main thread");
-    const most = (f) => Math.max(...tasks.map(f)) / 1000; // µs → ms
-    return { tasks: tasks.length, wallMs: most((e) => e.dur), cpuMs: most((e) => e.tdur ?? e.dur) };
+    // Every complete event of the thread: a task, or a microtask checkpoint run outside one (a promise's
+    // callbacks after a decode). An event nested in another lasts less, so the longest is a top-level one.
+    const events = traceEvents.filter((e) => e.ph === 'X' && e.pid === mark.pid && e.tid === mark.tid);
+    if (!events.length) throw new Error("the trace holds no task of the page's main thread");
+    const most = (f) => Math.max(...events.map(f)) / 1000; // µs → ms
+    return { events: events.length, wallMs: most((e) => e.dur), cpuMs: most((e) => e.tdur ?? e.dur) };
   };
 }
 

@@ -481,7 +481,7 @@ describe('demo page', () => {
       runs.push({ ...watched, task, findMs: Number(sceneMs), wallMs, copies: Number(sceneCount) });
     }
     for (const r of runs) {
-      console.log(`# scene find, 853 × 480 frame with 40 tools (${r.copies} ${r.copies === 1 ? 'copy' : 'copies'} found): find ${r.findMs.toFixed(0)} ms in the worker, ${r.wallMs.toFixed(0)} ms from the drop to the outlines; main thread: longest gap ${r.tick.toFixed(1)} ms between 4-ms timer ticks (${r.ticks}), ${r.frame.toFixed(1)} ms between frames (${r.frames}); long tasks: ${r.longTasks.length ? r.longTasks.map((d) => `${d.toFixed(0)} ms`).join(', ') : 'none'}; longest of ${r.task.tasks} traced tasks ${r.task.cpuMs.toFixed(1)} ms of CPU (${r.task.wallMs.toFixed(1)} ms)`);
+      console.log(`# scene find, 853 × 480 frame with 40 tools (${r.copies} ${r.copies === 1 ? 'copy' : 'copies'} found): find ${r.findMs.toFixed(0)} ms in the worker, ${r.wallMs.toFixed(0)} ms from the drop to the outlines; main thread: longest gap ${r.tick.toFixed(1)} ms between 4-ms timer ticks (${r.ticks}), ${r.frame.toFixed(1)} ms between frames (${r.frames}); long tasks: ${r.longTasks.length ? r.longTasks.map((d) => `${d.toFixed(0)} ms`).join(', ') : 'none'}; longest of ${r.task.events} traced events ${r.task.cpuMs.toFixed(1)} ms of CPU (${r.task.wallMs.toFixed(1)} ms)`);
     }
     // What the page makes its main thread do (decoding, drawing) is the longest task's CPU time in the trace: the
     // same in every run, and checked in every run. A task's wall time, the timer's gaps and the frames' gaps add
@@ -491,7 +491,10 @@ describe('demo page', () => {
     const most = (f) => Math.max(...runs.map(f));
     const cpu = most((r) => r.task.cpuMs);
     console.log(`# scene find: longest main-thread task ${cpu.toFixed(1)} ms of CPU (worst of 3 runs); longest block ${least((r) => r.tick).toFixed(1)} ms, frames at most ${least((r) => r.frame).toFixed(1)} ms apart (best of 3 runs); find ${least((r) => r.findMs).toFixed(0)}–${most((r) => r.findMs).toFixed(0)} ms in the worker, ${least((r) => r.wallMs).toFixed(0)}–${most((r) => r.wallMs).toFixed(0)} ms from the drop to the outlines`);
-    for (const r of runs) assert.ok(r.findMs > 50 && r.tick < r.findMs / 2, `the find (${r.findMs.toFixed(0)} ms) ran off the main thread (longest gap ${r.tick.toFixed(1)} ms)`);
+    // A find on the main thread would block it for the whole find in every run: the quietest run shows it did not.
+    const quiet = runs.reduce((a, r) => (r.tick < a.tick ? r : a));
+    for (const r of runs) assert.ok(r.findMs > 50, `the find took long enough to tell (${r.findMs.toFixed(0)} ms)`);
+    assert.ok(quiet.tick < quiet.findMs / 2, `the find (${quiet.findMs.toFixed(0)} ms) ran off the main thread (longest gap ${quiet.tick.toFixed(1)} ms)`);
     // 16 ms, a frame's budget.
     assert.ok(cpu <= 16, `longest main-thread task ${cpu.toFixed(1)} ms of CPU`);
     // Long tasks are ≥ 50 ms of wall time by definition: none in the quietest run.

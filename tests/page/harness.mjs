@@ -75,10 +75,10 @@ export async function launchBrowser(video = null) {
 }
 
 /**
- * Starts a Chromium trace of the top-level tasks; the returned `stop()` resolves to the longest task that `page`'s
- * main thread ran since, `{ events, wallMs, cpuMs }`. `cpuMs` is the thread's own CPU time in that task: what the
- * page made the thread do, which a VM's scheduler lengthens in wall time but not in CPU time. The page marks its
- * thread in the trace (console.timeStamp): other pages' renderers are left out.
+ * Starts a Chromium trace; the returned `stop()` resolves to the longest stretch of work (a task, or a microtask
+ * checkpoint outside one) that `page`'s main thread ran since, `{ events, wallMs, cpuMs }`. `cpuMs` is the thread's
+ * own CPU time in it: what the page made the thread do, which a VM's scheduler lengthens in wall time but not in
+ * CPU time. The page marks its thread in the trace (console.timeStamp): other pages' renderers are left out.
  */
 async function traceMainThread(browser, page) {
   const MARK = 'ga-orient: the watched main thread';

@@ -454,8 +454,15 @@ fn cli_bad_options_exit_2_naming_the_option() {
         (&["--seed", "twelve"], "invalid value 'twelve' for '--seed <N>'"),
         (
             &["--seed", "18446744073709551616"],
-            "for '--seed <N>': too large",
+            "for '--seed <N>': expected a whole number 0..=4294967295",
         ),
+        // The seeds the JS API takes: a CLI run can be replayed in a browser.
+        (
+            &["--seed", "4294967296"],
+            "for '--seed <N>': expected a whole number 0..=4294967295",
+        ),
+        (&["--jobs", "0"], "for '--jobs <N>': expected a whole number 1..=256"),
+        (&["--jobs", "100000"], "for '--jobs <N>': expected a whole number 1..=256"),
         (
             &["--generations", "0"],
             "--generations: invalid option `generations`",
@@ -683,4 +690,58 @@ fn bad_options_are_refused_by_the_library_naming_the_field() {
             other => panic!("{field}: {other:?}"),
         }
     }
+}
+
+/// Lists with nothing to score, and an output named for another format, fail with one clear line instead of a table
+/// of NaN, an exit 0, or a `.jpg` holding PNG bytes; an angle is printed in [0, 360).
+#[test]
+fn cli_lists_with_nothing_to_score_and_outputs_of_another_format_fail_clearly() {
+    let dir = std::env::temp_dir().join(format!("ga-orient-nothing-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let key = path("samples/sil_key_a.png");
+    let write = |name: &str, text: String| {
+        let p = dir.join(name);
+        std::fs::write(&p, text).unwrap();
+        p.to_string_lossy().into_owned()
+    };
+    let header = "case_id,reference_file,test_file,true_angle_ccw_deg,variant,symmetry_order";
+    let coins = write("coins.csv", format!("{header}\nc,{key},{key},0,plain,0\n"));
+    let empty = write("empty.csv", format!("{header}\n"));
+    let scenes = write(
+        "scenes.csv",
+        "case_id,reference_file,scene_file,targets,dont_care\ns,missing-ref.png,missing-scene.png,[],[]\n"
+            .to_string(),
+    );
+    let jpg = dir.join("edges.jpg").to_string_lossy().into_owned();
+    let cases: &[(&[&str], &str)] = &[
+        (&["eval", &coins], "no case to score"),
+        (&["eval", &empty], "no case to score"),
+        (
+            &["eval-scenes", &scenes, "--seed", "0", "--quiet"],
+            "no scene could be searched; the first: cannot read",
+        ),
+        (
+            &["threshold", &key, "--out", &jpg],
+            "the output is a PNG image; name it .png",
+        ),
+        (
+            &["rotate", &key, "30", "--out", &jpg],
+            "the output is a PNG image; name it .png",
+        ),
+    ];
+    let mut failures = Vec::new();
+    for (args, needle) in cases {
+        if let Err(e) = assert_one_line_error(&cli(args), needle, &format!("{args:?}")) {
+            failures.push(e);
+        }
+    }
+    assert!(
+        !Path::new(&jpg).exists(),
+        "nothing is written under a wrong name"
+    );
+    // The key against itself: 359.9999983° on seed 1, which rounds to 360.000 at three places.
+    let same = cli(&["estimate", &key, &key, "--seed", "1"]);
+    assert_eq!(String::from_utf8_lossy(&same.stdout).trim(), "0.000");
+    std::fs::remove_dir_all(&dir).ok();
+    assert!(failures.is_empty(), "{}", failures.join("\n"));
 }

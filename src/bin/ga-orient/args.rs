@@ -57,8 +57,8 @@ pub struct Estimation {
     /// Search method
     #[arg(long, default_value = "robust", value_parser = mode_parser())]
     pub mode: Mode,
-    /// Seed of the random generator (eval: one for every case); when absent one is drawn and reported by --json
-    #[arg(long, value_name = "N", allow_negative_numbers = true, value_parser = whole::<u64>)]
+    /// Seed of the random generator, 0..=4294967295 (eval: one for every case); when absent one is drawn and reported by --json
+    #[arg(long, value_name = "N", allow_negative_numbers = true, value_parser = parse_seed)]
     pub seed: Option<u64>,
     #[command(flatten)]
     pub segmentation: Segmentation,
@@ -231,8 +231,8 @@ pub struct Finding {
     /// Search method (paper: the one object of the scene)
     #[arg(long, default_value = "robust", value_parser = mode_parser())]
     pub mode: Mode,
-    /// Seed of the random generator (one for every copy and scene); when absent one is drawn and reported
-    #[arg(long, value_name = "N", allow_negative_numbers = true, value_parser = whole::<u64>)]
+    /// Seed of the random generator, 0..=4294967295 (one for every copy and scene); when absent one is drawn and reported
+    #[arg(long, value_name = "N", allow_negative_numbers = true, value_parser = parse_seed)]
     pub seed: Option<u64>,
     #[command(flatten)]
     pub segmentation: Segmentation,
@@ -358,12 +358,23 @@ fn whole<T: FromStr>(s: &str) -> Result<T, String> {
     })
 }
 
-/// At least one thread.
+/// Most threads `--jobs` starts: each costs a stack, and more than the cores gain nothing.
+const MAX_JOBS: usize = 256;
+
+/// At least one thread, at most [`MAX_JOBS`].
 fn parse_jobs(s: &str) -> Result<NonZeroUsize, String> {
     whole::<usize>(s)
         .ok()
+        .filter(|&n| n <= MAX_JOBS)
         .and_then(NonZeroUsize::new)
-        .ok_or_else(|| "expected a whole number 1, 2, 3, …".to_string())
+        .ok_or_else(|| format!("expected a whole number 1..={MAX_JOBS}"))
+}
+
+/// A seed in 0..=4294967295: the seeds the JS API takes, so that every run can be replayed in a browser.
+fn parse_seed(s: &str) -> Result<u64, String> {
+    whole::<u32>(s)
+        .map(u64::from)
+        .map_err(|_| format!("expected a whole number 0..={}", u32::MAX))
 }
 
 /// `R,G,B`: three integers 0..=255.

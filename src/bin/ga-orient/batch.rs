@@ -37,9 +37,9 @@ pub fn cmd_batch(args: &EstimateArgs, list: &Path) -> Result<(), Fail> {
                 json!({"case_id": pair.id, "error": e.to_string(), "code": e.code()}).to_string()
             }
             (Ok(e), false) => format!(
-                "{},{:.6},{:.4},{},{},",
+                "{},{},{:.4},{},{},",
                 csv_field(&pair.id),
-                e.angle_deg,
+                crate::degrees(e.angle_deg, 6),
                 e.confidence,
                 e.ambiguous,
                 e.seed

@@ -90,7 +90,9 @@ pub fn parse_cases(text: &str, base: &Path) -> Result<Vec<Case>, String> {
                 test: base.join(field(f, ct)?),
                 true_angle_deg: field(f, ca)?
                     .parse()
-                    .map_err(|_| bad("true_angle_ccw_deg"))?,
+                    .ok()
+                    .filter(|a: &f64| a.is_finite())
+                    .ok_or_else(|| bad("true_angle_ccw_deg (a finite number of degrees)"))?,
                 variant: field(f, cv)?,
                 symmetry_order: field(f, cs)?.parse().map_err(|_| bad("symmetry_order"))?,
             })
@@ -241,6 +243,17 @@ mod tests {
         assert!(parse_cases(bad, Path::new("."))
             .unwrap_err()
             .contains("line 2"));
+        // Rust parses these as numbers; a score against them would be NaN.
+        for angle in ["NaN", "inf", "-infinity"] {
+            let text = format!(
+                "case_id,reference_file,test_file,true_angle_ccw_deg,variant,symmetry_order\nx,r,t,{angle},plain,1"
+            );
+            assert_eq!(
+                parse_cases(&text, Path::new(".")).unwrap_err(),
+                "line 2: bad true_angle_ccw_deg (a finite number of degrees)",
+                "{angle}"
+            );
+        }
     }
 
     #[test]

@@ -22,6 +22,12 @@ pub fn cmd_eval(args: &EvalArgs) -> Result<(), Fail> {
     let cases = read_cases(&args.cases)?;
     // A circular object's angle is undefined: such cases are not scored.
     let scored: Vec<&Case> = cases.iter().filter(|c| c.symmetry_order != 0).collect();
+    if scored.is_empty() {
+        return Err(Fail(format!(
+            "{}: no case to score (the list is empty, or every case has symmetry_order 0)",
+            args.cases.display()
+        )));
+    }
     let pairs: Vec<(&Path, &Path)> = scored.iter().map(|c| (&*c.reference, &*c.test)).collect();
     let (outcomes, jobs) = estimate_all(&pairs, &options, args.jobs, !args.quiet)?;
     // Per variant: errors, milliseconds and fitness evaluations of each case.

@@ -74,9 +74,28 @@ fn read_image(path: &Path) -> Result<RgbaImage, Fail> {
         .map_err(|e| Fail(format!("{}: {e}", path.display())))
 }
 
+/// Writes `img` as PNG to `path`, refused when its extension names another format (`edges.jpg` would hold PNG).
 fn write_png(path: &Path, img: &RgbaImage) -> Result<(), Fail> {
+    if let Some(ext) = path.extension() {
+        if !ext.eq_ignore_ascii_case("png") {
+            return Err(Fail(format!(
+                "cannot write {}: the output is a PNG image; name it .png",
+                path.display()
+            )));
+        }
+    }
     let bytes = encode_png(img)?;
     std::fs::write(path, bytes).map_err(|e| Fail(format!("cannot write {}: {e}", path.display())))
+}
+
+/// An angle in [0, 360) with `places` decimals: one that rounds up to 360 is printed as 0, as it is.
+fn degrees(a: f64, places: usize) -> String {
+    let text = format!("{a:.places$}");
+    if text.starts_with("360") {
+        format!("{:.places$}", 0.0)
+    } else {
+        text
+    }
 }
 
 fn location_json(l: &Location) -> Value {
@@ -143,7 +162,7 @@ fn cmd_estimate(args: &EstimateArgs) -> Result<(), Fail> {
     if args.json {
         println!("{}", estimate_json(&e, ms));
     } else {
-        println!("{:.3}", e.angle_deg);
+        println!("{}", degrees(e.angle_deg, 3));
     }
     Ok(())
 }

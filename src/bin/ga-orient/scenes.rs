@@ -59,8 +59,11 @@ pub fn cmd_find(args: &FindArgs) -> Result<(), Fail> {
         for d in &found.detections {
             let c = d.estimate.location.centroid;
             println!(
-                "{:.3} at x {:.1}, y {:.1} (score {:.3})",
-                d.estimate.angle_deg, c.0, c.1, d.score
+                "{} at x {:.1}, y {:.1} (score {:.3})",
+                crate::degrees(d.estimate.angle_deg, 3),
+                c.0,
+                c.1,
+                d.score
             );
         }
     }
@@ -192,6 +195,17 @@ pub fn cmd_eval_scenes(args: &EvalScenesArgs) -> Result<(), Fail> {
         if let Some(class) = &c.class {
             by_class.entry(class).or_default().add(c, scored.as_ref());
         }
+    }
+    // A list none of whose scenes could be searched has no figures to print (a wrong folder, say).
+    if ms.is_empty() {
+        let first = outcomes.iter().find_map(|o| o.as_ref().err());
+        return Err(Fail(match first {
+            Some(m) => format!(
+                "{}: no scene could be searched; the first: {m}",
+                args.scenes.display()
+            ),
+            None => format!("{}: no scene in the list", args.scenes.display()),
+        }));
     }
     if let Some(p) = &args.predictions {
         std::fs::write(p, predictions)

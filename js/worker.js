@@ -87,6 +87,14 @@ export function createWorker(options = {}) {
     if (dead) return Promise.reject(dead);
     const what = msg.type === "find" ? "find" : "estimate";
     if (signal?.aborted) return Promise.reject(aborted(signal, what));
+    // A buffer an earlier call transferred is detached here: posted again it would never arrive (Node drops the
+    // message without throwing), so the call would never settle.
+    for (const [key, image] of Object.entries(images)) {
+      if (isDetached(image?.data)) return Promise.reject(detachedFailure(`${key}.data`, "BAD_PIXELS"));
+    }
+    for (const [key, bytes] of Object.entries(arrays)) {
+      if (isDetached(bytes)) return Promise.reject(detachedFailure(key, "BAD_ARGUMENT"));
+    }
     const id = next++;
     const buffers = transfer ? [] : null;
     for (const [key, image] of Object.entries(images)) msg[key] = plain(image, buffers);
@@ -109,8 +117,10 @@ export function createWorker(options = {}) {
       try {
         worker.postMessage({ ...msg, id, progress: typeof onProgress === "function", overlay: Boolean(overlay) }, buffers ?? []);
       } catch (e) {
-        // Not cloneable (a function in the options, a detached buffer): nothing was sent.
-        settle(id, (c) => c.reject(e));
+        // Not cloneable (a function in the options, say): nothing was sent.
+        const error = failure(`ga-orient worker: the call cannot be sent to the worker: ${e?.message}`, "BAD_ARGUMENT");
+        error.cause = e;
+        settle(id, (c) => c.reject(error));
       }
     });
   }
@@ -150,6 +160,27 @@ function adopt(data, buffers) {
   if (buffers && buffer instanceof ArrayBuffer && data.byteOffset === 0 && data.byteLength === buffer.byteLength && !buffers.includes(buffer)) {
     buffers.push(buffer);
   }
+}
+
+/** Whether the buffer of `data` (a typed array or an ArrayBuffer) is detached: no view of it can be made. */
+function isDetached(data) {
+  const buffer = data instanceof ArrayBuffer ? data : data?.buffer;
+  if (!(buffer instanceof ArrayBuffer)) return false;
+  if (typeof buffer.detached === "boolean") return buffer.detached;
+  if (buffer.byteLength !== 0) return false;
+  try {
+    new Uint8Array(buffer);
+    return false;
+  } catch {
+    return true;
+  }
+}
+
+function detachedFailure(what, code) {
+  return failure(
+    `ga-orient worker: ${what} is empty: its buffer was transferred to the worker by an earlier call; pass a copy (data.slice()), or { transfer: false }`,
+    code,
+  );
 }
 
 function failure(message, code, name) {

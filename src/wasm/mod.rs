@@ -297,6 +297,19 @@ fn get(obj: &JsValue, key: &'static str) -> Result<JsValue, Fault> {
         .map_err(|_| Fault::new("BAD_OPTION", format!("cannot read `{key}`")))
 }
 
+/// A number as JS writes it, and short: `NaN`, `Infinity`, `1e-300` (not 300 zeros that read as 0).
+fn number_text(x: f64) -> String {
+    if x.is_nan() {
+        "NaN".into()
+    } else if x.is_infinite() {
+        if x > 0.0 { "Infinity" } else { "-Infinity" }.into()
+    } else if x != 0.0 && !(1e-6..1e21).contains(&x.abs()) {
+        format!("{x:e}")
+    } else {
+        x.to_string()
+    }
+}
+
 fn type_name(v: &JsValue) -> String {
     if v.is_null() {
         "null".into()
@@ -326,7 +339,10 @@ fn integer(
     if !x.is_finite() || x.fract() != 0.0 || x < lo || x > hi {
         return Err(Fault::new(
             code,
-            format!("{what} must be an integer in {lo}..={hi}, got {x}"),
+            format!(
+                "{what} must be an integer in {lo}..={hi}, got {}",
+                number_text(x)
+            ),
         ));
     }
     Ok(x)
@@ -405,10 +421,20 @@ fn image_from_js(v: &JsValue, name: &str) -> Result<RgbaImage, Fault> {
     // Its data is read as a plain object's: an ImageData of another pixel format (`rgba-float16`, a Float16Array)
     // is refused below rather than misread as bytes.
     let data = get_image_key(v, 2)?;
+    // An empty array is not copied: a detached one (its buffer transferred to a worker) reads as empty, and the
+    // copy would throw a bare TypeError.
     let bytes = if let Some(a) = data.dyn_ref::<Uint8ClampedArray>() {
-        a.to_vec()
+        if a.length() > 0 {
+            a.to_vec()
+        } else {
+            Vec::new()
+        }
     } else if let Some(a) = data.dyn_ref::<Uint8Array>() {
-        a.to_vec()
+        if a.length() > 0 {
+            a.to_vec()
+        } else {
+            Vec::new()
+        }
     } else {
         return Err(Fault::new(
             "BAD_PIXELS",
@@ -418,8 +444,15 @@ fn image_from_js(v: &JsValue, name: &str) -> Result<RgbaImage, Fault> {
             ),
         ));
     };
-    RgbaImage::from_rgba(width, height, bytes)
-        .map_err(|e| Fault::new(e.code(), format!("{name}: {e}")))
+    let empty = bytes.is_empty();
+    RgbaImage::from_rgba(width, height, bytes).map_err(|e| {
+        let hint = if empty {
+            " (an empty array: one whose buffer was transferred, to a worker say, is empty here; pass a copy)"
+        } else {
+            ""
+        };
+        Fault::new(e.code(), format!("{name}: {e}{hint}"))
+    })
 }
 
 fn image_to_js(img: RgbaImage) -> Result<JsValue, Fault> {
@@ -574,14 +607,17 @@ fn find_options_from_js(v: Option<&JsValue>) -> Result<FindOptions, Fault> {
         &["maxObjects", "minScore", "scaleTolerance", "roi"],
         |field, value| {
             match field {
-                "maxObjects" => f.max_objects = option_integer(&value, field, 1000.0)? as usize,
+                "maxObjects" => {
+                    let what = format_args!("invalid option `{field}`:");
+                    f.max_objects = integer(&value, "BAD_OPTION", what, 1.0, 1000.0)? as usize;
+                }
                 "minScore" | "scaleTolerance" => {
                     let x = value.as_f64().filter(|x| x.is_finite()).ok_or_else(|| {
                         Fault::new(
                             "BAD_OPTION",
                             format!(
                                 "invalid option `{field}`: must be a finite number, got {}",
-                                type_name(&value)
+                                describe(&value)
                             ),
                         )
                     })?;
@@ -611,9 +647,22 @@ fn roi_from_js(v: &JsValue, field: &str) -> Result<Roi, Fault> {
             ),
         ));
     }
+    // The keys are checked as an options object's are: a misspelt `heigth` is not silently a missing height.
+    for key in Object::keys(v.unchecked_ref::<Object>()).iter() {
+        let key = key.as_string().unwrap_or_default();
+        if !["x", "y", "width", "height"].contains(&key.as_str()) {
+            return Err(Fault::new(
+                "BAD_OPTION",
+                format!(
+                    "invalid option `{field}`: unknown key `{key}` (expected x, y, width, height)"
+                ),
+            ));
+        }
+    }
     let part = |k: &'static str| -> Result<u32, Fault> {
         let x = get(v, k)?;
-        Ok(option_integer(&x, field, u32::MAX as f64)? as u32)
+        let what = format_args!("invalid option `{field}.{k}`:");
+        Ok(integer(&x, "BAD_OPTION", what, 0.0, u32::MAX as f64)? as u32)
     };
     Ok(Roi {
         x: part("x")?,
@@ -717,10 +766,19 @@ fn candidate_to_js(c: &Candidate) -> Result<JsValue, Fault> {
 pub fn decode_image(
     #[wasm_bindgen(unchecked_param_type = "Uint8Array | ArrayBuffer")] bytes: JsValue,
 ) -> Result<JsValue, Fault> {
+    // Empty arrays and buffers are not copied (a detached one reads as empty, and copying it would throw).
     let bytes = if let Some(a) = bytes.dyn_ref::<Uint8Array>() {
-        a.to_vec()
+        if a.length() > 0 {
+            a.to_vec()
+        } else {
+            Vec::new()
+        }
     } else if let Some(b) = bytes.dyn_ref::<ArrayBuffer>() {
-        Uint8Array::new(b).to_vec()
+        if b.byte_length() > 0 {
+            Uint8Array::new(b).to_vec()
+        } else {
+            Vec::new()
+        }
     } else {
         return Err(Fault::new(
             "BAD_ARGUMENT",
@@ -911,7 +969,7 @@ pub fn rotate_image_js(
 
 fn describe(v: &JsValue) -> String {
     match v.as_f64() {
-        Some(x) => x.to_string(),
+        Some(x) => number_text(x),
         None => type_name(v),
     }
 }
@@ -1144,10 +1202,19 @@ pub fn angle_error_js(
             p => {
                 return Err(Fault::new(
                     "BAD_ARGUMENT",
-                    format!("angleError: period must be positive, got {p}"),
+                    format!(
+                        "angleError: period must be positive, got {}",
+                        number_text(p)
+                    ),
                 ))
             }
         },
+    };
+    // a − b overflows near f64's limits (1e308 and −1e308): both are reduced modulo the period first there.
+    let (a, b) = if (a - b).is_finite() {
+        (a, b)
+    } else {
+        (a.rem_euclid(period), b.rem_euclid(period))
     };
     Ok(crate::geometry::angle_error(a, b, period))
 }

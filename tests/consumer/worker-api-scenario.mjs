@@ -122,6 +122,17 @@ export async function scenario({ ga, createWorker, load, bytes, makeWorker }) {
   check(file.byteLength === 0, "decodeImage(): the ArrayBuffer is transferred");
   check(mainDecoded.value ? same(decoded.value, mainDecoded.value) : decoded.error?.code === mainDecoded.error.code && decoded.error.message === mainDecoded.error.message,
     `decodeImage(bytes) does as the main thread's (${mainDecoded.value ? "decoded" : mainDecoded.error.code})`);
+  // A buffer sent once is detached here: sent again, the call rejects at once (it used to never settle in Node).
+  const resent = await Promise.all([
+    outcome(client.threshold(thresholdSent)),
+    outcome(client.estimate(handle, thresholdSent)),
+    outcome(client.estimatePair(copy(reference), thresholdSent, options)),
+    outcome(client.decodeImage(file)),
+  ]);
+  check(resent.every((r, i) => r.error?.code === (i === 3 ? "BAD_ARGUMENT" : "BAD_PIXELS") && /transferred to the worker by an earlier call/.test(r.error.message)),
+    `a detached buffer sent again rejects with BAD_PIXELS (images) or BAD_ARGUMENT (bytes), saying so (${resent.map((r) => r.error?.code)})`);
+  const unsendable = await outcome(client.estimatePair(copy(reference), copy(tests["sil_key_a_rot320.png"]), { ...options, seed: () => 1 }));
+  check(unsendable.error?.code === "BAD_ARGUMENT" && unsendable.error.cause !== undefined, `a call that cannot be cloned rejects with BAD_ARGUMENT (${unsendable.error?.code}: ${unsendable.error?.message})`);
   const notImage = await outcome(client.decodeImage(new Uint8Array([1, 2, 3])));
   check(["DECODE_FAILED", "NO_DECODER"].includes(notImage.error?.code), `decodeImage(not an image) rejects with the library's code (${notImage.error?.code})`);
   let blankThresholdError;

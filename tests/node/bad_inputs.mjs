@@ -61,6 +61,12 @@ function throwsWith(fn, needles, what) {
 }
 
 const read = (p) => new Uint8Array(readFileSync(p));
+/** A Uint8ClampedArray of `n` bytes whose buffer has been transferred away: detached, it reads as empty. */
+const detachedArray = (n, Type = Uint8ClampedArray) => {
+  const a = new Type(n);
+  structuredClone(a.buffer, { transfer: [a.buffer] });
+  return a;
+};
 const failures = [];
 let checked = 0;
 const rows = manifest();
@@ -162,6 +168,20 @@ const boundary = [
   ["angleError(1, NaN)", () => ga.angleError(1, NaN), ["angleError", "b must be a finite number"]],
   ["angleError(1, 2, 0)", () => ga.angleError(1, 2, 0), ["angleError", "period must be positive"]],
   ["angleError(1, 2, '360')", () => ga.angleError(1, 2, "360"), ["angleError", "period"]],
+  // A buffer transferred away (to a worker, say) is detached: an empty array, not a bare TypeError of the glue.
+  ["data detached", () => ga.threshold(img(60, 60, detachedArray(60 * 60 * 4))), ["image", "0 bytes", "transferred"], "BAD_PIXELS"],
+  ["Uint8Array data detached", () => ga.estimate(ref, img(60, 60, detachedArray(60 * 60 * 4, Uint8Array))), ["test", "transferred"], "BAD_PIXELS"],
+  ["decodeImage(detached bytes)", () => ga.decodeImage(detachedArray(100, Uint8Array)), ["the file is empty"], "DECODE_FAILED"],
+  ["decodeImage(detached ArrayBuffer)", () => ga.decodeImage(detachedArray(100).buffer), ["the file is empty"], "DECODE_FAILED"],
+  // Messages that say what is wrong: the range a check applies, the field inside a region, numbers as JS writes them.
+  ["maxObjects -1", () => new ga.Reference(ref).find(test, { maxObjects: -1 }), ["`maxObjects`", "1..=1000", "got -1"], "BAD_OPTION"],
+  ["roi without height", () => ga.estimate(ref, test, { testRoi: { x: 0, y: 0, width: 50 } }), ["`testRoi.height`", "got undefined"], "BAD_OPTION"],
+  ["roi.x 0.5", () => ga.estimate(ref, test, { testRoi: { x: 0.5, y: 0, width: 50, height: 50 } }), ["`testRoi.x`", "got 0.5"], "BAD_OPTION"],
+  ["roi.x 1e-300", () => ga.threshold(ref, { roi: { x: 1e-300, y: 0, width: 50, height: 50 } }), ["`roi.x`", "got 1e-300"], "BAD_OPTION"],
+  ["roi with an unknown key", () => ga.estimate(ref, test, { referenceRoi: { x: 0, y: 0, width: 50, heigth: 50 } }), ["`referenceRoi`", "unknown key `heigth`"], "BAD_OPTION"],
+  ["minScore NaN", () => new ga.Reference(ref).find(test, { minScore: NaN }), ["`minScore`", "got NaN"], "BAD_OPTION"],
+  ["scaleTolerance Infinity", () => new ga.Reference(ref).find(test, { scaleTolerance: Infinity }), ["`scaleTolerance`", "got Infinity"], "BAD_OPTION"],
+  ["stepMany(Infinity)", () => new ga.Estimator(ref, test, { seed: 1 }).stepMany(Infinity), ["stepMany", "got Infinity"], "BAD_ARGUMENT"],
   // Node has no ImageData (nor canvases): the browser-only calls say so, with their own code.
   ["edgesImageData in Node", () => ga.edgesImageData(ga.threshold(ref)), ["edgesImageData", "no ImageData"], "NO_IMAGE_DATA"],
   ["drawEdges in Node", () => ga.drawEdges(ga.threshold(ref), {}), ["drawEdges", "no ImageData"], "NO_IMAGE_DATA"],
@@ -193,6 +213,9 @@ assert.deepEqual(
 assert.equal(ga.angleError(359, 1), 2);
 assert.equal(ga.angleError(10, 185, 180), 5);
 assert.equal(ga.angleError(10, 185, undefined), 175);
+// Finite angles whose difference overflows are reduced first: 1e308 and −1e308 are a number, not NaN.
+assert.ok(Number.isFinite(ga.angleError(1e308, -1e308)) && ga.angleError(1e308, -1e308) <= 180);
+assert.equal(ga.angleError(1e308, 1e308), 0);
 
 // --- Random combinations: images good and bad, options of every key with values in and out of range, through
 // every entry point (seeded, so a failure replays). Each call returns or throws an Error, never traps.

@@ -315,6 +315,19 @@ fn type_name(v: &JsValue) -> String {
         "null".into()
     } else if v.is_array() {
         "an array".into()
+    } else if v.is_object() && !v.is_function() {
+        // The class of an object, when it has one: "a Float32Array" says more than "object". Read by Reflect,
+        // which catches what a hostile getter throws.
+        let class = Reflect::get(v, &JsValue::from_str("constructor"))
+            .ok()
+            .filter(JsValue::is_function)
+            .and_then(|c| Reflect::get(&c, &JsValue::from_str("name")).ok())
+            .and_then(|n| n.as_string())
+            .filter(|n| !n.is_empty() && n != "Object");
+        match class {
+            Some(name) => format!("a {name}"),
+            None => "an object".into(),
+        }
     } else {
         v.js_typeof()
             .as_string()

@@ -670,7 +670,7 @@ fn bad_options_are_errors_that_name_the_field() {
     fails(est(&[("workingSize", (-100).into())]), &["workingSize"]);
     fails(
         est(&[("workingSize", f64::INFINITY.into())]),
-        &["workingSize", "inf"],
+        &["workingSize", "Infinity"],
     );
     fails(est(&[("workingSize", 5.into())]), &["workingSize"]);
     fails(est(&[("refineSize", 0.into())]), &["refineSize"]);

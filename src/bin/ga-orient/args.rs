@@ -57,7 +57,8 @@ pub struct Estimation {
     /// Search method
     #[arg(long, default_value = "robust", value_parser = mode_parser())]
     pub mode: Mode,
-    /// Seed of the random generator, 0..=4294967295 (eval: one for every case); when absent one is drawn and reported by --json
+    /// Seed of the random generator, 0..=4294967295 (eval: one for every case); when absent one is drawn and
+    /// reported by --json
     #[arg(long, value_name = "N", allow_negative_numbers = true, value_parser = parse_seed)]
     pub seed: Option<u64>,
     #[command(flatten)]
@@ -231,7 +232,8 @@ pub struct Finding {
     /// Search method (paper: the one object of the scene)
     #[arg(long, default_value = "robust", value_parser = mode_parser())]
     pub mode: Mode,
-    /// Seed of the random generator, 0..=4294967295 (one for every copy and scene); when absent one is drawn and reported
+    /// Seed of the random generator, 0..=4294967295 (one for every copy and scene); when absent one is drawn and
+    /// reported
     #[arg(long, value_name = "N", allow_negative_numbers = true, value_parser = parse_seed)]
     pub seed: Option<u64>,
     #[command(flatten)]

@@ -37,8 +37,9 @@ export interface AbortSignalLike {
 
 export interface CallOptions {
   /** Transfer the images' pixel buffers (and bytes) to the worker (default: createWorker's `transfer`, itself
-   * default true): the caller's `data` is then detached (empty). `false` copies them. A buffer is transferred only
-   * when the array is all of it. Results come back transferred (their arrays are fresh). */
+   * default true): the caller's `data` is then detached (empty), and sending it again rejects with `BAD_PIXELS`
+   * (`BAD_ARGUMENT` for bytes). `false` copies them. A buffer is transferred only when the array is all of it.
+   * Results come back transferred (their arrays are fresh). */
   transfer?: boolean;
 }
 

@@ -434,20 +434,10 @@ fn image_from_js(v: &JsValue, name: &str) -> Result<RgbaImage, Fault> {
     // Its data is read as a plain object's: an ImageData of another pixel format (`rgba-float16`, a Float16Array)
     // is refused below rather than misread as bytes.
     let data = get_image_key(v, 2)?;
-    // An empty array is not copied: a detached one (its buffer transferred to a worker) reads as empty, and the
-    // copy would throw a bare TypeError.
     let bytes = if let Some(a) = data.dyn_ref::<Uint8ClampedArray>() {
-        if a.length() > 0 {
-            a.to_vec()
-        } else {
-            Vec::new()
-        }
+        copied(a.length(), || a.to_vec())
     } else if let Some(a) = data.dyn_ref::<Uint8Array>() {
-        if a.length() > 0 {
-            a.to_vec()
-        } else {
-            Vec::new()
-        }
+        copied(a.length(), || a.to_vec())
     } else {
         return Err(Fault::new(
             "BAD_PIXELS",
@@ -466,6 +456,16 @@ fn image_from_js(v: &JsValue, name: &str) -> Result<RgbaImage, Fault> {
         };
         Fault::new(e.code(), format!("{name}: {e}{hint}"))
     })
+}
+
+/// The bytes of an array or buffer of `len` bytes by `copy`, not copied when it holds none: a detached one (its
+/// buffer transferred to a worker) reads as empty, and copying it would throw a bare TypeError.
+fn copied(len: u32, copy: impl FnOnce() -> Vec<u8>) -> Vec<u8> {
+    if len > 0 {
+        copy()
+    } else {
+        Vec::new()
+    }
 }
 
 fn image_to_js(img: RgbaImage) -> Result<JsValue, Fault> {
@@ -674,8 +674,7 @@ fn roi_from_js(v: &JsValue, field: &str) -> Result<Roi, Fault> {
     }
     let part = |k: &'static str| -> Result<u32, Fault> {
         let x = get(v, k)?;
-        let what = format_args!("invalid option `{field}.{k}`:");
-        Ok(integer(&x, "BAD_OPTION", what, 0.0, u32::MAX as f64)? as u32)
+        Ok(option_integer(&x, &format!("{field}.{k}"), u32::MAX as f64)? as u32)
     };
     Ok(Roi {
         x: part("x")?,
@@ -779,19 +778,10 @@ fn candidate_to_js(c: &Candidate) -> Result<JsValue, Fault> {
 pub fn decode_image(
     #[wasm_bindgen(unchecked_param_type = "Uint8Array | ArrayBuffer")] bytes: JsValue,
 ) -> Result<JsValue, Fault> {
-    // Empty arrays and buffers are not copied (a detached one reads as empty, and copying it would throw).
     let bytes = if let Some(a) = bytes.dyn_ref::<Uint8Array>() {
-        if a.length() > 0 {
-            a.to_vec()
-        } else {
-            Vec::new()
-        }
+        copied(a.length(), || a.to_vec())
     } else if let Some(b) = bytes.dyn_ref::<ArrayBuffer>() {
-        if b.byte_length() > 0 {
-            Uint8Array::new(b).to_vec()
-        } else {
-            Vec::new()
-        }
+        copied(b.byte_length(), || Uint8Array::new(b).to_vec())
     } else {
         return Err(Fault::new(
             "BAD_ARGUMENT",

@@ -41,6 +41,55 @@ export type WasmClass<K extends string, Else = never> =
 EOF
 }
 
+# wasm-bindgen's glue hands `this.__wbg_ptr` to wasm as it is: a method called on an object of the other class
+# (`Estimator.prototype.step.call(reference)`) reads memory of another type there and traps, and one called on a
+# freed object throws a bare "null pointer passed to rust". So every method and accessor of the two classes checks
+# its `this` first and throws the library's coded Error (BAD_ARGUMENT, FREED), and a second free() does nothing.
+# The build fails if the glue stops keeping the handle in __wbg_ptr. tests/node/bad_inputs.mjs holds each case.
+guard_glue() { # ga_orient.js file
+  grep -q 'wasm\.reference_estimate(this\.__wbg_ptr' "$1" || {
+    echo "build-wasm.sh: wasm-bindgen's glue no longer passes this.__wbg_ptr; update guard_glue()" >&2
+    exit 1
+  }
+  cat >>"$1" <<'EOF'
+
+// ga-orient (scripts/build-wasm.sh): each method and accessor checks its `this` before the glue passes it on.
+function guardThis(Class, name) {
+    const proto = Class.prototype;
+    const fault = (code, message) => Object.assign(new Error(message), { code });
+    const a = (noun) => `${/^[AEIOUaeiou]/.test(noun) ? "an" : "a"} ${noun}`;
+    const kind = (v) => v === null || v === undefined ? String(v)
+        : a(typeof v === "object" || typeof v === "function" ? v.constructor?.name || "object" : typeof v);
+    const check = (self, what) => {
+        if (!(self instanceof Class)) {
+            throw fault("BAD_ARGUMENT", `${name}.${what} was called on ${kind(self)}, not on ${a(name)}`);
+        }
+        if (!self.__wbg_ptr) {
+            throw fault("FREED", `${name}.${what}: this ${name} has been freed (free() or \`using\`), or was not made by its constructor`);
+        }
+    };
+    for (const key of Object.getOwnPropertyNames(proto)) {
+        if (key === "constructor" || key.startsWith("__")) continue;
+        const d = Object.getOwnPropertyDescriptor(proto, key);
+        if (key === "free") {
+            const free = d.value;
+            // Freeing twice is harmless, as `finally` blocks and `using` expect.
+            d.value = function free_() { if (!(this instanceof Class)) check(this, "free()"); if (this.__wbg_ptr) free.call(this); };
+        } else if (typeof d.value === "function") {
+            const f = d.value;
+            d.value = function (...args) { check(this, `${key}()`); return f.apply(this, args); };
+        }
+        if (d.get) { const get = d.get; d.get = function () { check(this, key); return get.call(this); }; }
+        if (d.set) { const set = d.set; d.set = function (v) { check(this, key); set.call(this, v); }; }
+        Object.defineProperty(proto, key, d);
+    }
+    if (Symbol.dispose) proto[Symbol.dispose] = proto.free;
+}
+guardThis(Estimator, "Estimator");
+guardThis(Reference, "Reference");
+EOF
+}
+
 # Two modules of one API: browsers decode images themselves, so theirs is built without the `decode` feature
 # (`decodeImage` then throws NO_DECODER) and stays small; Node's has it. Separate target folders, so that neither
 # build invalidates the other.
@@ -50,6 +99,7 @@ build() { # feature-flags, target dir, out dir
   wasm-bindgen --target web --weak-refs --out-dir "$3" --out-name ga_orient \
     "$2/wasm32-unknown-unknown/$PROFILE/ga_orient.wasm"
   portable_dts "$3/ga_orient.d.ts"
+  guard_glue "$3/ga_orient.js"
   if [ "$WASM_OPT" != none ]; then
     [ -x node_modules/.bin/wasm-opt ] || npm install --no-audit --no-fund
     # wasm-opt is slow (20–60 s): reuse its output while the bindgen output is byte-identical.

@@ -89,10 +89,11 @@ export interface EstimateOptions extends ThresholdOptions {
 /**
  * What every function and method throws: an `Error` whose `message` names the argument or option at fault and
  * whose `code` says what kind of failure it is. `NO_OBJECT` is the normal "nothing there" of a live feed (an
- * empty belt); the others are bad input, except `INTERNAL`, a bug.
+ * empty belt); `FREED` is a method of an `Estimator` or `Reference` called after its `free()`; the others are bad
+ * input, except `INTERNAL`, a bug.
  */
 export interface GaOrientError extends Error {
-  code: "DECODE_FAILED" | "NO_DECODER" | "NO_IMAGE_DATA" | "TOO_LARGE" | "TOO_SMALL" | "BAD_PIXELS" | "NO_OBJECT" | "BAD_OPTION" | "BAD_ARGUMENT" | "INTERNAL";
+  code: "DECODE_FAILED" | "NO_DECODER" | "NO_IMAGE_DATA" | "TOO_LARGE" | "TOO_SMALL" | "BAD_PIXELS" | "NO_OBJECT" | "BAD_OPTION" | "BAD_ARGUMENT" | "FREED" | "INTERNAL";
 }
 
 /** A rectangle of an image in its pixels: whole numbers, inside the image, each side at least 8. */

@@ -44,6 +44,17 @@ async function main() {
     out.errors.push({ isError: e instanceof Error, message: e.message });
   }
   out.afterError = estimate(ref, await load(cases[0].test), { seed: cases[0].seed, mode: cases[0].mode }).angleDeg;
+  // The bundled glue's guard of `this`: a freed Estimator, and a method called on an object of another kind.
+  const est = new Estimator(ref, ref, { seed: 1 });
+  est.free();
+  est.free();
+  for (const call of [() => est.step(), () => Estimator.prototype.run.call({})]) {
+    try {
+      call();
+    } catch (e) {
+      out.guard = [...(out.guard ?? []), `${e.code}: ${e.message}`];
+    }
+  }
 
   // The same estimates inside a module Web Worker.
   const worker = new Worker("./worker.js", { type: "module" });

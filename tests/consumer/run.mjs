@@ -99,10 +99,10 @@ try {
   } else {
     const out = JSON.parse(run.stdout.trim().split("\n").pop());
     checkEstimates("node", out.estimates);
-    const expect = ["399 bytes", "seed", "decode", "unknown option `wrkingSize`", "null pointer"];
+    const expect = ["399 bytes", "seed", "decode", "unknown option `wrkingSize`", "Estimator.step(): this Estimator has been freed"];
     out.errors.forEach((e, i) => check(e && e.isError && e.message.includes(expect[i]), `node: thrown Error mentions "${expect[i]}": ${e && e.message}`));
-    // The library's own errors carry a stable code (the last one is wasm-bindgen's, for a freed object).
-    const codes = ["BAD_PIXELS", "BAD_OPTION", "DECODE_FAILED", "BAD_OPTION"];
+    // The library's own errors carry a stable code (the last one the glue's guard's, for a freed object).
+    const codes = ["BAD_PIXELS", "BAD_OPTION", "DECODE_FAILED", "BAD_OPTION", "FREED"];
     codes.forEach((c, i) => check(out.errors[i]?.code === c, `node: error ${i} has code ${c}: ${out.errors[i]?.code}`));
     check(out.arrayBuffer, "node: decodeImage(ArrayBuffer) decodes as decodeImage(Uint8Array) does (the .d.ts says both)");
     check(out.disposable !== false, `node: Estimator.prototype[Symbol.dispose] is free() (${out.disposable === null ? "no Symbol.dispose in this Node" : "for using"})`);
@@ -153,6 +153,8 @@ try {
     check(results.noDecoder === "NO_DECODER", `chromium: the browser module has no decoder (decodeImage throws NO_DECODER): ${results.noDecoder}`);
     check(results.errors.length === 1 && results.errors[0].isError && results.errors[0].message.includes("populationSize"), `chromium: thrown Error names the field: ${results.errors[0]?.message}`);
     check(angleError(results.afterError, CASES[0].truth) < MODES[CASES[0].mode], "chromium: usable after an error");
+    check(results.guard?.length === 2 && results.guard[0].startsWith("FREED: Estimator.step()") && results.guard[1].startsWith("BAD_ARGUMENT: Estimator.run() was called on an Object"),
+      `chromium (bundle): a freed Estimator throws FREED, another object as \`this\` BAD_ARGUMENT, freeing twice nothing: ${results.guard}`);
     check(!results.workerError, `chromium: worker loaded ${results.workerError ?? ""}`);
     const bad = results.worker.filter((w) => w.error);
     check(bad.length === 0, `module Web Worker: no errors ${bad.map((w) => w.error).join("; ")}`);

@@ -190,6 +190,15 @@ const boundary = [
   ["edgesImageData(42)", () => ga.edgesImageData(42), ["edgesImageData", "threshold()"], "BAD_ARGUMENT"],
   ["overlayImageData in Node", () => new ga.Estimator(ref, test, { seed: 1 }).overlayImageData(), ["overlayImageData", "no ImageData"], "NO_IMAGE_DATA"],
   ["drawOverlay in Node", () => new ga.Estimator(ref, test, { seed: 1 }).drawOverlay(null), ["drawOverlay", "no ImageData"], "NO_IMAGE_DATA"],
+  // A method's `this`: the glue would hand another class's object to wasm as it is (a trap), a freed one as null.
+  ["Estimator.step on a Reference", () => ga.Estimator.prototype.step.call(new ga.Reference(ref)), ["Estimator.step()", "called on a Reference"], "BAD_ARGUMENT"],
+  ["Reference.estimate on an Estimator", () => ga.Reference.prototype.estimate.call(new ga.Estimator(ref, test), test), ["Reference.estimate()", "called on an Estimator"], "BAD_ARGUMENT"],
+  ["Estimator.best on a Reference", () => Object.getOwnPropertyDescriptor(ga.Estimator.prototype, "best").get.call(new ga.Reference(ref)), ["Estimator.best", "called on a Reference"], "BAD_ARGUMENT"],
+  ["Reference.find on a plain object", () => ga.Reference.prototype.find.call({}, test), ["Reference.find()", "called on an Object"], "BAD_ARGUMENT"],
+  ["Reference.free on undefined", () => ga.Reference.prototype.free.call(undefined), ["Reference.free()", "called on undefined"], "BAD_ARGUMENT"],
+  ["a freed Reference", () => { const r = new ga.Reference(ref); r.free(); return r.estimate(test); }, ["Reference.estimate()", "has been freed"], "FREED"],
+  ["a freed Estimator's getter", () => { const e = new ga.Estimator(ref, test); e.free(); return e.done; }, ["Estimator.done", "has been freed"], "FREED"],
+  ["an Estimator not made by its constructor", () => Object.create(ga.Estimator.prototype).step(), ["Estimator.step()", "not made by its constructor"], "FREED"],
 ];
 for (const [what, fn, needles, code] of boundary) {
   try {
@@ -199,6 +208,20 @@ for (const [what, fn, needles, code] of boundary) {
   } catch (e) {
     failures.push(e.message);
   }
+}
+
+// Freeing twice, by hand or by `using` after free(), does nothing, and what was freed stays freed.
+{
+  const r = new ga.Reference(ref, { seed: 1 });
+  const e = r.estimator(test);
+  r.free();
+  r.free();
+  r[Symbol.dispose]?.();
+  e.free();
+  e[Symbol.dispose]?.();
+  assert.equal(ga.Reference.prototype[Symbol.dispose] ?? ga.Reference.prototype.free, ga.Reference.prototype.free);
+  assert.equal(r.__wbg_ptr, 0);
+  checked++;
 }
 
 // What the page reads from the library instead of repeating it: its defaults and its angle difference. Plain

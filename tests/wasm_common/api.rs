@@ -19,7 +19,7 @@ fn ok<T>(r: Result<T, Fault>) -> T {
     }
 }
 
-/// Every `code` a thrown error may carry.
+/// Every `code` a thrown error of the Rust side may carry (the JS glue adds `FREED`: scripts/build-wasm.sh).
 const CODES: [&str; 10] = [
     "NO_DECODER",
     "NO_IMAGE_DATA",

@@ -62,6 +62,7 @@ export function describe(e: unknown): string {
     case "NO_IMAGE_DATA":
     case "TOO_LARGE":
     case "TOO_SMALL":
+    case "FREED":
     case "INTERNAL":
       return `${code}: ${e.message}`;
     default: {

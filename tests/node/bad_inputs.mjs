@@ -210,6 +210,38 @@ for (const [what, fn, needles, code] of boundary) {
   }
 }
 
+// Every method and accessor of both classes (the glue's list, so a new one is covered too), called on what is not
+// a live object of its class: another class's object, a freed one, a plain object, null. Each throws the coded
+// Error; none reaches wasm, where another class's object trapped.
+{
+  const live = { Estimator: () => new ga.Estimator(ref, test, { seed: 1 }), Reference: () => new ga.Reference(ref, { seed: 1 }) };
+  let members = 0;
+  for (const [name, Class] of Object.entries({ Estimator: ga.Estimator, Reference: ga.Reference })) {
+    const other = live[name === "Estimator" ? "Reference" : "Estimator"]();
+    const freed = live[name]();
+    freed.free();
+    for (const key of Object.getOwnPropertyNames(Class.prototype)) {
+      if (key === "constructor" || key.startsWith("__")) continue;
+      const d = Object.getOwnPropertyDescriptor(Class.prototype, key);
+      const member = d.value ?? d.get;
+      members++;
+      for (const [what, self, code] of [["another class's object", other, "BAD_ARGUMENT"], ["a plain object", {}, "BAD_ARGUMENT"],
+        ["null", null, "BAD_ARGUMENT"], ["a freed object", freed, "FREED"]]) {
+        if (key === "free" && self === freed) continue; // freeing twice does nothing (below)
+        try {
+          const e = throwsWith(() => member.call(self, test), [`${name}.${key}`], `${name}.${key} on ${what}`);
+          assert.equal(e.code, code, `${name}.${key} on ${what}: code`);
+          checked++;
+        } catch (e) {
+          failures.push(e.message);
+        }
+      }
+    }
+    other.free();
+  }
+  assert.ok(members >= 14, `only ${members} members of the two classes were swept`);
+}
+
 // Freeing twice, by hand or by `using` after free(), does nothing, and what was freed stays freed.
 {
   const r = new ga.Reference(ref, { seed: 1 });

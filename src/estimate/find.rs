@@ -162,7 +162,7 @@ impl<I: Borrow<RgbaImage> + Sync> Reference<I> {
                 .collect();
             return Ok(Findings { detections, seed });
         }
-        let mut detections = self.scanned(&view, offset, find, seed, SCAN_SIZE)?;
+        let mut detections = self.scanned(&view, offset, find, seed, SCAN_SIZE, None)?;
         crate::order::sort_by_f64(&mut detections, |d| -d.score);
         let apart = self.located().radius / 2.0;
         let mut kept: Vec<Detection> = Vec::new();
@@ -203,9 +203,15 @@ impl<I: Borrow<RgbaImage> + Sync> Reference<I> {
             max_objects: 1,
             ..FindOptions::default()
         };
-        let copies = self
-            .scanned(view, offset, &find, seed, RELOCATE_SCAN_SIZE)
-            .ok()?;
+        // What was located is most often part of the copy, or the copy and a stain: the scan looks first only
+        // where the copy's pivot can then lie, and over the whole view when no copy is there.
+        let scan = |within| {
+            self.scanned(view, offset, &find, seed, RELOCATE_SCAN_SIZE, within)
+                .ok()
+        };
+        let copies = near(at, self.located().radius, (view.width(), view.height()))
+            .and_then(|w| scan(Some(w)).filter(|c| !c.is_empty()))
+            .or_else(|| scan(None))?;
         let best = copies
             .into_iter()
             .max_by(|a, b| a.score.total_cmp(&b.score))?;
@@ -231,6 +237,8 @@ impl<I: Borrow<RgbaImage> + Sync> Reference<I> {
     }
 
     /// Steps 1–3 of the module documentation: every verified peak scoring at least the minimum, in scan order.
+    /// With `within` (x0, y0, x1, y1 in the view's pixels) only peaks there are looked for; the squares verified
+    /// are cut from the whole view either way.
     fn scanned(
         &self,
         view: &ImageView,
@@ -238,6 +246,7 @@ impl<I: Borrow<RgbaImage> + Sync> Reference<I> {
         find: &FindOptions,
         seed: u64,
         scan_size: usize,
+        within: Option<(f64, f64, f64, f64)>,
     ) -> Result<Vec<Detection>> {
         // 1. The scan, at a scale of the scene's input pixels that the reference's square shares.
         let fr = self.framed();
@@ -253,13 +262,31 @@ impl<I: Borrow<RgbaImage> + Sync> Reference<I> {
             view.width() as f64 / sw as f64,
             view.height() as f64 / sh as f64,
         );
-        let peaks = scan(
+        let scene = view.resized(sw, sh);
+        // The part of the scan's copy about `within`, with the model's reach to spare so that its gradients there
+        // are the whole copy's; its peaks are moved back to the whole copy's pixels.
+        let (scene, corner) = match within {
+            Some((x0, y0, x1, y1)) => {
+                let reach = self.located().radius;
+                let at =
+                    |v: f64, step: f64, n: usize| ((v / step).floor().max(0.0) as usize).min(n - 1);
+                let (cx0, cy0) = (at(x0 - reach, step.0, sw), at(y0 - reach, step.1, sh));
+                let (cx1, cy1) = (at(x1 + reach, step.0, sw), at(y1 + reach, step.1, sh));
+                let part = scene.window(cx0, cy0, cx1 + 1 - cx0, cy1 + 1 - cy0);
+                (part, (cx0 as f64, cy0 as f64))
+            }
+            None => (scene, (0.0, 0.0)),
+        };
+        let mut peaks = scan(
             &model,
-            &view.resized(sw, sh),
+            &scene,
             SCAN_STEP_DEG,
             SCAN_FLOOR,
             APART * self.located().radius * fc,
         );
+        for p in &mut peaks {
+            p.position = (p.position.0 + corner.0, p.position.1 + corner.1);
+        }
         // 2. The verification level: the reference's square at up to the refinement size, made once.
         let side = fr.side();
         let m = self.options().refine_size.min(side).max(MIN_SIDE);
@@ -632,6 +659,22 @@ fn moved_along(g: &Genes, axis: (f32, f32), t: i32) -> Genes {
     ]
 }
 
+/// Where the pivot of a copy (of a reference whose object has `radius`) can lie when `at`, located in a `size`
+/// view, is a part of it or the copy with something fused to it: within the larger radius of `at`'s centroid,
+/// and a fifth more. None when that is most of the view.
+fn near(at: &Located, radius: f64, size: (usize, usize)) -> Option<(f64, f64, f64, f64)> {
+    let r = NEAR_RADII * radius.max(at.radius);
+    let (w, h) = (size.0 as f64, size.1 as f64);
+    let (x0, y0) = ((at.centroid.0 - r).max(0.0), (at.centroid.1 - r).max(0.0));
+    let (x1, y1) = ((at.centroid.0 + r).min(w), (at.centroid.1 + r).min(h));
+    ((x1 - x0) * (y1 - y0) < NEAR_SHARE * w * h && x1 > x0 && y1 > y0).then_some((x0, y0, x1, y1))
+}
+
+/// [`near`]'s reach, in radii.
+const NEAR_RADII: f64 = 1.2;
+/// The share of a view above which [`near`] scans it whole.
+const NEAR_SHARE: f64 = 0.6;
+
 /// The `side` × `side` square of `view` from `origin` (input pixels). Beyond the view each pixel repeats the
 /// nearest one of the view: the scene's border is not an edge, so a dark bar running out of the frame shows no end
 /// there for an outline to fit (a flat fill drew one).
@@ -737,6 +780,42 @@ fn floor(v: f64) -> i64 {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    fn located_at(centroid: (f64, f64), radius: f64) -> Located {
+        Located {
+            centroid,
+            bbox: (
+                centroid.0 - radius,
+                centroid.1 - radius,
+                centroid.0 + radius,
+                centroid.1 + radius,
+            ),
+            radius,
+            area: radius * radius,
+            background: None,
+            silhouette: None,
+            planes: None,
+            outline: None,
+        }
+    }
+
+    #[test]
+    fn a_copy_is_looked_for_near_what_was_located_unless_that_is_most_of_the_view() {
+        // A part (radius 20) of a copy of radius 90, in an 853 × 480 frame: 1.2 × 90 about its centroid.
+        let w = near(&located_at((400.0, 300.0), 20.0), 90.0, (853, 480));
+        assert_eq!(w, Some((292.0, 192.0, 508.0, 408.0)));
+        // A stain fused to the located object makes it the larger one: its radius sets the reach.
+        let w = near(&located_at((400.0, 300.0), 100.0), 90.0, (853, 480));
+        assert_eq!(w, Some((280.0, 180.0, 520.0, 420.0)));
+        // Clipped at the frame's border.
+        let w = near(&located_at((30.0, 20.0), 20.0), 50.0, (853, 480));
+        assert_eq!(w, Some((0.0, 0.0, 90.0, 80.0)));
+        // Most of a 260-px crop: scanned whole.
+        assert_eq!(
+            near(&located_at((130.0, 130.0), 20.0), 90.0, (260, 260)),
+            None
+        );
+    }
 
     #[test]
     fn floor_is_the_floor_cast() {

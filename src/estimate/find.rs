@@ -24,6 +24,9 @@
 //!    model may have another grip.
 //! 4. **Keep.** Detections closer than half the reference's radius to a better one are the same object.
 //!
+//! An estimate whose two located objects cannot be one object finds one of them again by steps 1–3 at 400 px
+//! ([`Reference::relocated`]), scanning first only near what was located ([`near`]).
+//!
 //! The paper's mode searches one object, so there it is one estimate of the whole scene.
 
 use super::shade::Shade;

@@ -186,7 +186,7 @@ impl<'a> ImageView<'a> {
         }
     }
 
-    /// Whether the view holds no colour: every pixel's three channels within [`MONOCHROME_TOLERANCE`] of each
+    /// Whether the view holds no colour: every pixel's three channels within `MONOCHROME_TOLERANCE` of each
     /// other. A monochrome camera's frame, or a grey image stored as RGB (JPEG's rounding leaves a level or two);
     /// one coloured pixel makes the view a colour one.
     pub fn is_monochrome(&self) -> bool {

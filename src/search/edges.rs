@@ -135,10 +135,10 @@ impl EdgeLevel {
 /// Where an object's model points may lie.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Model {
-    /// Anywhere on the object or within [`MODEL_REACH`] of it: its outline and its inner edges (a grip's
+    /// Anywhere on the object or within `MODEL_REACH` of it: its outline and its inner edges (a grip's
     /// border, a colour boundary), which tell one object's two ends apart.
     Object,
-    /// Within [`MODEL_REACH`] of its outline only: what another unit of the same model shares with it, whatever
+    /// Within `MODEL_REACH` of its outline only: what another unit of the same model shares with it, whatever
     /// the colour of its grip (the copies [`crate::Reference::find`] looks for).
     Outline,
 }
@@ -226,7 +226,7 @@ const ORIENTATION_REACH: i64 = 40;
 const LEAST_CONCENTRATION: f64 = 0.2;
 
 /// The distribution of an object's edge orientations modulo 180° (counter-clockwise on screen): each pixel within
-/// [`MODEL_REACH`] of its silhouette adds its gradient magnitude at its gradient's orientation, and the histogram
+/// `MODEL_REACH` of its silhouette adds its gradient magnitude at its gradient's orientation, and the histogram
 /// is smoothed. It does not depend on where the edges lie, only on which way they run.
 #[derive(Clone, Debug)]
 pub struct Orientations {
@@ -305,9 +305,9 @@ impl Orientations {
         sums
     }
 
-    /// The turn (degrees CCW) within [`ORIENTATION_REACH`] of `around` that lays these orientations best on
+    /// The turn (degrees CCW) within `ORIENTATION_REACH` of `around` that lays these orientations best on
     /// `test`'s, to a fraction of a bin (a parabola through the peak). `None` when the best lies at the edge of the
-    /// reach (no peak there) or either object's edges have no prevailing direction ([`LEAST_CONCENTRATION`]).
+    /// reach (no peak there) or either object's edges have no prevailing direction (`LEAST_CONCENTRATION`).
     pub fn align(&self, test: &Orientations, around: f64) -> Option<f64> {
         if self.concentration.min(test.concentration) < LEAST_CONCENTRATION {
             return None;
@@ -458,7 +458,7 @@ impl EdgePair {
         self.pattern_search(g, 0.0, &[0, 2, 3], (1.0, LAST_STEP))
     }
 
-    /// [`EdgePair::refine`] stopped once the angle's step is below [`COARSE_STEP`]: enough to rank poses
+    /// [`EdgePair::refine`] stopped once the angle's step is below `COARSE_STEP`: enough to rank poses
     /// whose last fraction of a degree the edge orientations settle.
     pub fn refine_coarse(&self, g: &Genes) -> (Genes, f64, usize) {
         self.pattern_search(g, 0.0, &[0, 2, 3], (1.0, COARSE_STEP))

@@ -198,7 +198,7 @@ pub struct Located {
     pub silhouette: Option<Silhouette>,
     /// The view's planes when it was located at its own size: the same ones `ImageView::to_planes` would make.
     pub planes: Option<ColorPlanes>,
-    /// When the object was found by its outline ([`edge_regions`]): that outline, filled, which its silhouette
+    /// When the object was found by its outline (`edge_regions`): that outline, filled, which its silhouette
     /// keeps within.
     pub outline: Option<Arc<Outline>>,
 }

@@ -362,13 +362,13 @@ fn integer(
     Ok(x)
 }
 
-/// An option that must be a non-negative integer; the message has the core's shape "invalid option `field`: …".
-fn option_integer(v: &JsValue, field: &str, hi: f64) -> Result<f64, Fault> {
+/// An option that must be an integer in `lo..=hi`; the message has the core's shape "invalid option `field`: …".
+fn option_integer(v: &JsValue, field: &str, (lo, hi): (f64, f64)) -> Result<f64, Fault> {
     integer(
         v,
         "BAD_OPTION",
         format_args!("invalid option `{field}`:"),
-        0.0,
+        lo,
         hi,
     )
 }
@@ -574,16 +574,20 @@ fn options_from_js(v: Option<&JsValue>, allowed: &[&'static str]) -> Result<Opti
                 })?;
                 o.mode = s.parse::<Mode>().map_err(js_err)?;
             }
-            "seed" => o.seed = Some(option_integer(&value, field, u32::MAX as f64)? as u64),
-            "workingSize" => o.working_size = option_integer(&value, field, usize_max)? as usize,
-            "refineSize" => o.refine_size = option_integer(&value, field, usize_max)? as usize,
+            "seed" => o.seed = Some(option_integer(&value, field, (0.0, u32::MAX as f64))? as u64),
+            "workingSize" => {
+                o.working_size = option_integer(&value, field, (0.0, usize_max))? as usize
+            }
+            "refineSize" => {
+                o.refine_size = option_integer(&value, field, (0.0, usize_max))? as usize
+            }
             "populationSize" => {
-                o.population_size = Some(option_integer(&value, field, usize_max)? as usize)
+                o.population_size = Some(option_integer(&value, field, (0.0, usize_max))? as usize)
             }
             "generations" => {
-                o.generations = Some(option_integer(&value, field, usize_max)? as usize)
+                o.generations = Some(option_integer(&value, field, (0.0, usize_max))? as usize)
             }
-            "maxPixels" => o.max_pixels = option_integer(&value, field, usize_max)? as u64,
+            "maxPixels" => o.max_pixels = option_integer(&value, field, (0.0, usize_max))? as u64,
             "thresholds" => o.thresholds = thresholds_from_js(&value)?,
             "referenceRoi" => o.reference_roi = Some(roi_from_js(&value, field)?),
             "testRoi" => o.test_roi = Some(roi_from_js(&value, field)?),
@@ -622,8 +626,7 @@ fn find_options_from_js(v: Option<&JsValue>) -> Result<FindOptions, Fault> {
         |field, value| {
             match field {
                 "maxObjects" => {
-                    let what = format_args!("invalid option `{field}`:");
-                    f.max_objects = integer(&value, "BAD_OPTION", what, 1.0, 1000.0)? as usize;
+                    f.max_objects = option_integer(&value, field, (1.0, 1000.0))? as usize
                 }
                 "minScore" | "scaleTolerance" => {
                     let x = value.as_f64().filter(|x| x.is_finite()).ok_or_else(|| {
@@ -675,7 +678,7 @@ fn roi_from_js(v: &JsValue, field: &str) -> Result<Roi, Fault> {
     }
     let part = |k: &'static str| -> Result<u32, Fault> {
         let x = get(v, k)?;
-        Ok(option_integer(&x, &format!("{field}.{k}"), u32::MAX as f64)? as u32)
+        Ok(option_integer(&x, &format!("{field}.{k}"), (0.0, u32::MAX as f64))? as u32)
     };
     Ok(Roi {
         x: part("x")?,
@@ -1214,7 +1217,8 @@ pub fn angle_error_js(
             }
         },
     };
-    // a − b overflows near f64's limits (1e308 and −1e308): both are reduced modulo the period first there.
+    // a − b overflows near f64's limits (1e308 and −1e308): both are reduced modulo the period first there, at
+    // the boundary, where such numbers can come in (the core's angles are wrapped already).
     let (a, b) = if (a - b).is_finite() {
         (a, b)
     } else {

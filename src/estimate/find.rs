@@ -268,7 +268,8 @@ impl<I: Borrow<RgbaImage> + Sync> Reference<I> {
         let scene = view.resized(sw, sh);
         // The part of the scan's copy about `within`, with the model's reach to spare so that its gradients there
         // are the whole copy's; its peaks are moved back to the whole copy's pixels.
-        let (scene, corner) = match within {
+        // The pivot is laid only within it.
+        let (scene, corner, laid) = match within {
             Some((x0, y0, x1, y1)) => {
                 let reach = self.located().radius;
                 let at =
@@ -276,9 +277,13 @@ impl<I: Borrow<RgbaImage> + Sync> Reference<I> {
                 let (cx0, cy0) = (at(x0 - reach, step.0, sw), at(y0 - reach, step.1, sh));
                 let (cx1, cy1) = (at(x1 + reach, step.0, sw), at(y1 + reach, step.1, sh));
                 let part = scene.window(cx0, cy0, cx1 + 1 - cx0, cy1 + 1 - cy0);
-                (part, (cx0 as f64, cy0 as f64))
+                let laid = (
+                    at(x0, step.0, sw) - cx0..at(x1, step.0, sw) + 1 - cx0,
+                    at(y0, step.1, sh) - cy0..at(y1, step.1, sh) + 1 - cy0,
+                );
+                (part, (cx0 as f64, cy0 as f64), Some(laid))
             }
-            None => (scene, (0.0, 0.0)),
+            None => (scene, (0.0, 0.0), None),
         };
         let mut peaks = scan(
             &model,
@@ -286,6 +291,7 @@ impl<I: Borrow<RgbaImage> + Sync> Reference<I> {
             SCAN_STEP_DEG,
             SCAN_FLOOR,
             APART * self.located().radius * fc,
+            laid,
         );
         for p in &mut peaks {
             p.position = (p.position.0 + corner.0, p.position.1 + corner.1);

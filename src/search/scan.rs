@@ -5,6 +5,8 @@
 //! thresholded scene, a peak needs no clean silhouette, so a copy touching another tool, or broken up by chrome,
 //! still gives one.
 
+use std::ops::Range;
+
 use super::edges::{gradient, model_points, Gradient, Model};
 use crate::image::ColorPlanes;
 use crate::lanes::pmax;
@@ -76,22 +78,28 @@ pub struct Peak {
 }
 
 /// Scans `scene` with `model` turned by every multiple of `step_deg`; returns the peaks scoring at least
-/// `min_score` that are the best within `apart` pixels, best first.
+/// `min_score` that are the best within `apart` pixels, best first. With `within` (columns, rows), the model's
+/// pivot is laid only there; the rest of the scene still gives the gradients its points read.
 pub fn scan(
     model: &ScanModel,
     scene: &ColorPlanes,
     step_deg: f64,
     min_score: f64,
     apart: f64,
+    within: Option<(Range<usize>, Range<usize>)>,
 ) -> Vec<Peak> {
     let (w, h) = (scene.width, scene.height);
-    if model.is_empty() || w == 0 || h == 0 {
+    let (cols, rows) = within.map_or((0..w, 0..h), |(c, r)| {
+        (c.start.min(w)..c.end.min(w), r.start.min(h)..r.end.min(h))
+    });
+    if model.is_empty() || cols.is_empty() || rows.is_empty() {
         return Vec::new();
     }
     let directions = Directions::of(&gradient(scene), model);
     let n = model.points.len() as f32;
     let steps = (360.0 / step_deg).round().max(1.0) as usize;
-    let (mut best, best_angle) = best_turns(&model.points, &directions, (w, h), steps);
+    let (mut best, best_angle) =
+        best_turns(&model.points, &directions, (w, h), (cols, rows), steps);
     best.iter_mut().for_each(|b| *b /= n);
     let r = apart.round().max(1.0) as usize;
     let local = running_max(&best, w, h, r);
@@ -158,22 +166,23 @@ impl Directions {
     }
 }
 
-/// For each pixel of a `size` scene, the largest sum of the model's absolute cosines over the `steps` turns, and
-/// that turn. Natively on a processor with AVX2, the same loops in eight lanes instead of four: the same
+/// For each pixel of a `size` scene in `within` (columns, rows), the largest sum of the model's absolute cosines
+/// over the `steps` turns, and that turn; 0 elsewhere. Natively on a processor with AVX2, the same loops in eight lanes instead of four: the same
 /// operations on each pixel in the same order, so the same bits, in about half the time (the scan is most of a
 /// `find`).
 fn best_turns(
     points: &[[f32; 4]],
     directions: &Directions,
     size: (usize, usize),
+    within: (Range<usize>, Range<usize>),
     steps: usize,
 ) -> (Vec<f32>, Vec<f32>) {
     #[cfg(target_arch = "x86_64")]
     if std::arch::is_x86_feature_detected!("avx2") {
         // SAFETY: the processor has AVX2, checked just above.
-        return unsafe { best_turns_avx2(points, directions, size, steps) };
+        return unsafe { best_turns_avx2(points, directions, size, within, steps) };
     }
-    best_turns_in(points, directions, size, steps)
+    best_turns_in(points, directions, size, within, steps)
 }
 
 /// [`best_turns_in`] compiled for AVX2.
@@ -183,9 +192,10 @@ unsafe fn best_turns_avx2(
     points: &[[f32; 4]],
     directions: &Directions,
     size: (usize, usize),
+    within: (Range<usize>, Range<usize>),
     steps: usize,
 ) -> (Vec<f32>, Vec<f32>) {
-    best_turns_in(points, directions, size, steps)
+    best_turns_in(points, directions, size, within, steps)
 }
 
 /// [`best_turns`]' loops.
@@ -194,6 +204,7 @@ fn best_turns_in(
     points: &[[f32; 4]],
     directions: &Directions,
     (w, h): (usize, usize),
+    (cols, rows): (Range<usize>, Range<usize>),
     steps: usize,
 ) -> (Vec<f32>, Vec<f32>) {
     let Directions {
@@ -207,7 +218,7 @@ fn best_turns_in(
     // CHUNK pixels of a row at a time, their sums held in registers while every point is added: a pass of each
     // point over the whole frame streamed the sums and the direction rows from memory, and the scan was bound by
     // that, not by its arithmetic. Each pixel still sums its points in their order. The last chunk of a row runs
-    // on into the padding (the planes end CHUNK values beyond it), and only the row's own pixels are kept.
+    // on into the padding (the planes end CHUNK values beyond it), and only the pixels of `within` are kept.
     let mut turned = Vec::with_capacity(points.len());
     for k in 0..steps {
         let angle = k as f64 * 360.0 / steps as f64;
@@ -221,8 +232,8 @@ fn best_turns_in(
             let start = (pad as isize + oy) as usize * pw + (pad as isize + ox) as usize;
             turned.push((start, c * dx + s * dy, -s * dx + c * dy));
         }
-        for y in 0..h {
-            for x0 in (0..w).step_by(CHUNK) {
+        for y in rows.clone() {
+            for x0 in cols.clone().step_by(CHUNK) {
                 let mut sums = [0f32; CHUNK];
                 for &(start, rx, ry) in &turned {
                     let i = start + y * pw + x0;
@@ -231,7 +242,7 @@ fn best_turns_in(
                         *a += (rx * gx + ry * gy).abs();
                     }
                 }
-                let row = y * w + x0..y * w + (x0 + CHUNK).min(w);
+                let row = y * w + x0..y * w + (x0 + CHUNK).min(cols.end);
                 for ((b, ba), &a) in best[row.clone()]
                     .iter_mut()
                     .zip(&mut best_angle[row])
@@ -339,15 +350,38 @@ mod tests {
             (f(b), f(a))
         };
         // The dispatch (AVX2 where the processor has it) and the baseline loops alike.
-        assert_eq!(bits(&best_turns(&points, &d, (w, h), 40)), bits(&want));
-        assert_eq!(bits(&best_turns_in(&points, &d, (w, h), 40)), bits(&want));
+        let all = (0..w, 0..h);
+        assert_eq!(
+            bits(&best_turns(&points, &d, (w, h), all.clone(), 40)),
+            bits(&want)
+        );
+        assert_eq!(
+            bits(&best_turns_in(&points, &d, (w, h), all, 40)),
+            bits(&want)
+        );
+        // Within a part: its pixels' bits, whatever their place in a chunk, and 0 elsewhere.
+        let (cols, rows) = (3..22, 2..9);
+        let part = best_turns(&points, &d, (w, h), (cols.clone(), rows.clone()), 40);
+        for i in 0..w * h {
+            let inside = cols.contains(&(i % w)) && rows.contains(&(i / w));
+            let (b, a) = if inside {
+                (want.0[i], want.1[i])
+            } else {
+                (0.0, 0.0)
+            };
+            assert_eq!(
+                (part.0[i].to_bits(), part.1[i].to_bits()),
+                (b.to_bits(), a.to_bits()),
+                "pixel {i}"
+            );
+        }
     }
 
     #[test]
     fn a_drawn_tool_peaks_where_its_turned_copy_lies_at_its_turn() {
         let ((pa, sa), (pb, sb)) = (drawn_tool(20.0), drawn_tool(62.0));
         let model = ScanModel::new(&pa, &sa, sa.centroid(), 60);
-        let peaks = scan(&model, &pb, 3.0, 0.35, 10.0);
+        let peaks = scan(&model, &pb, 3.0, 0.35, 10.0, None);
         let best = peaks[0];
         let c = sb.centroid();
         assert!(
@@ -358,5 +392,20 @@ mod tests {
         assert_eq!(best.angle_deg, 42.0, "{best:?}");
         assert!(best.score > 0.6, "{best:?}");
         assert!(peaks.windows(2).all(|p| p[0].score >= p[1].score));
+        // Laid only about the copy, the model peaks there alike; laid only away from it, nowhere near it.
+        let (x, y) = (c.0 as usize, c.1 as usize);
+        let about = scan(
+            &model,
+            &pb,
+            3.0,
+            0.35,
+            10.0,
+            Some((x - 4..x + 5, y - 4..y + 5)),
+        );
+        assert_eq!(about[0], best);
+        let away = scan(&model, &pb, 3.0, 0.35, 10.0, Some((0..x / 3, 0..y / 3)));
+        assert!(away.iter().all(|p| p.position.0 < (x / 3) as f64
+            && p.position.1 < (y / 3) as f64
+            && p.score < best.score));
     }
 }

@@ -267,8 +267,8 @@ impl<I: Borrow<RgbaImage> + Sync> Reference<I> {
         );
         let scene = view.resized(sw, sh);
         // The part of the scan's copy about `within`, with the model's reach to spare so that its gradients there
-        // are the whole copy's; its peaks are moved back to the whole copy's pixels.
-        // The pivot is laid only within it.
+        // are the whole copy's; the model's pivot is laid only within `within` (the margin was 3.4 times as many
+        // places), and the peaks are moved back to the whole copy's pixels.
         let (scene, corner, laid) = match within {
             Some((x0, y0, x1, y1)) => {
                 let reach = self.located().radius;

@@ -243,7 +243,7 @@ pub fn cmd_eval_scenes(args: &EvalScenesArgs) -> Result<(), Fail> {
         for (b, t) in curve.iter().zip(&at_bars) {
             let _ = writeln!(
                 out,
-                "  min score {b:.2}: recall {:.1} % within 5° ({:.1} % within 2°), {:.3} false detections per frame",
+                "  min score {b}: recall {:.1} % within 5° ({:.1} % within 2°), {:.3} false detections per frame",
                 100.0 * t.share(5.0),
                 100.0 * t.share(2.0),
                 t.false_per_frame(),

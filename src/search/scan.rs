@@ -167,9 +167,9 @@ impl Directions {
 }
 
 /// For each pixel of a `size` scene in `within` (columns, rows), the largest sum of the model's absolute cosines
-/// over the `steps` turns, and that turn; 0 elsewhere. Natively on a processor with AVX2, the same loops in eight lanes instead of four: the same
-/// operations on each pixel in the same order, so the same bits, in about half the time (the scan is most of a
-/// `find`).
+/// over the `steps` turns, and that turn; 0 elsewhere. Natively on a processor with AVX2, the same loops in eight
+/// lanes instead of four: the same operations on each pixel in the same order, so the same bits, in about half the
+/// time (the scan is most of a `find`).
 fn best_turns(
     points: &[[f32; 4]],
     directions: &Directions,

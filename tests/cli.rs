@@ -815,13 +815,15 @@ fn find_prints_each_copy_and_eval_scenes_scores_a_list_on_any_number_of_threads(
     assert_eq!(figures(&curve[2]), (Some(0.0), Some(0.0)), "{v}");
     assert_eq!(std::fs::read_to_string(&p).unwrap(), predictions[0]);
     // The text form: a line a score after the summary's; out of range or not a number, one error line.
-    let text = stdout(&eval_scenes(&["--curve", "0.5"]));
-    let last = text.lines().last().unwrap_or_default();
+    let text = stdout(&eval_scenes(&["--curve", "0.5,0.505"]));
+    let lines: Vec<&str> = text.lines().rev().take(2).collect();
     assert!(
-        last.starts_with("  min score 0.50: recall 100.0 % within 5°")
-            && last.ends_with("0.500 false detections per frame"),
+        lines[1].starts_with("  min score 0.50: recall 100.0 % within 5°")
+            && lines[1].ends_with("0.500 false detections per frame"),
         "{text}"
     );
+    // A bar with more than two decimals is printed as given.
+    assert!(lines[0].starts_with("  min score 0.505: recall"), "{text}");
     for bad in ["1.5", "0.4,x", ""] {
         assert_one_error_line(
             &eval_scenes(&["--curve", bad]),

@@ -241,6 +241,13 @@ pub fn cmd_eval_scenes(args: &EvalScenesArgs) -> Result<(), Fail> {
             let _ = writeln!(out, "  {class}: {}", t.line());
         }
         for (b, t) in curve.iter().zip(&at_bars) {
+            // Two decimals, or as many as the bar has (0.505 is not 0.51).
+            let two = format!("{b:.2}");
+            let b = if two.parse::<f64>() == Ok(*b) {
+                two
+            } else {
+                b.to_string()
+            };
             let _ = writeln!(
                 out,
                 "  min score {b}: recall {:.1} % within 5° ({:.1} % within 2°), {:.3} false detections per frame",
